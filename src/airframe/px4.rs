@@ -1,0 +1,114 @@
+//! PX4 control-allocation parameters as airframes: an airframe script
+//! (`param set-default CA_ROTOR0_PX 0.15` lines) or a QGroundControl `.params` file
+//! (`1<TAB>1<TAB>CA_ROTOR0_PX<TAB>0.15<TAB>9` lines).
+//!
+//! PX4's rotor `k` (0-based) becomes rotor `k + 1`. Parameters read, with PX4's
+//! defaults when absent: `CA_ROTOR_COUNT` (required), `CA_ROTORk_PX/PY/PZ` (0 m),
+//! `CA_ROTORk_AX/AY/AZ` (0, 0, −1), `CA_ROTORk_KM` (0.05), `CA_ROTORk_CT` (6.5).
+//! PX4's `KM` is the torque-to-thrust ratio with its sign giving the spin
+//! (`KM > 0`: ccw), so `k_d = |KM| k_t`. PX4's `CT` is normalised, not SI, so the
+//! thrust coefficient here is `CT · 1e-5` N/(rad/s)²: the geometry and the
+//! ratios are PX4's, the absolute scale is nominal (it cancels in `rotor-ftc check`,
+//! whose rank decisions are scale-free). Mass and inertia are not PX4 parameters
+//! and stay unset; speed limits are nominal `[0, 1000]` rad/s.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
+
+use super::{Airframe, AirframeError, Rotor, Spin};
+
+/// Scale from PX4's normalised `CT` to the nominal SI thrust coefficient used here.
+pub const PX4_CT_TO_SI: f64 = 1e-5;
+/// Nominal top speed of a rotor read from PX4 parameters, rad/s.
+pub const PX4_NOMINAL_MAX_SPEED: f64 = 1000.0;
+
+/// Parse PX4 parameters (either format); `origin` names the file in messages.
+pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError> {
+    let params = parse_params(text, origin)?;
+    let syntax =
+        |message: String| AirframeError::Syntax { origin: origin.to_string(), format: "PX4 parameters", message };
+    let count = match params.get("CA_ROTOR_COUNT") {
+        Some(&(c, _)) if c.fract() == 0.0 && c >= 1.0 && c <= 64.0 => c as usize,
+        Some(&(c, line)) => {
+            return Err(AirframeError::field(
+                origin,
+                format!("`CA_ROTOR_COUNT` (line {line})"),
+                format!("a whole number of rotors from 1 to 64, got {c}"),
+            ))
+        }
+        None => return Err(syntax("no CA_ROTOR_COUNT parameter: not a PX4 multirotor parameter set".into())),
+    };
+    let get =
+        |k: usize, suffix: &str, default: f64| params.get(&format!("CA_ROTOR{k}_{suffix}")).map_or(default, |p| p.0);
+    let rotors = (0..count)
+        .map(|k| {
+            let km = get(k, "KM", 0.05);
+            let kt = get(k, "CT", 6.5) * PX4_CT_TO_SI;
+            Rotor {
+                position: Vector3::new(get(k, "PX", 0.0), get(k, "PY", 0.0), get(k, "PZ", 0.0)),
+                axis: Vector3::new(get(k, "AX", 0.0), get(k, "AY", 0.0), get(k, "AZ", -1.0)),
+                spin: if km < 0.0 { Spin::Cw } else { Spin::Ccw },
+                thrust_coefficient: kt,
+                torque_coefficient: km.abs() * kt,
+                min_speed: 0.0,
+                max_speed: PX4_NOMINAL_MAX_SPEED,
+            }
+        })
+        .collect();
+    let name = std::path::Path::new(origin)
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| origin.to_string());
+    Airframe::new(origin, name, None, None, rotors)
+}
+
+/// Every `CA_*` parameter with its value and 1-based line.
+fn parse_params(text: &str, origin: &str) -> Result<BTreeMap<String, (f64, usize)>, AirframeError> {
+    let mut out = BTreeMap::new();
+    for (lineno, line) in text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())) {
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let (name, value) = match words.as_slice() {
+            ["param", "set-default" | "set", name, value, ..] => (*name, *value),
+            [_, _, name, value, _] if !name.is_empty() => (*name, *value),
+            _ => continue,
+        };
+        if !name.starts_with("CA_") {
+            continue;
+        }
+        let v: f64 = value.parse().map_err(|_| {
+            AirframeError::field(origin, format!("`{name}` (line {lineno})"), format!("a number, got {value:?}"))
+        })?;
+        if !v.is_finite() {
+            return Err(AirframeError::field(
+                origin,
+                format!("`{name}` (line {lineno})"),
+                format!("a finite number, got {v}"),
+            ));
+        }
+        out.insert(name.to_string(), (v, lineno));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_formats_agree() {
+        let script = "param set-default CA_ROTOR_COUNT 2\nparam set-default CA_ROTOR0_PX 0.5\n\
+                      param set-default CA_ROTOR1_PX -0.5\nparam set-default CA_ROTOR1_KM -0.05\n";
+        let params = "# header\n1\t1\tCA_ROTOR_COUNT\t2\t6\n1\t1\tCA_ROTOR0_PX\t0.5\t9\n\
+                      1\t1\tCA_ROTOR1_PX\t-0.5\t9\n1\t1\tCA_ROTOR1_KM\t-0.05\t9\n";
+        let a = from_px4_str(script, "x").unwrap();
+        let b = from_px4_str(params, "x").unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.rotors()[1].spin, Spin::Cw);
+        assert_eq!(a.rotors()[0].spin, Spin::Ccw);
+        assert!((a.rotors()[1].torque_coefficient - 0.05 * 6.5e-5).abs() < 1e-20);
+    }
+}

@@ -1,0 +1,247 @@
+//! The allocation matrix `A ∈ R^{4×n}` of eq. (3), `[τ; T] = A W`, and what the
+//! method needs of it: numerical rank, an orthonormal null-space basis `N` (eq. 17)
+//! and the Moore–Penrose pseudo-inverse `A⁺` (eq. 16, Remark 1), all from faer's SVD.
+//!
+//! ## Unit-free rank decisions
+//! The rows of `A` carry different units (N·m and N) and very different sizes: the
+//! yaw row is `k_d ≈ 1.7e-6` against `k_t d_r / 2 ≈ 3e-5` for roll. A fixed tolerance
+//! on the singular values of `A` would then depend on the units chosen. Every rank
+//! decision here is made on the **row-equilibrated** matrix `D A` with
+//! `D = diag(1/‖A_{k,:}‖)`: the rows of `D A` have unit norm whatever the units, and
+//! since `D` is invertible, `D A` has the same rank, the same null space and the same
+//! parallel column pairs as `A` (proof: `proofs/row_equilibration.md`). A singular
+//! value `σ_k(DA)` counts as zero when `σ_k(DA) ≤ RANK_TOLERANCE · σ_1(DA)`.
+
+pub mod assumptions;
+
+use faer::{Mat, MatRef};
+use thiserror::Error;
+
+/// Relative tolerance on the singular values of the row-equilibrated matrix `D A`:
+/// `σ_k` counts as zero when `σ_k ≤ RANK_TOLERANCE · σ_1`. Rotor geometry is known to
+/// a few significant digits, so anything within `1e-9` of rank loss is rank loss.
+pub const RANK_TOLERANCE: f64 = 1e-9;
+
+/// Why an allocation matrix could not be built or factorised.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum AllocationError {
+    /// The matrix does not have the 4 rows (τx, τy, τz, T) of eq. (3), or no columns.
+    #[error("allocation matrix: expected 4 rows and at least 1 column, got {rows}x{cols}")]
+    Shape {
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+    },
+    /// An entry is NaN or infinite.
+    #[error("allocation matrix: entry ({row}, {col}) (1-based) is {value}, expected a finite number")]
+    NotFinite {
+        /// 1-based row.
+        row: usize,
+        /// 1-based column (rotor).
+        col: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// faer's SVD did not converge.
+    #[error("allocation matrix: the singular value decomposition did not converge")]
+    SvdFailed,
+}
+
+/// The allocation matrix `A` (rows τx, τy, τz, T; column `i` for rotor `i`, input
+/// `W_i` = squared rotor speed). Always 4×n with finite entries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AllocationMatrix {
+    a: Mat<f64>,
+}
+
+impl AllocationMatrix {
+    /// Build from columns `[τx, τy, τz, T]`, one per rotor.
+    ///
+    /// Used for airframes, whose columns are finite by validation; use
+    /// [`AllocationMatrix::from_faer`] for untrusted numbers.
+    pub fn from_columns(columns: impl IntoIterator<Item = [f64; 4]>) -> Self {
+        let cols: Vec<[f64; 4]> = columns.into_iter().collect();
+        AllocationMatrix { a: Mat::from_fn(4, cols.len(), |r, c| cols[c][r]) }
+    }
+
+    /// Build from any 4×n faer matrix, checking shape and finiteness.
+    pub fn from_faer(a: MatRef<'_, f64>) -> Result<Self, AllocationError> {
+        if a.nrows() != 4 || a.ncols() == 0 {
+            return Err(AllocationError::Shape { rows: a.nrows(), cols: a.ncols() });
+        }
+        for c in 0..a.ncols() {
+            for r in 0..4 {
+                let v = a[(r, c)];
+                if !v.is_finite() {
+                    return Err(AllocationError::NotFinite { row: r + 1, col: c + 1, value: v });
+                }
+            }
+        }
+        Ok(AllocationMatrix { a: a.to_owned() })
+    }
+
+    /// Number of actuators `n`.
+    pub fn rotor_count(&self) -> usize {
+        self.a.ncols()
+    }
+
+    /// Entry `(row, col)`, 0-based.
+    pub fn get(&self, row: usize, col: usize) -> f64 {
+        self.a[(row, col)]
+    }
+
+    /// Column `i` (0-based): the wrench `[τx, τy, τz, T]` of a unit effect `W_i = 1`.
+    pub fn column(&self, i: usize) -> [f64; 4] {
+        [self.a[(0, i)], self.a[(1, i)], self.a[(2, i)], self.a[(3, i)]]
+    }
+
+    /// The matrix as a faer view.
+    pub fn as_faer(&self) -> MatRef<'_, f64> {
+        self.a.as_ref()
+    }
+
+    /// `A W`, the wrench `[τx, τy, τz, T]` of the actuator effect `W` (eq. 3).
+    ///
+    /// `w.len()` must equal [`rotor_count`](Self::rotor_count); extra entries are ignored
+    /// and missing ones count as zero.
+    pub fn wrench(&self, w: &[f64]) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for (c, wc) in w.iter().enumerate().take(self.rotor_count()) {
+            for (r, o) in out.iter_mut().enumerate() {
+                *o += self.a[(r, c)] * wc;
+            }
+        }
+        out
+    }
+
+    /// `A Λ` with `Λ = diag(factors)`: the reconstructed allocation of eq. (34).
+    pub fn with_fault_factors(&self, factors: &[f64]) -> AllocationMatrix {
+        AllocationMatrix { a: Mat::from_fn(4, self.rotor_count(), |r, c| self.a[(r, c)] * factors[c]) }
+    }
+
+    /// `d_k = 1/‖A_{k,:}‖` for each row (1 for a zero row): the equilibration `D`.
+    pub fn row_scales(&self) -> [f64; 4] {
+        let mut d = [1.0; 4];
+        for (r, dr) in d.iter_mut().enumerate() {
+            let norm = (0..self.rotor_count()).map(|c| self.a[(r, c)].powi(2)).sum::<f64>().sqrt();
+            if norm > 0.0 {
+                *dr = 1.0 / norm;
+            }
+        }
+        d
+    }
+
+    /// The row-equilibrated matrix `D A` (see the module docs).
+    pub fn equilibrated(&self) -> Mat<f64> {
+        let d = self.row_scales();
+        Mat::from_fn(4, self.rotor_count(), |r, c| d[r] * self.a[(r, c)])
+    }
+
+    /// Factorise: numerical rank, orthonormal null-space basis and pseudo-inverse.
+    pub fn factorize(&self) -> Result<Factorization, AllocationError> {
+        Factorization::new(self)
+    }
+}
+
+/// What the SVD tells about `A`: rank, null space `N` (eq. 17) and `A⁺` (eq. 16).
+#[derive(Debug, Clone)]
+pub struct Factorization {
+    rank: usize,
+    equilibrated_singular_values: Vec<f64>,
+    null_basis: Mat<f64>,
+    pseudo_inverse: Mat<f64>,
+}
+
+impl Factorization {
+    fn new(a: &AllocationMatrix) -> Result<Self, AllocationError> {
+        let n = a.rotor_count();
+        let da = a.equilibrated();
+        // Full SVD of D A: its last n − r right singular vectors span Null(DA) = Null(A).
+        let svd = da.svd().map_err(|_| AllocationError::SvdFailed)?;
+        let s = svd.S().column_vector();
+        let sv: Vec<f64> = (0..4.min(n)).map(|k| s[k]).collect();
+        let rank = sv.iter().filter(|&&x| x > RANK_TOLERANCE * sv[0]).count();
+        let null_basis = svd.V().get(.., rank..).to_owned();
+
+        // Moore–Penrose inverse of A itself from A's own SVD, keeping the `rank`
+        // largest singular values (rank is the unit-free decision made above).
+        let own = a.as_faer().thin_svd().map_err(|_| AllocationError::SvdFailed)?;
+        let (u, v, so) = (own.U(), own.V(), own.S().column_vector());
+        let pseudo_inverse = Mat::from_fn(n, 4, |i, j| (0..rank).map(|k| v[(i, k)] * u[(j, k)] / so[k]).sum());
+        Ok(Factorization { rank, equilibrated_singular_values: sv, null_basis, pseudo_inverse })
+    }
+
+    /// Numerical rank of `A` (of `D A`, which is the same).
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Singular values of the row-equilibrated `D A`, largest first (`min(4, n)` of them).
+    pub fn equilibrated_singular_values(&self) -> &[f64] {
+        &self.equilibrated_singular_values
+    }
+
+    /// Orthonormal basis `N ∈ R^{n×(n−rank)}` of `Null(A)` (eq. 17): `A N = 0`, `NᵀN = I`.
+    pub fn null_basis(&self) -> MatRef<'_, f64> {
+        self.null_basis.as_ref()
+    }
+
+    /// Moore–Penrose pseudo-inverse `A⁺ ∈ R^{n×4}` (eq. 16).
+    pub fn pseudo_inverse(&self) -> MatRef<'_, f64> {
+        self.pseudo_inverse.as_ref()
+    }
+
+    /// `A⁺` as `n` rows of 4, for allocation in a fixed-rate loop without faer.
+    pub fn pseudo_inverse_rows(&self) -> Vec<[f64; 4]> {
+        let p = &self.pseudo_inverse;
+        (0..p.nrows()).map(|i| [p[(i, 0)], p[(i, 1)], p[(i, 2)], p[(i, 3)]]).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::airframe::presets;
+
+    fn max_abs(m: MatRef<'_, f64>) -> f64 {
+        let mut x = 0.0f64;
+        for j in 0..m.ncols() {
+            for i in 0..m.nrows() {
+                x = x.max(m[(i, j)].abs());
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn hexarotor_null_space_and_pseudo_inverse() {
+        let a = presets::paper_hexarotor().allocation_matrix();
+        let f = a.factorize().unwrap();
+        assert_eq!(f.rank(), 4);
+        let n = f.null_basis();
+        assert_eq!((n.nrows(), n.ncols()), (6, 2));
+        // A N = 0 relative to the size of A, NᵀN = I.
+        let an = a.as_faer() * n;
+        assert!(max_abs(an.as_ref()) < 1e-12 * max_abs(a.as_faer()));
+        let ntn = n.transpose() * n;
+        let eye = Mat::<f64>::identity(2, 2);
+        assert!(max_abs((ntn - eye).as_ref()) < 1e-12);
+        // Penrose: A A⁺ = I₄ for a surjective A.
+        let aap = a.as_faer() * f.pseudo_inverse();
+        assert!(max_abs((aap - Mat::<f64>::identity(4, 4)).as_ref()) < 1e-9);
+    }
+
+    #[test]
+    fn shape_and_finiteness_are_checked() {
+        let bad = Mat::<f64>::zeros(3, 6);
+        assert_eq!(AllocationMatrix::from_faer(bad.as_ref()), Err(AllocationError::Shape { rows: 3, cols: 6 }));
+        let mut nan = Mat::<f64>::zeros(4, 6);
+        nan[(2, 4)] = f64::NAN;
+        assert!(matches!(
+            AllocationMatrix::from_faer(nan.as_ref()),
+            Err(AllocationError::NotFinite { row: 3, col: 5, .. })
+        ));
+    }
+}

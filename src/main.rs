@@ -1,0 +1,38 @@
+//! `rotor-ftc`: the command-line tool. See the README for each subcommand.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use rotor_ftc_cli::{check, CliResult};
+
+#[path = "cli/mod.rs"]
+mod rotor_ftc_cli;
+
+/// Fault-tolerant control of multirotors with redundant actuators (Yu & Dong 2019).
+#[derive(Debug, Parser)]
+#[command(name = "rotor-ftc", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Check an airframe's allocation matrix against the paper's assumptions; exit 0
+    /// isolable, 1 valid but not isolable, 2 bad input.
+    Check(check::CheckArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result: CliResult = match &cli.command {
+        Command::Check(a) => check::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", e.0);
+            ExitCode::from(2)
+        }
+    }
+}

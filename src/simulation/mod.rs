@@ -1,0 +1,3 @@
+//! The closed-loop simulator: plant eq. (1), motors, sensors, controller, trajectories.
+
+pub mod trajectory;
