@@ -168,7 +168,7 @@ impl Trajectory {
 
     /// The reference at time `t` (s). Allocation-free; O(1) for hover and circle,
     /// O(log segments) for minimum snap. Before `t = 0` and after the end a minimum-snap
-    /// path rests at its first and last waypoint.
+    /// path rests at its first and last waypoint (see [`MinimumSnap::sample`]).
     pub fn sample(&self, t: f64) -> ReferencePoint {
         match self {
             Trajectory::Hover { position, yaw } => ReferencePoint::at_rest(*position, *yaw),
@@ -522,20 +522,23 @@ impl MinimumSnap {
         )
     }
 
-    /// The reference at time `t` (s); before 0 and after the end, at rest at the first
-    /// and last waypoint. Allocation-free, O(log segments).
+    /// The reference at time `t` (s). On `[0, duration]` the polynomial (at `t = 0` and
+    /// at the end its one-sided limits: velocity, acceleration and jerk zero, snap not);
+    /// before 0 (or NaN) and after the end, at rest at the first and last waypoint.
+    /// Allocation-free, O(log segments).
     pub fn sample(&self, t: f64) -> ReferencePoint {
         let m = self.segment_times.len();
-        if t.is_nan() || t <= 0.0 {
+        if t.is_nan() || t < 0.0 {
             return ReferencePoint::at_rest(self.waypoints[0], self.yaw);
         }
-        if t >= self.duration() {
+        if t > self.duration() {
             return ReferencePoint::at_rest(self.waypoints[m], self.yaw);
         }
-        // Segment j with start_times[j] <= t < start_times[j + 1].
+        // Segment j with start_times[j] <= t < start_times[j + 1] (the last one also
+        // holds t == duration).
         let j = self.start_times[1..m].partition_point(|&s| s <= t);
         let dt = self.segment_times[j];
-        let tau = (t - self.start_times[j]) / dt;
+        let tau = ((t - self.start_times[j]) / dt).min(1.0);
         let c = &self.coefficients[j];
         let mut out = [Vector3::zeros(); 5];
         let mut scale = 1.0;
