@@ -455,12 +455,16 @@ fn time_allocation_comparison_table() {
         ));
     }
     rows.push(("min snap cost (rule)".into(), paper_case1_path()));
-    println!("| rule | segment times (s) | snap cost (m²/s⁷) | max excursion (m) |");
-    println!("|---|---|---|---|");
+    println!("| rule | segment times (s) | snap cost (m²/s⁷) | max excursion (m) | lowest height (m) | peak speed (m/s) | peak accel. (m/s²) |");
+    println!("|---|---|---|---|---|---|---|");
     for (name, path) in &rows {
         let times: Vec<String> = path.segment_times().iter().map(|t| format!("{t:.2}")).collect();
+        let samples: Vec<_> = (0..=40_000).map(|i| path.sample(path.duration() * i as f64 / 40_000.0)).collect();
+        let lowest = samples.iter().map(|r| -r.position.z).fold(f64::INFINITY, f64::min);
+        let speed = samples.iter().map(|r| r.velocity.norm()).fold(0.0, f64::max);
+        let accel = samples.iter().map(|r| r.acceleration.norm()).fold(0.0, f64::max);
         println!(
-            "| {name} | {} | {:.4} | {:.2} |",
+            "| {name} | {} | {:.4} | {:.2} | {lowest:.2} | {speed:.2} | {accel:.2} |",
             times.join(", "),
             path.snap_cost(),
             path.bounding_box_excursion(4000)

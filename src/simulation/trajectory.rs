@@ -632,9 +632,11 @@ fn softmax_times(u: &[f64], total_time: f64) -> Vec<f64> {
 /// Minimise `ln J(total · softmax(u))` over `u` by gradient descent with central
 /// finite differences and Armijo backtracking, from `u = 0` (equal times).
 ///
-/// `J` is smooth in the segment times, and the optimum at fixed total time exists
-/// (J → ∞ when any segment time → 0). A failed solve counts as an infinite cost, so
-/// the search only ever steps to splits it could solve.
+/// `J` is smooth in the segment times and grows without bound when a segment between
+/// distinct waypoints gets vanishing time, so the search stays inside. It is a local
+/// descent (not proved global); on case 1 it reproduces the split found independently
+/// in NOTES, and a property test checks it beats random splits. A failed solve counts
+/// as an infinite cost, so the search only ever steps to splits it could solve.
 fn minimise_snap_cost_split(waypoints: &[Vector3<f64>], total_time: f64) -> Result<Vec<f64>, TrajectoryError> {
     const MAX_ITERATIONS: usize = 200;
     const FD_STEP: f64 = 1e-5;
