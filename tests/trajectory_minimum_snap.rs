@@ -139,6 +139,7 @@ fn two_waypoints_reduce_to_the_rest_to_rest_septic() {
 /// conditions written directly in `t`, solved by nalgebra's LU. Small times keep
 /// the raw monomials well conditioned enough for this check.
 #[test]
+#[allow(clippy::needless_range_loop)] // `axis` indexes waypoints and samples alike
 fn matches_a_dense_solve_in_raw_time() {
     let w = [
         Vector3::new(0.0, 0.0, 0.0),

@@ -108,7 +108,10 @@ fn draw_error(path: &Path, e: impl std::fmt::Display) -> PlotError {
 }
 
 /// Check lengths; return the finite runs of every series (a run breaks at NaN/∞).
-fn finite_runs(path: &Path, series: &[Series]) -> Result<Vec<Vec<Vec<(f64, f64)>>>, PlotError> {
+/// The unbroken stretches of finite samples of one series.
+type Runs = Vec<Vec<(f64, f64)>>;
+
+fn finite_runs(path: &Path, series: &[Series]) -> Result<Vec<Runs>, PlotError> {
     let mut out = Vec::with_capacity(series.len());
     for s in series {
         if s.x.len() != s.y.len() {
@@ -167,7 +170,7 @@ fn tick_label(value: f64, span: f64) -> String {
     }
 }
 
-fn ranges(runs: &[Vec<Vec<(f64, f64)>>]) -> Option<(Range<f64>, Range<f64>)> {
+fn ranges(runs: &[Runs]) -> Option<(Range<f64>, Range<f64>)> {
     let points = || runs.iter().flatten().flatten();
     Some((padded_range(points().map(|p| p.0))?, padded_range(points().map(|p| p.1))?))
 }

@@ -39,6 +39,9 @@ use thiserror::Error;
 /// Number of polynomial coefficients per segment and axis (degree 7).
 pub const COEFFICIENTS_PER_SEGMENT: usize = 8;
 
+/// The coefficients of one segment: `[axis][k]` multiplies `τ^k`.
+pub type SegmentCoefficients = [[f64; COEFFICIENTS_PER_SEGMENT]; 3];
+
 /// The desired flat output at one time: what the geometric controller tracks.
 ///
 /// World frame (z down), SI units: m, m/s, m/s², m/s³, m/s⁴, rad.
@@ -288,7 +291,7 @@ pub struct MinimumSnap {
     /// `start_times[j]` is the time segment `j` starts; one more entry, the end time.
     start_times: Vec<f64>,
     /// `coefficients[j][axis][k]` multiplies `τ^k` on segment `j`, `τ ∈ [0, 1]`.
-    coefficients: Vec<[[f64; COEFFICIENTS_PER_SEGMENT]; 3]>,
+    coefficients: Vec<SegmentCoefficients>,
     snap_cost: f64,
     yaw: f64,
 }
@@ -334,7 +337,7 @@ fn check_segment_times(waypoints: usize, segment_times: &[f64]) -> Result<(), Tr
 fn solve_coefficients(
     waypoints: &[Vector3<f64>],
     times: &[f64],
-) -> Result<(Vec<[[f64; COEFFICIENTS_PER_SEGMENT]; 3]>, f64), TrajectoryError> {
+) -> Result<(Vec<SegmentCoefficients>, f64), TrajectoryError> {
     const N: usize = COEFFICIENTS_PER_SEGMENT;
     let m = times.len();
     let size = N * m;
@@ -414,7 +417,7 @@ fn solve_coefficients(
 /// Exact `Σ_axes ∫ (d⁴p/dt⁴)² dt` of piecewise polynomials in normalised time:
 /// on a segment of length `T`, `∫_0^T (p⁽⁴⁾)² dt = T^{-7} Σ_{k,l ≥ 4} c_k c_l
 /// k!/(k−4)! l!/(l−4)! / (k + l − 7)`.
-fn snap_cost_of(coefficients: &[[[f64; COEFFICIENTS_PER_SEGMENT]; 3]], times: &[f64]) -> f64 {
+fn snap_cost_of(coefficients: &[SegmentCoefficients], times: &[f64]) -> f64 {
     let mut total = 0.0;
     for (seg, &t) in coefficients.iter().zip(times) {
         let mut seg_cost = 0.0;
@@ -502,7 +505,7 @@ impl MinimumSnap {
     }
 
     /// Coefficients of segment `j`: `[axis][k]` multiplies `τ^k`, `τ = (t − t_j)/T_j`.
-    pub fn coefficients(&self, segment: usize) -> Option<&[[f64; COEFFICIENTS_PER_SEGMENT]; 3]> {
+    pub fn coefficients(&self, segment: usize) -> Option<&SegmentCoefficients> {
         self.coefficients.get(segment)
     }
 
