@@ -494,3 +494,24 @@ proptest! {
         prop_assert!(rule.snap_cost() <= path.snap_cost() * (1.0 + 1e-6), "{} > {}", rule.snap_cost(), path.snap_cost());
     }
 }
+
+#[test]
+fn sampled_derivatives_match_finite_differences() {
+    // Inside segments (away from waypoints, where the 7th derivative jumps), each
+    // sampled derivative is the central difference of the one below it.
+    let traj = paper_case1();
+    let h = 1e-4;
+    for t in [1.3, 8.0, 12.5, 21.0, 33.3, 38.9] {
+        let (r, m, p) = (traj.sample(t), traj.sample(t - h), traj.sample(t + h));
+        let pairs = [
+            (m.position, p.position, r.velocity),
+            (m.velocity, p.velocity, r.acceleration),
+            (m.acceleration, p.acceleration, r.jerk),
+            (m.jerk, p.jerk, r.snap),
+        ];
+        for (k, (lo, hi, d)) in pairs.into_iter().enumerate() {
+            let fd = (hi - lo) / (2.0 * h);
+            assert!((fd - d).norm() < 1e-6 * (1.0 + d.norm()), "t {t}, order {}: {fd:?} vs {d:?}", k + 1);
+        }
+    }
+}

@@ -472,7 +472,8 @@ impl MinimumSnap {
         Self::new(waypoints, &times)
     }
 
-    /// Set a constant yaw (rad) for the whole path.
+    /// Set a constant yaw (rad) for the whole path. The caller checks that it is
+    /// finite (a NaN yaw would reach the controller as is).
     pub fn with_yaw(mut self, yaw: f64) -> Self {
         self.yaw = yaw;
         self
