@@ -51,6 +51,9 @@
 //! equally well, as they always do for a parallel pair of columns. See [`Outcome`] for the
 //! decision.
 
+pub mod monitor;
+pub mod reconstruction;
+
 use faer::Mat;
 use thiserror::Error;
 
@@ -104,6 +107,28 @@ pub enum IsolationError {
         /// What is allowed.
         expected: &'static str,
     },
+    /// A fault factor outside `[0, 1]` is not acted on (§4.1).
+    #[error("fault factor of rotor {} is {alpha}, expected a number in [0, 1] (not acted on)", rotor + 1)]
+    AlphaOutOfRange {
+        /// 0-based rotor.
+        rotor: usize,
+        /// The factor given.
+        alpha: f64,
+    },
+    /// A rotor index beyond the rotor count.
+    #[error("rotor {} does not exist: the airframe has {rotors} rotors", rotor + 1)]
+    RotorOutOfRange {
+        /// 0-based rotor.
+        rotor: usize,
+        /// Rotor count.
+        rotors: usize,
+    },
+    /// A further fault would not be isolable on the reconstructed allocation (Remark 5).
+    #[error("a further fault is not isolable: {reason}")]
+    NotIsolable {
+        /// Why, with 1-based rotor numbers.
+        reason: String,
+    },
     /// faer's SVD did not converge (reference isolator only).
     #[error("reference isolator: the SVD of [N Γ_{rotor}] did not converge")]
     SvdFailed {
@@ -118,7 +143,7 @@ pub struct IsolatorSettings {
     /// `confidence ≤ ambiguity_tolerance` ⇒ [`Outcome::Ambiguous`]. Default `1e-9`: an
     /// exactly parallel pair gives a confidence of the order of the rounding error
     /// (`1e-16`), whatever the noise; a merely close pair is left to the caller's
-    /// confidence threshold (see `monitor`).
+    /// confidence threshold (see [`monitor`]).
     pub ambiguity_tolerance: f64,
     /// The best rotor is [`Outcome::NotIdentifiable`] when `|W̄_i| ≤ min_command_ratio ·
     /// max_k |W̄_k|`: eq. (19) needs `W̄_i ≠ 0`, and `α̂_i − α_i` grows like `1/W̄_i`
@@ -159,7 +184,7 @@ pub enum Outcome {
     Healthy,
     /// Eq. (31)'s argmin is unique: `rotor` with fault factor `alpha` (eq. 32). `alpha` is
     /// the best *explanation*, not a fault declaration: near 1 it is noise; outside
-    /// `[0, 1]` it is not physical (§4.1). Deciding is `monitor`'s job.
+    /// `[0, 1]` it is not physical (§4.1). Deciding is [`monitor`]'s job.
     Isolated {
         /// 0-based rotor.
         rotor: usize,
