@@ -14,15 +14,19 @@
 //! 2. A *run* starts at the first candidate for rotor `i` and continues while the samples
 //!    are candidates for `i` or omitted; a candidate for another rotor restarts it.
 //! 3. A fault of rotor `i` is **declared** at the first candidate sample with
-//!    `t − t_start ≥ hold_time`. Its relative factor is the mean `α̂` over the run's
-//!    candidates; the model is reconstructed (`Â ← Â Λ_i(α̂)`, eq. 34) and the isolator
+//!    `t − t_start ≥ hold_time`. Its relative factor is the run's estimate: a first-order
+//!    low-pass with time constant `hold_time / 3` of the `α̂` of every sample of the run
+//!    whose best rotor is `i` (omitted ones included, so that a total failure, whose
+//!    samples scatter around 0, is not biased upwards; the start of the window, where the
+//!    identifier is still converging, weighs `e⁻³ ≈ 5 %`), clamped to `[0, 1]`. The
+//!    model is reconstructed (`Â ← Â Λ_i(α̂)`, eq. 34) and the isolator
 //!    rebuilt on `Â`, so a **second fault** is looked for relative to the new model
 //!    (see [`super::reconstruction`]). Rebuilding allocates, once per declared fault;
 //!    an ordinary update does not allocate.
-//! 4. After a declaration the **running estimate** of the declared rotor's cumulative
+//! 4. After a declaration the **running estimate** of each declared rotor's cumulative
 //!    factor follows a first-order low-pass (time constant `alpha_time_constant`) of
-//!    `factor_i · α̂_i`, `α̂_i` the isolator's hypothesis-`i` factor on `Â` (samples outside
-//!    `[0, 1]` omitted; paused while a run for another rotor is in progress). The model
+//!    `factor_i · α̂_i`, `α̂_i` the isolator's hypothesis-`i` factor on `Â` (paused while a
+//!    run for another rotor is in progress; reported clamped to `[0, 1]`). The model
 //!    `Â` itself changes only at declarations: a model off by more than
 //!    `1 − alpha_threshold` (relative) is corrected by a further declaration on the same rotor.
 //!
@@ -121,7 +125,7 @@ pub struct Declaration {
     pub time: f64,
     /// Time of the first candidate of the run, s (the estimated onset).
     pub onset: f64,
-    /// The relative factor declared (mean `α̂` over the run, relative to the model then).
+    /// The relative factor declared (the run's low-passed `α̂`, relative to the model then).
     pub alpha: f64,
     /// The rotor's cumulative factor relative to the healthy airframe after this fault.
     pub factor: f64,
@@ -149,8 +153,7 @@ pub enum SampleClass {
 struct Run {
     rotor: usize,
     start: f64,
-    sum: f64,
-    count: usize,
+    estimate: f64,
 }
 
 /// The fault decision rule over a stream of samples (module docs).
@@ -166,6 +169,8 @@ pub struct FaultMonitor {
     last_class: SampleClass,
     declarations: Vec<Declaration>,
     estimates: Vec<f64>,
+    filtered: Vec<f64>,
+    declared: Vec<bool>,
 }
 
 impl FaultMonitor {
@@ -197,6 +202,8 @@ impl FaultMonitor {
             last_class: SampleClass::Unavailable,
             declarations: Vec::with_capacity(2 * n),
             estimates: vec![1.0; n],
+            filtered: vec![1.0; n],
+            declared: vec![false; n],
         })
     }
 
@@ -230,26 +237,33 @@ impl FaultMonitor {
             _ => SampleClass::Clear,
         };
         self.last_class = class;
+        let run_gain = previous.map_or(1.0, |p| ((t - p) * 3.0 / self.config.hold_time).min(1.0));
         match class {
             SampleClass::Candidate { rotor, alpha } => match &mut self.run {
-                Some(run) if run.rotor == rotor => {
-                    run.sum += alpha;
-                    run.count += 1;
-                }
-                _ => self.run = Some(Run { rotor, start: t, sum: alpha, count: 1 }),
+                Some(run) if run.rotor == rotor => run.estimate += run_gain * (alpha - run.estimate),
+                _ => self.run = Some(Run { rotor, start: t, estimate: alpha }),
             },
+            SampleClass::Omitted => {
+                if let (Some(run), Outcome::Isolated { rotor, alpha }) = (&mut self.run, self.result.outcome) {
+                    if run.rotor == rotor {
+                        run.estimate += run_gain * (alpha - run.estimate);
+                    }
+                }
+            }
             SampleClass::Clear => self.run = None,
-            SampleClass::Omitted | SampleClass::Unavailable => {}
+            SampleClass::Unavailable => {}
         }
 
-        // Running estimate of the most recently declared rotor (step 4).
-        if let (Some(last), Some(p)) = (self.declarations.last(), previous) {
-            let k = last.rotor;
-            let other_run = self.run.is_some_and(|r| r.rotor != k);
-            let sample = self.model.factors()[k] * self.result.alphas[k];
-            if !other_run && (0.0..=1.0).contains(&sample) {
-                let gain = ((t - p) / self.config.alpha_time_constant).min(1.0);
-                self.estimates[k] += gain * (sample - self.estimates[k]);
+        // Running estimates of the declared rotors (step 4).
+        if let Some(p) = previous {
+            let gain = ((t - p) / self.config.alpha_time_constant).min(1.0);
+            for k in 0..self.declared.len() {
+                let other_run = self.run.is_some_and(|r| r.rotor != k);
+                if self.declared[k] && !other_run {
+                    let sample = self.model.factors()[k] * self.result.alphas[k];
+                    self.filtered[k] += gain * (sample - self.filtered[k]);
+                    self.estimates[k] = self.filtered[k].clamp(0.0, 1.0);
+                }
             }
         }
 
@@ -262,11 +276,13 @@ impl FaultMonitor {
     }
 
     fn declare(&mut self, t: f64, run: Run) -> Result<Declaration, MonitorError> {
-        // The run's candidates all lie in [0, alpha_threshold), so is their mean.
-        let alpha = run.sum / run.count as f64;
+        // Not acted on outside [0, 1] (§4.1): the estimate is clamped.
+        let alpha = run.estimate.clamp(0.0, 1.0);
         self.model.apply(run.rotor, alpha)?;
         let factor = self.model.factors()[run.rotor];
         self.estimates[run.rotor] = factor;
+        self.filtered[run.rotor] = factor;
+        self.declared[run.rotor] = true;
         match self.model.isolator(self.config.isolator) {
             Ok(iso) => self.isolator = Some(iso),
             Err(IsolationError::NotIsolable { reason }) => {
