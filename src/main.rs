@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, CliResult};
+use rotor_ftc_cli::{check, isolate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -21,12 +21,16 @@ enum Command {
     /// Check an airframe's allocation matrix against the paper's assumptions; exit 0
     /// isolable, 1 valid but not isolable, 2 bad input.
     Check(check::CheckArgs),
+    /// Isolate a faulty rotor from the commanded effect and the identified wrench
+    /// (Algorithm 1); exit 0 with the outcome, 2 bad input.
+    Isolate(isolate::IsolateArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
+        Command::Isolate(a) => isolate::run(a),
     };
     match result {
         Ok(code) => code,
