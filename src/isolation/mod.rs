@@ -30,10 +30,13 @@
 //! Ŵ*  (rotor i)  = W̄ − d⊥ − c_i e_i + c_i P e_i
 //! ```
 //!
-//! so one call costs `8n` multiply-adds for `d⊥` and `n²` for the residuals: no
-//! factorisation, no allocation. The residual is evaluated as the norm of the residual
-//! vector, not as the difference `‖d⊥‖² − d⊥_i²/p_i`, which loses half the digits to
-//! cancellation when the residual is small (the right hypothesis with a good wrench).
+//! so one call costs `8n` multiply-adds for `d⊥` and `O(n)` for the residuals, plus `n`
+//! for each hypothesis that explains more than 99.99 % of `‖d⊥‖²` (usually one): no
+//! factorisation, no allocation. The short form `‖d⊥‖² − d⊥_i²/p_i` of the squared
+//! residual is used only when it keeps at least 12 digits; for the hypotheses that explain
+//! nearly all of the deficit (the right one, with a good wrench) it would lose half of
+//! them to cancellation (`1e-8` relative in the residual), and the residual vector
+//! `d⊥ − c_i P e_i` is summed instead.
 //!
 //! ## Outcomes and confidence
 //! `cos φ_k` is the cosine of the angle between the deficit `d⊥` and the direction
@@ -64,6 +67,11 @@ use crate::allocation::{AllocationError, AllocationMatrix};
 /// deficit can point at it (e.g. a rotor reconstructed with `α̂ = 0`). `p_i ∈ [0, 1]` is
 /// unit-free; `1e-12` is a column a million times shorter than a typical one.
 pub const DEAD_LEVERAGE: f64 = 1e-12;
+
+/// The squared residual of a hypothesis is summed from the residual vector (`n` terms)
+/// instead of the short form `‖d⊥‖² − d⊥_i²/p_i` when the short form is at most this
+/// fraction of `‖d⊥‖²`: there the subtraction would lose more than 4 of the 16 digits.
+const EXACT_RESIDUAL_FRACTION: f64 = 1e-4;
 
 /// Why the isolator could not be built or run.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -379,21 +387,26 @@ impl Isolator {
         if commanded.len() != n {
             return Err(IsolationError::CommandedLength { expected: n, got: commanded.len() });
         }
-        if let Some((index, &value)) = commanded.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(IsolationError::NotFinite { input: "commanded", index, value });
-        }
         if let Some((index, &value)) = wrench.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(IsolationError::NotFinite { input: "wrench", index, value });
         }
-        for buf in [&mut out.residuals, &mut out.alphas, &mut out.effect, &mut out.factors, &mut out.deficit] {
-            buf.resize(n, 0.0);
-        }
-
-        // Wrench deficit A W̄ − χ̂, then d⊥ = A⁺ (A W̄ − χ̂) = P (W̄ − Ŵ).
+        // Wrench deficit A W̄ − χ̂ (checking W̄ on the way), then d⊥ = A⁺ (A W̄ − χ̂) = P (W̄ − Ŵ).
         let mut gap = [-wrench[0], -wrench[1], -wrench[2], -wrench[3]];
-        for (col, &w) in self.columns.iter().zip(commanded) {
-            for k in 0..4 {
-                gap[k] += col[k] * w;
+        let (mut w_norm2, mut w_max) = (0.0, 0.0f64);
+        for (index, (col, &w)) in self.columns.iter().zip(commanded).enumerate() {
+            if !w.is_finite() {
+                return Err(IsolationError::NotFinite { input: "commanded", index, value: w });
+            }
+            gap[0] += col[0] * w;
+            gap[1] += col[1] * w;
+            gap[2] += col[2] * w;
+            gap[3] += col[3] * w;
+            w_norm2 += w * w;
+            w_max = w_max.max(w.abs());
+        }
+        if out.residuals.len() != n {
+            for buf in [&mut out.residuals, &mut out.alphas, &mut out.effect, &mut out.factors, &mut out.deficit] {
+                buf.resize(n, 0.0);
             }
         }
         let mut deficit2 = 0.0;
@@ -404,40 +417,39 @@ impl Isolator {
         let deficit_norm = deficit2.sqrt();
         out.deficit_norm = deficit_norm;
 
-        // The n hypotheses (eq. 30): lost effect c_i = d⊥_i / p_i, residual ‖d⊥ − c_i P e_i‖.
-        let (mut best, mut runner_up) = (0usize, usize::MAX);
+        // The n hypotheses (eq. 30): lost effect c_i = d⊥_i / p_i, squared residual
+        // ‖d⊥ − c_i P e_i‖² = ‖d⊥‖² − d⊥_i c_i. The short form cancels when hypothesis i
+        // explains nearly all of the deficit: there the residual vector is summed instead.
+        let (mut best, mut best_r2, mut runner_up, mut runner_up_r2) = (0, f64::INFINITY, 0, f64::INFINITY);
         for i in 0..n {
-            let lost = self.lost_effect(i, commanded[i], &out.deficit);
-            let (residual, alpha) = match lost {
-                None => (deficit_norm, 1.0),
-                Some(c) => {
+            let (w, p, d) = (commanded[i], self.leverage[i], out.deficit[i]);
+            let (r2, alpha) = if lost_is_defined(w, p) {
+                let c = d / p;
+                let mut r2 = deficit2 - d * c;
+                if r2 <= EXACT_RESIDUAL_FRACTION * deficit2 {
                     let p_row = &self.projector[i * n..(i + 1) * n];
-                    let r2: f64 = out.deficit.iter().zip(p_row).map(|(d, p)| (d - c * p) * (d - c * p)).sum();
-                    (r2.sqrt(), 1.0 - c / commanded[i])
+                    r2 = out.deficit.iter().zip(p_row).map(|(d, p)| (d - c * p) * (d - c * p)).sum();
                 }
+                (r2, 1.0 - c / w)
+            } else {
+                (deficit2, 1.0)
             };
-            out.residuals[i] = residual;
+            out.residuals[i] = r2.sqrt();
             out.alphas[i] = alpha;
-            if i > 0 {
-                if residual < out.residuals[best] {
-                    runner_up = best;
-                    best = i;
-                } else if runner_up == usize::MAX || residual < out.residuals[runner_up] {
-                    runner_up = i;
-                }
+            if r2 < best_r2 {
+                (runner_up, runner_up_r2) = (best, best_r2);
+                (best, best_r2) = (i, r2);
+            } else if r2 < runner_up_r2 {
+                (runner_up, runner_up_r2) = (i, r2);
             }
         }
-        if runner_up == usize::MAX {
+        if !runner_up_r2.is_finite() {
             // n = 1 cannot happen (rank 4 needs n ≥ 4); keep the output well defined anyway.
-            runner_up = best;
+            (runner_up, runner_up_r2) = (best, best_r2);
         }
         out.best = best;
         out.runner_up = runner_up;
-        out.confidence = if deficit2 > 0.0 {
-            ((out.residuals[runner_up].powi(2) - out.residuals[best].powi(2)) / deficit2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        out.confidence = if deficit2 > 0.0 { ((runner_up_r2 - best_r2) / deficit2).clamp(0.0, 1.0) } else { 0.0 };
 
         // Ŵ* = Ŵ + N ν* = W̄ − d⊥ − c e_i + c P e_i (eq. 33) and Λ̂ = Ŵ* / W̄.
         let c = self.lost_effect(best, commanded[best], &out.deficit).unwrap_or(0.0);
@@ -455,9 +467,7 @@ impl Isolator {
             out.factors[best] = out.alphas[best];
         }
 
-        let w_norm = commanded.iter().map(|w| w * w).sum::<f64>().sqrt();
-        let w_max = commanded.iter().fold(0.0f64, |m, w| m.max(w.abs()));
-        out.outcome = if deficit_norm <= self.settings.healthy_tolerance * w_norm {
+        out.outcome = if deficit_norm <= self.settings.healthy_tolerance * w_norm2.sqrt() {
             Outcome::Healthy
         } else if out.confidence <= self.settings.ambiguity_tolerance {
             let (a, b) = if best < runner_up { (best, runner_up) } else { (runner_up, best) };
