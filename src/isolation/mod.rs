@@ -614,6 +614,10 @@ mod tests {
             assert!((r.effect[k] - expect).abs() < 1e-9 * 1.5e5);
         }
         assert!((out.confidence - iso.separation(0)).abs() < 1e-9);
+        // The right hypothesis fits exactly: its residual is summed from the residual
+        // vector; the short form ‖d⊥‖² − d⊥_i²/p_i would leave about √ε ‖d⊥‖ ≈ 1e-8 ‖d⊥‖.
+        assert!(out.residuals[0] <= 1e-12 * out.deficit_norm, "{} vs {}", out.residuals[0], out.deficit_norm);
+        assert!(out.residuals[1] > 0.1 * out.deficit_norm);
     }
 
     #[test]
