@@ -54,6 +54,26 @@
 //! equally well, as they always do for a parallel pair of columns. See [`Outcome`] for the
 //! decision.
 
+//!
+//! ## Example
+//! ```
+//! use rotor_ftc::airframe::presets;
+//! use rotor_ftc::isolation::{Isolator, Outcome};
+//!
+//! let a = presets::paper_hexarotor().allocation_matrix();
+//! let isolator = Isolator::new(&a)?;            // factorises A once
+//! let mut out = isolator.new_result();          // preallocated buffers
+//! let commanded = [1.5e5; 6];                   // W̄ (rad²/s²)
+//! let mut actual = commanded;
+//! actual[2] *= 0.4;                             // rotor 3 keeps 40 %
+//! let wrench = a.wrench(&actual);               // χ̂, here exact
+//! isolator.isolate(&commanded, &wrench, &mut out)?; // no allocation
+//! let Outcome::Isolated { rotor, alpha } = out.outcome else { panic!("{:?}", out.outcome) };
+//! assert_eq!(rotor, 2);
+//! assert!((alpha - 0.4).abs() < 1e-9);
+//! # Ok::<(), rotor_ftc::isolation::IsolationError>(())
+//! ```
+
 pub mod monitor;
 pub mod reconstruction;
 
