@@ -650,6 +650,48 @@ mod tests {
         assert_eq!(out.outcome, Outcome::Healthy);
     }
 
+    /// n = 4 (a quadrotor, A invertible, N empty) goes through the same code: P = I, the
+    /// fault directions are orthogonal (separation 1) and both isolators recover the fault.
+    #[test]
+    fn quadrotor_without_redundancy_is_isolated() {
+        let (kt, kd, r) = (6.5e-5, 1.7e-6, 0.3);
+        let a = AllocationMatrix::from_columns([
+            [-kt * r, kt * r, kd, kt],
+            [kt * r, kt * r, -kd, kt],
+            [kt * r, -kt * r, kd, kt],
+            [-kt * r, -kt * r, -kd, kt],
+        ]);
+        let iso = Isolator::new(&a).unwrap();
+        for i in 0..4 {
+            assert!((iso.leverage(i) - 1.0).abs() < 1e-12);
+            assert!((iso.separation(i) - 1.0).abs() < 1e-12);
+        }
+        let w = [1.4e5, 1.5e5, 1.6e5, 1.5e5];
+        let chi = faulty_wrench(&a, &w, 3, 0.25);
+        let mut out = iso.new_result();
+        iso.isolate(&w, &chi, &mut out).unwrap();
+        assert_eq!(out.isolated().map(|(r, _)| r), Some(3));
+        assert!((out.alphas[3] - 0.25).abs() < 1e-9);
+        let reference = isolate_reference(&a, &w, &chi).unwrap();
+        assert_eq!(reference.rotor, 3);
+        assert!((reference.alpha - 0.25).abs() < 1e-9);
+        assert!(reference.nu.is_empty());
+    }
+
+    #[test]
+    fn rank_deficient_matrix_and_bad_settings_are_refused() {
+        // Every rotor on the x axis: no roll torque, rank 3.
+        let a =
+            AllocationMatrix::from_columns((0..6).map(|k| [0.0, 0.1 * (k as f64 - 2.5), 0.01 * (-1f64).powi(k), 1.0]));
+        assert_eq!(Isolator::new(&a).unwrap_err(), IsolationError::NotSurjective { rank: 3 });
+        let hex = presets::paper_hexarotor().allocation_matrix();
+        let bad = IsolatorSettings { min_command_ratio: 1.5, ..Default::default() };
+        assert_eq!(
+            Isolator::with_settings(&hex, bad).unwrap_err().to_string(),
+            "isolator setting `min_command_ratio` is 1.5, expected a number in [0, 1)"
+        );
+    }
+
     #[test]
     fn bad_inputs_are_errors() {
         let a = presets::paper_hexarotor().allocation_matrix();
