@@ -1,6 +1,7 @@
 //! Property tests of Theorem 1 and of the closed-form isolator against the literal
 //! Algorithm 1 (`isolate_reference`). Proofs: `proofs/isolation_fast_equals_reference.md`,
 //! `proofs/isolation_error_bound.md`, `proofs/isolation_sequential_faults.md`.
+#![allow(clippy::needless_range_loop)] // rotor indices as in the paper
 
 use proptest::prelude::*;
 use rotor_ftc::airframe::presets;
@@ -279,7 +280,7 @@ fn dead_rotor_and_further_isolability() {
     assert!(model.further_fault_isolable());
     let iso = model.isolator(Default::default()).unwrap();
     assert!(iso.leverage(2) < 1e-12);
-    let mut truth = vec![1.0; 8];
+    let mut truth = [1.0; 8];
     truth[2] = 0.0;
     truth[5] = 0.5;
     let chi = a.wrench(&(0..8).map(|k| truth[k] * w[k]).collect::<Vec<_>>());

@@ -103,6 +103,7 @@ fn to_json(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) -> se
     })
 }
 
+#[allow(clippy::needless_range_loop)] // one row per rotor index k across five vectors
 fn print_table(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) {
     println!("airframe   {name} ({} rotors)", commanded.len());
     let verdict = match out.outcome {

@@ -402,6 +402,7 @@ impl Isolator {
     /// Algorithm 1 (eqs. 16, 29–33) in closed form: `commanded` is `W̄` (after
     /// saturation), `wrench` is `χ̂ = [τx, τy, τz, T]`. Writes into `out`, which should
     /// come from [`Isolator::new_result`] (it is resized otherwise, which allocates once).
+    #[allow(clippy::needless_range_loop)] // the loops run over the paper's rotor index i
     pub fn isolate(&self, commanded: &[f64], wrench: &[f64; 4], out: &mut Isolation) -> Result<(), IsolationError> {
         let n = self.rotor_count();
         if commanded.len() != n {
@@ -537,6 +538,7 @@ pub struct ReferenceIsolation {
 /// faer's SVD pseudo-inverse, its residual, the argmin (eq. 31), `Ŵ* = Ŵ + Nν*` (eq. 33)
 /// and `Λ̂`. Allocates and factorises `n + 1` times: for tests and for the CLI's
 /// cross-check, not for the loop.
+#[allow(clippy::needless_range_loop)] // the loops run over the paper's rotor index i
 pub fn isolate_reference(
     a: &AllocationMatrix,
     commanded: &[f64],
