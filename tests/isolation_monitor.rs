@@ -150,6 +150,9 @@ fn total_failure_is_declared_with_factor_near_zero() {
     let (monitor, declared) = run(presets::paper_hexarotor().allocation_matrix(), 5, 8.0, &[(2.0, 4, 0.0)]);
     assert_eq!(declared.len(), 1, "{declared:?}");
     assert_eq!(declared[0].rotor, 4);
+    // Declared on time although the settled α̂ hovers around 0 (omitted samples with
+    // α̂ < 0 support the run).
+    assert!(declared[0].time >= 2.3 && declared[0].time < 2.35, "{:?}", declared[0]);
     assert!(declared[0].alpha >= 0.0 && declared[0].alpha < 0.12, "{:?}", declared[0]);
     assert!(monitor.alpha_estimates()[4] < 0.04, "{:?}", monitor.alpha_estimates());
     // After a dead rotor the hexarotor's five living rotors still isolate a further fault.
@@ -208,4 +211,55 @@ fn config_is_validated() {
         let err = FaultMonitor::new(&a, config).unwrap_err();
         assert!(matches!(err, MonitorError::InvalidConfig { name, .. } if name == field), "{err}");
     }
+}
+
+/// Deterministic: a run started by candidates (α̂ = 0.3) and continued by samples with
+/// α̂ = −0.01 (omitted: not physical) is declared when the hold time is over; the
+/// omitted samples never start a run on their own.
+#[test]
+fn negative_alpha_samples_support_but_do_not_start_a_run() {
+    let a = presets::paper_hexarotor().allocation_matrix();
+    let w = vec![1.5e5; 6];
+    let wrench_with = |alpha: f64| {
+        let mut actual = w.clone();
+        actual[1] *= alpha;
+        a.wrench(&actual)
+    };
+    // Only omitted samples: nothing happens.
+    let mut m = FaultMonitor::new(&a, MonitorConfig::default()).unwrap();
+    for s in 0..1000 {
+        assert!(m.update(s as f64 * DT, &wrench_with(-0.01), &w).unwrap().is_none());
+    }
+    // Ten candidates, then omitted samples only.
+    let mut m = FaultMonitor::new(&a, MonitorConfig::default()).unwrap();
+    let mut declared = None;
+    for s in 0..1000 {
+        let alpha = if s < 10 { 0.3 } else { -0.01 };
+        if let Some(d) = m.update(s as f64 * DT, &wrench_with(alpha), &w).unwrap() {
+            declared = Some(d);
+            break;
+        }
+    }
+    let d = declared.expect("declared");
+    assert_eq!(d.rotor, 1);
+    assert!((d.time - 0.3).abs() < 1.5 * DT, "{d:?}");
+    // The run's low-pass (gain dt·3/hold_time = 0.01 per sample) starts at 0.3 and is
+    // pulled towards −0.01 by the ~291 omitted samples up to t = 0.3 s.
+    let expect = -0.01 + 0.31 * 0.99f64.powi(291);
+    assert!((d.alpha - expect).abs() < 2e-3, "{} vs {expect}", d.alpha);
+
+    // A run whose low-passed α̂ ends below 0 is declared with the factor clamped to 0
+    // (§4.1: the negative value is not acted on).
+    let mut m = FaultMonitor::new(&a, MonitorConfig::default()).unwrap();
+    let mut declared = None;
+    for s in 0..1000 {
+        let alpha = if s == 0 { 0.0 } else { -0.2 };
+        if let Some(d) = m.update(s as f64 * DT, &wrench_with(alpha), &w).unwrap() {
+            declared = Some(d);
+            break;
+        }
+    }
+    let d = declared.expect("declared");
+    assert_eq!((d.rotor, d.alpha, d.factor), (1, 0.0, 0.0));
+    assert_eq!(m.model().factors()[1], 0.0);
 }

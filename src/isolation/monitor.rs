@@ -13,8 +13,9 @@
 //!      identifiable): the evidence is reset.
 //! 2. A *run* starts at the first candidate for rotor `i` and continues while the samples
 //!    are candidates for `i` or omitted; a candidate for another rotor restarts it.
-//! 3. A fault of rotor `i` is **declared** at the first candidate sample with
-//!    `t − t_start ≥ hold_time`. Its relative factor is the run's estimate: a first-order
+//! 3. A fault of rotor `i` is **declared** at the first sample with `t − t_start ≥
+//!    hold_time` that supports the run: a candidate for `i`, or an omitted sample for `i`
+//!    with `α̂ < 0` (more than all of it lost: a total failure with noise). Its relative factor is the run's estimate: a first-order
 //!    low-pass with time constant `hold_time / 3` of the `α̂` of every sample of the run
 //!    whose best rotor is `i` (omitted ones included, so that a total failure, whose
 //!    samples scatter around 0, is not biased upwards; the start of the window, where the
@@ -238,6 +239,7 @@ impl FaultMonitor {
         };
         self.last_class = class;
         let run_gain = previous.map_or(1.0, |p| ((t - p) * 3.0 / self.config.hold_time).min(1.0));
+        let mut supports_run = matches!(class, SampleClass::Candidate { .. });
         match class {
             SampleClass::Candidate { rotor, alpha } => match &mut self.run {
                 Some(run) if run.rotor == rotor => run.estimate += run_gain * (alpha - run.estimate),
@@ -247,6 +249,7 @@ impl FaultMonitor {
                 if let (Some(run), Outcome::Isolated { rotor, alpha }) = (&mut self.run, self.result.outcome) {
                     if run.rotor == rotor {
                         run.estimate += run_gain * (alpha - run.estimate);
+                        supports_run = alpha < 0.0;
                     }
                 }
             }
@@ -267,10 +270,8 @@ impl FaultMonitor {
             }
         }
 
-        match (class, self.run) {
-            (SampleClass::Candidate { .. }, Some(run)) if t - run.start >= self.config.hold_time => {
-                self.declare(t, run).map(Some)
-            }
+        match self.run {
+            Some(run) if supports_run && t - run.start >= self.config.hold_time => self.declare(t, run).map(Some),
             _ => Ok(None),
         }
     }
