@@ -278,7 +278,8 @@ impl Isolation {
 
 /// Everything Algorithm 1 needs that depends on `A` alone, for the closed form of the
 /// module docs. Building it factorises `A` once (faer SVD); [`Isolator::isolate`] then
-/// costs `O(n²)` with no factorisation and no allocation.
+/// costs `O(n)` (plus `O(n)` per hypothesis that fits almost exactly, `O(n²)` at worst)
+/// with no factorisation and no allocation.
 #[derive(Debug, Clone)]
 pub struct Isolator {
     matrix: AllocationMatrix,
