@@ -51,6 +51,25 @@ pub fn from_table(table: &Table, origin: &str) -> Result<Airframe, AirframeError
         Some(Value::String(s)) => s.clone(),
         Some(v) => return Err(ctx.err("`name`".into(), "a string", v)),
     };
+    // Top-level defaults are checked where they are written, so that a bad default is
+    // reported as `thrust_coefficient`, not as a field of the first rotor using it.
+    let mut defaults = [None; 4];
+    for (k, key) in DEFAULT_KEYS.iter().enumerate() {
+        if let Some(v) = table.get(*key) {
+            let x = ctx.number(v, format!("`{key}`"), unit(key))?;
+            check_range(key, x).map_err(|e| AirframeError::field(origin, format!("`{key}`"), e))?;
+            defaults[k] = Some(x);
+        }
+    }
+    if let (Some(lo), Some(hi)) = (defaults[2], defaults[3]) {
+        if hi <= lo {
+            return Err(AirframeError::field(
+                origin,
+                "`max_speed`",
+                format!("a speed above min_speed = {lo} rad/s, got {hi}"),
+            ));
+        }
+    }
     let mass = table.get("mass").map(|v| ctx.number(v, "`mass`".into(), "the mass in kg")).transpose()?;
     let inertia = table.get("inertia").map(|v| ctx.inertia(v)).transpose()?;
     let rotors_v = match table.get("rotor") {
@@ -142,6 +161,22 @@ pub fn to_toml_string(airframe: &Airframe) -> String {
         );
     }
     s
+}
+
+/// The keys that may be given at the top level as defaults for every rotor.
+const DEFAULT_KEYS: [&str; 4] = ["thrust_coefficient", "torque_coefficient", "min_speed", "max_speed"];
+
+/// The range of a rotor coefficient or speed limit (the same rule as [`Airframe::new`]).
+fn check_range(key: &str, x: f64) -> Result<(), String> {
+    let ok = match key {
+        "thrust_coefficient" | "max_speed" => x > 0.0,
+        _ => x >= 0.0,
+    };
+    if ok {
+        return Ok(());
+    }
+    let bound = if matches!(key, "thrust_coefficient" | "max_speed") { "> 0" } else { ">= 0" };
+    Err(format!("a finite number {bound} ({}), got {x}", unit(key)))
 }
 
 fn unit(key: &str) -> &'static str {

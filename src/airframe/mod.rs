@@ -206,6 +206,15 @@ impl Airframe {
                 ));
             }
         }
+        for (i, r) in rotors.iter().enumerate() {
+            // Finite inputs can still overflow in r × a (|r| near 1e308 m).
+            if !r.allocation_column().iter().all(|x| x.is_finite()) {
+                return Err(err(
+                    rotor_field(i, "position"),
+                    "a position whose torque k_t r x a is a finite number (a real airframe size)".into(),
+                ));
+            }
+        }
         for i in 0..rotors.len() {
             for j in i + 1..rotors.len() {
                 if (rotors[i].position - rotors[j].position).norm() < SAME_POSITION_TOLERANCE_M {
@@ -277,6 +286,12 @@ impl Airframe {
         let path = std::path::Path::new(name_or_path);
         if !path.exists() {
             return Err(AirframeError::Unknown { name: name_or_path.to_string(), presets: presets::NAMES.join(", ") });
+        }
+        if path.is_dir() {
+            return Err(AirframeError::Io {
+                origin: name_or_path.to_string(),
+                message: "expected an airframe file (.toml or PX4 parameters), got a directory".into(),
+            });
         }
         let text = std::fs::read_to_string(path)
             .map_err(|e| AirframeError::Io { origin: name_or_path.to_string(), message: e.to_string() })?;

@@ -1,26 +1,49 @@
 //! The assumption checker: the conditions of §3.2.1 on an allocation matrix `A`,
 //! each with a margin that says how close it is to failing.
 //!
-//! | condition | paper | here |
-//! |---|---|---|
-//! | rotor count | Assumption 3 (`n ≥ 6`) | reported; `n ≥ 4` is what the proof needs (`proofs/least_rotor_count.md`) |
-//! | surjective | Assumption 4, eq. (13) | `rank(A) = 4` |
-//! | pairwise independent | eq. (14) | every two columns span a plane |
-//! | row deletion | eq. (18) | every `(n−2)`-row submatrix of `N` has rank `n − 4` |
+//! | condition | paper | here | margin |
+//! |---|---|---|---|
+//! | rotor count | Assumption 3 (`n ≥ 6`) | reported; `n ≥ 4` is what the proof needs (`proofs/least_rotor_count.md`) | — |
+//! | surjective | Assumption 4, eq. (13) | `rank(A) = 4` | `σ₄(DA)/σ₁(DA)` |
+//! | pairwise independent | eq. (14) | every two columns span a plane | `min sin θ_ij` |
+//! | row deletion | eq. (18) | every `(n−2)`-row submatrix of `N` has rank `n − 4` | `min σ_min(N_sub)` |
 //!
 //! **Isolable** (a fault on any one rotor is uniquely isolable from an exact wrench,
-//! Theorem 1) holds exactly when `rank(A) = 4` and no two columns are parallel
-//! (`proofs/theorem1_isolability.md`); with `rank(A) = 4`, (14) ⇔ (18)
-//! (`proofs/pairwise_rank_iff_row_deletion.md`).
+//! Theorem 1) holds exactly when `rank(A) = 4` and every two columns are linearly
+//! independent, eq. (14) (`proofs/theorem1_isolability.md`); with `rank(A) = 4`,
+//! (14) ⇔ (18) (`proofs/pairwise_rank_iff_row_deletion.md`).
 //!
-//! All decisions are made on the row-equilibrated `D A` (see [`crate::allocation`]).
+//! ## Numerics: one tolerance, three scale-free margins
+//! All three margins are pure numbers in `[0, 1]`, computed on the row-equilibrated
+//! `D A` (see [`crate::allocation`]), invariant under scaling any row of `A` by a
+//! non-zero factor (`proofs/row_equilibration.md`), and a condition fails exactly when
+//! its margin is `≤` [`RANK_TOLERANCE`]:
+//!
+//! * **rank**: `σ₄(DA)/σ₁(DA)`, the relative 2-norm distance of `D A` to the matrices
+//!   of rank ≤ 3.
+//! * **pairwise**: for unit columns `u, v` of `D A`, `sin θ = ½‖u − v‖‖u + v‖` (exact
+//!   identity: `‖u ∓ v‖ = 2 sin(θ/2), 2 cos(θ/2)`), accurate to a few `ε` absolute with
+//!   no cancellation; `sin θ` is the relative distance of one column to the line of the
+//!   other. A column of `D A` of norm `≤ RANK_TOLERANCE · σ₁(DA)` is a zero column
+//!   (sin θ = 0 with every other column).
+//! * **row deletion**: with `N` an orthonormal null basis and `Q` an orthonormal basis
+//!   of the row space (`[Q N]` orthogonal), deleting rows `i, j` of `N` leaves
+//!   `σ_min(N_sub)² = 1 − σ_max(N_{ij})² = σ_min(Q_{ij})²`, `Q_{ij}` the two rows
+//!   `i, j` of `Q` (a 2×4 matrix). So the margin is the smallest singular value of a
+//!   4×2 matrix, computed by Gram–Schmidt with reorthogonalisation and the
+//!   cancellation-free 2×2 formula: accurate to a few `ε/ρ` absolute (`ρ` the rank
+//!   margin, which bounds how well the row space itself is determined), instead of
+//!   `√ε` for `√(1 − λ_max)` of a Gram matrix. Since `Q_{ij}ᵀ = S⁻¹Uᵀ [da_i da_j]`,
+//!   this margin vanishes exactly when columns `i, j` are dependent, and it is the same
+//!   for every invertible change of wrench coordinates, not only row scalings.
 
 use serde::Serialize;
 
 use super::{AllocationError, AllocationMatrix, RANK_TOLERANCE};
 
-/// How close each condition is to failing; each margin is scale-free and is `0`
-/// exactly when the condition fails.
+/// How close each condition is to failing; each margin is a pure number in `[0, 1]`,
+/// invariant under row scaling of `A`, and the condition fails when it is `≤`
+/// [`RANK_TOLERANCE`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Margins {
     /// `σ₄(DA)/σ₁(DA)`: distance to rank loss (0 when `n < 4`).
@@ -31,7 +54,7 @@ pub struct Margins {
     /// The 1-based pair `[i, j]` attaining [`Margins::pairwise`].
     pub pairwise_worst: Option<[usize; 2]>,
     /// The smallest singular value over the `(n−2)`-row submatrices of the orthonormal
-    /// null-space basis `N` (1 when there is nothing to delete, `n ≤ 4`; 0 when `A` is
+    /// null-space basis `N` (1 when there is nothing to delete, `n = 4`; 0 when `A` is
     /// not surjective, since then `N` does not have `n − 4` columns).
     pub row_deletion: f64,
     /// The 1-based pair of deleted rows attaining [`Margins::row_deletion`].
@@ -50,12 +73,14 @@ pub struct AssumptionReport {
     /// Eq. (14): every pair of columns has rank 2 (no zero column, no parallel pair).
     pub pairwise_independent: bool,
     /// Eq. (18): every `(n−2)`-row submatrix of `N` has full column rank `n − 4`
-    /// (needs `rank(A) = 4`; vacuous for `n ≤ 4`).
+    /// (needs `rank(A) = 4`; vacuous for `n = 4`).
     pub row_deletion_full_rank: bool,
     /// `n > 4`: some actuator effect is redundant.
     pub redundant: bool,
     /// Assumption 3 as printed: `n ≥ 6`.
     pub paper_rotor_count: bool,
+    /// What the proof of Theorem 1 needs: `n ≥ 4` (`proofs/least_rotor_count.md`).
+    pub proof_rotor_count: bool,
     /// Theorem 1's conclusion: surjective and pairwise independent.
     pub isolable: bool,
     /// 1-based pairs `[i, j]`, `i < j`, whose columns are parallel (or one is zero).
@@ -64,41 +89,89 @@ pub struct AssumptionReport {
     pub zero_columns: Vec<usize>,
     /// 1-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails).
     pub rank_deficient_row_deletions: Vec<[usize; 2]>,
+    /// The tolerance every decision used ([`RANK_TOLERANCE`]).
+    pub tolerance: f64,
     /// How close each condition is to failing.
     pub margins: Margins,
 }
 
-/// Check Assumptions 3–5 (eqs. 13, 14, 18) on `A`.
+/// `sin θ` between two non-zero vectors, without cancellation: with `u, v`
+/// normalised, `‖u − v‖ = 2 sin(θ/2)` and `‖u + v‖ = 2 cos(θ/2)`, so
+/// `sin θ = ½ ‖u − v‖ ‖u + v‖`. Returns 0 if either vector is zero.
+pub fn sine_between(u: &[f64; 4], v: &[f64; 4]) -> f64 {
+    let (nu, nv) = (norm4(u), norm4(v));
+    if nu == 0.0 || nv == 0.0 {
+        return 0.0;
+    }
+    let (mut dm, mut dp) = (0.0, 0.0);
+    for r in 0..4 {
+        let (x, y) = (u[r] / nu, v[r] / nv);
+        dm += (x - y).powi(2);
+        dp += (x + y).powi(2);
+    }
+    (0.5 * (dm * dp).sqrt()).min(1.0)
+}
+
+/// The smallest singular value of the 4×2 matrix `[u v]`, accurate to a few `ε·‖[u v]‖`
+/// absolute: QR by Gram–Schmidt with one reorthogonalisation (larger column first),
+/// then `σ_min = r₁₁ r₂₂ / σ_max` of the triangular factor, with `σ_max` from the
+/// cancellation-free formula `½(‖(r₁₁+r₂₂, r₁₂)‖ + ‖(r₁₁−r₂₂, r₁₂)‖)`.
+pub fn smallest_singular_value_of_pair(u: &[f64; 4], v: &[f64; 4]) -> f64 {
+    let (u, v) = if norm4(u) >= norm4(v) { (u, v) } else { (v, u) };
+    let r11 = norm4(u);
+    if r11 == 0.0 {
+        return 0.0;
+    }
+    let q = u.map(|x| x / r11);
+    let mut w = *v;
+    let mut r12 = 0.0;
+    for _ in 0..2 {
+        let c = dot4(&q, &w);
+        r12 += c;
+        for k in 0..4 {
+            w[k] -= c * q[k];
+        }
+    }
+    let r22 = norm4(&w);
+    let smax = 0.5 * ((r11 + r22).hypot(r12) + (r11 - r22).hypot(r12));
+    if smax == 0.0 {
+        return 0.0;
+    }
+    r11 * r22 / smax
+}
+
+fn dot4(u: &[f64; 4], v: &[f64; 4]) -> f64 {
+    u.iter().zip(v).map(|(x, y)| x * y).sum()
+}
+
+fn norm4(u: &[f64; 4]) -> f64 {
+    let m = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if m == 0.0 {
+        return 0.0;
+    }
+    m * u.iter().map(|x| (x / m).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Check Assumptions 3–5 (eqs. 13, 14, 18) on `A`; see the module docs for the margins.
 pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> {
     let n = a.rotor_count();
     let f = a.factorize()?;
     let rank = f.rank();
     let sv = f.equilibrated_singular_values();
     let surjective = rank == 4;
-    let rank_margin = if sv.len() == 4 && sv[0] > 0.0 { sv[3] / sv[0] } else { 0.0 };
+    let sigma1 = sv.first().copied().unwrap_or(0.0);
+    let rank_margin = if sv.len() == 4 && sigma1 > 0.0 { sv[3] / sigma1 } else { 0.0 };
 
-    // Pairwise: columns of D A, normalised; sin θ = sqrt(1 − cos²θ).
+    // Eq. (14) on the columns of D A.
     let da = a.equilibrated();
-    let norms: Vec<f64> = (0..n).map(|c| (0..4).map(|r| da[(r, c)].powi(2)).sum::<f64>().sqrt()).collect();
-    let largest = norms.iter().cloned().fold(0.0, f64::max);
-    let zero_columns: Vec<usize> = (0..n).filter(|&c| norms[c] <= RANK_TOLERANCE * largest).map(|c| c + 1).collect();
+    let col = |c: usize| [da[(0, c)], da[(1, c)], da[(2, c)], da[(3, c)]];
+    let is_zero: Vec<bool> = (0..n).map(|c| norm4(&col(c)) <= RANK_TOLERANCE * sigma1).collect();
+    let zero_columns: Vec<usize> = (0..n).filter(|&c| is_zero[c]).map(|c| c + 1).collect();
     let mut parallel_pairs = Vec::new();
     let (mut pairwise, mut pairwise_worst) = (1.0f64, None);
     for i in 0..n {
         for j in i + 1..n {
-            let sin = if norms[i] <= RANK_TOLERANCE * largest || norms[j] <= RANK_TOLERANCE * largest {
-                0.0
-            } else {
-                // For unit u, v: |u − v| = 2 sin(θ/2), |u + v| = 2 cos(θ/2), so
-                // sin θ = |u − v| |u + v| / 2, free of the cancellation in 1 − cos²θ.
-                let (mut dm, mut dp) = (0.0, 0.0);
-                for r in 0..4 {
-                    let (u, v) = (da[(r, i)] / norms[i], da[(r, j)] / norms[j]);
-                    dm += (u - v).powi(2);
-                    dp += (u + v).powi(2);
-                }
-                0.5 * (dm * dp).sqrt()
-            };
+            let sin = if is_zero[i] || is_zero[j] { 0.0 } else { sine_between(&col(i), &col(j)) };
             if sin <= RANK_TOLERANCE {
                 parallel_pairs.push([i + 1, j + 1]);
             }
@@ -110,22 +183,19 @@ pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> 
     }
     let pairwise_independent = parallel_pairs.is_empty();
 
-    // Row deletion, eq. (18): N orthonormal, so the squared singular values of N with
-    // rows i, j deleted are 1 − λ(N_ijᵀ N_ij) with N_ij the 2 deleted rows: the
-    // smallest is 1 − λ_max of the 2×2 Gram matrix N_ij N_ijᵀ.
+    // Eq. (18): σ_min(N without rows i, j) = σ_min(rows i, j of Q), see the module docs.
     let mut rank_deficient_row_deletions = Vec::new();
-    let (mut row_deletion, mut row_deletion_worst) = (if n <= 4 { 1.0 } else { 0.0 }, None);
-    if surjective && n > 4 {
+    let (mut row_deletion, mut row_deletion_worst) = (0.0, None);
+    if surjective && n == 4 {
+        row_deletion = 1.0; // N is empty: nothing to delete, (18) holds vacuously.
+    } else if surjective {
         row_deletion = f64::INFINITY;
-        let nb = f.null_basis();
-        let dot = |p: usize, q: usize| (0..nb.ncols()).map(|k| nb[(p, k)] * nb[(q, k)]).sum::<f64>();
+        let q = f.row_space_basis();
+        let qrow = |p: usize| [q[(p, 0)], q[(p, 1)], q[(p, 2)], q[(p, 3)]];
         for i in 0..n {
             for j in i + 1..n {
-                let (gii, gjj, gij) = (dot(i, i), dot(j, j), dot(i, j));
-                let mean = 0.5 * (gii + gjj);
-                let lmax = mean + (0.25 * (gii - gjj).powi(2) + gij * gij).sqrt();
-                let smin = (1.0 - lmax).max(0.0).sqrt();
-                if smin <= RANK_TOLERANCE.sqrt() {
+                let smin = smallest_singular_value_of_pair(&qrow(i), &qrow(j)).min(1.0);
+                if smin <= RANK_TOLERANCE {
                     rank_deficient_row_deletions.push([i + 1, j + 1]);
                 }
                 if smin < row_deletion {
@@ -144,10 +214,12 @@ pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> 
         row_deletion_full_rank,
         redundant: n > 4,
         paper_rotor_count: n >= 6,
+        proof_rotor_count: n >= 4,
         isolable: surjective && pairwise_independent,
         parallel_pairs,
         zero_columns,
         rank_deficient_row_deletions,
+        tolerance: RANK_TOLERANCE,
         margins: Margins { rank: rank_margin, pairwise, pairwise_worst, row_deletion, row_deletion_worst },
     })
 }
@@ -167,5 +239,40 @@ mod tests {
         assert!(printed.surjective && !printed.isolable);
         assert_eq!(printed.parallel_pairs, vec![[6, 8]]);
         assert_eq!(printed.rank_deficient_row_deletions, vec![[6, 8]]);
+    }
+
+    /// Known values: orthogonal unit vectors (sin 1, σ_min 1), a 45° pair, parallel
+    /// and antiparallel pairs, a zero vector.
+    #[test]
+    fn pair_measures_on_known_cases() {
+        let e1 = [1.0, 0.0, 0.0, 0.0];
+        let e2 = [0.0, 1.0, 0.0, 0.0];
+        let d = [1.0, 1.0, 0.0, 0.0];
+        assert!((sine_between(&e1, &e2) - 1.0).abs() < 1e-15);
+        assert!((sine_between(&e1, &d) - 0.5f64.sqrt()).abs() < 1e-15);
+        assert_eq!(sine_between(&e1, &[-3.0, 0.0, 0.0, 0.0]), 0.0);
+        assert_eq!(sine_between(&e1, &[0.0; 4]), 0.0);
+        assert!((smallest_singular_value_of_pair(&e1, &e2) - 1.0).abs() < 1e-15);
+        // [e1, e1 + e2] = [[1, 1], [0, 1]]: σ_min = (√5 − 1)/2.
+        let s = smallest_singular_value_of_pair(&e1, &d);
+        assert!((s - (5f64.sqrt() - 1.0) / 2.0).abs() < 1e-15, "{s}");
+        assert_eq!(smallest_singular_value_of_pair(&e1, &[2.0, 0.0, 0.0, 0.0]), 0.0);
+        assert_eq!(smallest_singular_value_of_pair(&[0.0; 4], &e2), 0.0);
+    }
+
+    /// Nearly parallel at angle δ: sin δ to full relative precision where 1 − cos²
+    /// would return 0 (δ² < ε).
+    #[test]
+    fn pair_measures_are_accurate_near_parallel() {
+        for delta in [1e-6f64, 1e-9, 1e-12, 1e-14] {
+            let u = [1.0, 0.0, 0.0, 0.0];
+            let v = [delta.cos(), delta.sin(), 0.0, 0.0];
+            let s = sine_between(&u, &v);
+            assert!((s - delta.sin()).abs() <= 1e-15 * delta + 4.0 * f64::EPSILON, "{delta}: {s}");
+            // The Gram matrix of [u v] has eigenvalues 1 ± cos δ, so σ_min = √2 sin(δ/2).
+            let exact = (2.0f64).sqrt() * (delta / 2.0).sin();
+            let sm = smallest_singular_value_of_pair(&u, &v);
+            assert!((sm - exact).abs() <= 1e-9 * exact + 4.0 * f64::EPSILON, "{delta}: {sm} vs {exact}");
+        }
     }
 }

@@ -11,15 +11,29 @@
 //! since `D` is invertible, `D A` has the same rank, the same null space and the same
 //! parallel column pairs as `A` (proof: `proofs/row_equilibration.md`). A singular
 //! value `σ_k(DA)` counts as zero when `σ_k(DA) ≤ RANK_TOLERANCE · σ_1(DA)`.
+//!
+//! Scaling row `k` of `A` by any `c ≠ 0` (a change of units, or of the sign
+//! convention of that axis) changes `D A` at most by the sign of row `k`, an
+//! orthogonal transformation from the left: singular values, angles between columns
+//! and the row space are unchanged, so no verdict and no margin of the checker
+//! ([`assumptions`]) changes.
 
 pub mod assumptions;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;
 
-/// Relative tolerance on the singular values of the row-equilibrated matrix `D A`:
-/// `σ_k` counts as zero when `σ_k ≤ RANK_TOLERANCE · σ_1`. Rotor geometry is known to
-/// a few significant digits, so anything within `1e-9` of rank loss is rank loss.
+/// The one tolerance of every rank decision, a pure number: `σ_k(DA)` counts as zero
+/// when `σ_k(DA) ≤ RANK_TOLERANCE · σ_1(DA)`, and the checker ([`assumptions`]) declares
+/// a condition failed when its (dimensionless, `[0, 1]`-valued) margin is at most
+/// `RANK_TOLERANCE`.
+///
+/// `1e-9 ≈ 4.5e6 · ε_machine`: far above the rounding error of the computed margins
+/// (a few `ε` for a well-conditioned `D A`), so an exactly degenerate design (a
+/// duplicated column, a misprinted sign) is always caught; and far below any margin
+/// that matters physically (geometry known to 4 digits moves margins by ~1e-4), so
+/// no real design is declared degenerate by rounding. The margins themselves are
+/// reported, so a user may apply a stricter engineering threshold.
 pub const RANK_TOLERANCE: f64 = 1e-9;
 
 /// Why an allocation matrix could not be built or factorised.
@@ -122,10 +136,13 @@ impl AllocationMatrix {
     }
 
     /// `d_k = 1/‖A_{k,:}‖` for each row (1 for a zero row): the equilibration `D`.
+    ///
+    /// The norm is taken as `m ‖A_{k,:}/m‖` with `m = max_c |A_{k,c}|`, so that rows
+    /// of any finite magnitude (1e-300 or 1e300) neither underflow nor overflow.
     pub fn row_scales(&self) -> [f64; 4] {
         let mut d = [1.0; 4];
         for (r, dr) in d.iter_mut().enumerate() {
-            let norm = (0..self.rotor_count()).map(|c| self.a[(r, c)].powi(2)).sum::<f64>().sqrt();
+            let (norm, _) = self.row_norm(r);
             if norm > 0.0 {
                 *dr = 1.0 / norm;
             }
@@ -133,10 +150,32 @@ impl AllocationMatrix {
         d
     }
 
-    /// The row-equilibrated matrix `D A` (see the module docs).
+    /// `(‖A_{k,:}‖, max_c |A_{k,c}|)` computed without overflow or underflow.
+    fn row_norm(&self, r: usize) -> (f64, f64) {
+        let m = (0..self.rotor_count()).map(|c| self.a[(r, c)].abs()).fold(0.0, f64::max);
+        if m == 0.0 {
+            return (0.0, 0.0);
+        }
+        let s = (0..self.rotor_count()).map(|c| (self.a[(r, c)] / m).powi(2)).sum::<f64>().sqrt();
+        (m * s, m)
+    }
+
+    /// The row-equilibrated matrix `D A` (see the module docs): every non-zero row has
+    /// unit Euclidean norm.
     pub fn equilibrated(&self) -> Mat<f64> {
-        let d = self.row_scales();
-        Mat::from_fn(4, self.rotor_count(), |r, c| d[r] * self.a[(r, c)])
+        let mut out = Mat::zeros(4, self.rotor_count());
+        for r in 0..4 {
+            let (norm, m) = self.row_norm(r);
+            if norm == 0.0 {
+                continue;
+            }
+            // Divide by the max first, then by the norm of the scaled row: no overflow.
+            let scaled_norm = norm / m;
+            for c in 0..self.rotor_count() {
+                out[(r, c)] = (self.a[(r, c)] / m) / scaled_norm;
+            }
+        }
+        out
     }
 
     /// Factorise: numerical rank, orthonormal null-space basis and pseudo-inverse.
@@ -150,6 +189,7 @@ impl AllocationMatrix {
 pub struct Factorization {
     rank: usize,
     equilibrated_singular_values: Vec<f64>,
+    row_basis: Mat<f64>,
     null_basis: Mat<f64>,
     pseudo_inverse: Mat<f64>,
 }
@@ -163,6 +203,7 @@ impl Factorization {
         let s = svd.S().column_vector();
         let sv: Vec<f64> = (0..4.min(n)).map(|k| s[k]).collect();
         let rank = sv.iter().filter(|&&x| x > RANK_TOLERANCE * sv[0]).count();
+        let row_basis = svd.V().get(.., ..rank).to_owned();
         let null_basis = svd.V().get(.., rank..).to_owned();
 
         // Moore–Penrose inverse of A itself from A's own SVD, keeping the `rank`
@@ -170,7 +211,7 @@ impl Factorization {
         let own = a.as_faer().thin_svd().map_err(|_| AllocationError::SvdFailed)?;
         let (u, v, so) = (own.U(), own.V(), own.S().column_vector());
         let pseudo_inverse = Mat::from_fn(n, 4, |i, j| (0..rank).map(|k| v[(i, k)] * u[(j, k)] / so[k]).sum());
-        Ok(Factorization { rank, equilibrated_singular_values: sv, null_basis, pseudo_inverse })
+        Ok(Factorization { rank, equilibrated_singular_values: sv, row_basis, null_basis, pseudo_inverse })
     }
 
     /// Numerical rank of `A` (of `D A`, which is the same).
@@ -181,6 +222,12 @@ impl Factorization {
     /// Singular values of the row-equilibrated `D A`, largest first (`min(4, n)` of them).
     pub fn equilibrated_singular_values(&self) -> &[f64] {
         &self.equilibrated_singular_values
+    }
+
+    /// Orthonormal basis `Q ∈ R^{n×rank}` of the row space `Row(A) = Null(A)^⊥` (the
+    /// leading right singular vectors of `D A`): `[Q N]` is an orthogonal `n×n` matrix.
+    pub fn row_space_basis(&self) -> MatRef<'_, f64> {
+        self.row_basis.as_ref()
     }
 
     /// Orthonormal basis `N ∈ R^{n×(n−rank)}` of `Null(A)` (eq. 17): `A N = 0`, `NᵀN = I`.
