@@ -44,6 +44,7 @@ fn hexarotor_and_x8_are_isolable_and_exit_0() {
         ("x8-octorotor", 8),
         ("airframes/paper-hexarotor.toml", 6),
         ("airframes/x8-octorotor.toml", 8),
+        ("airframes/pentarotor-example.toml", 5),
     ] {
         let (v, code) = json(airframe);
         assert_eq!(code, 0, "{airframe}");

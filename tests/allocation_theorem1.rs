@@ -1,0 +1,212 @@
+//! Theorem 1 checked literally, exhaustively over single-rotor faults: with an exact
+//! wrench `χ = A Λ_i W̄`, for which hypotheses `j` is eq. (19),
+//! `Ŵ + N ν = Λ_j W̄` with unknowns `ν` and the factor `α_j`, solvable? Everything
+//! here is nalgebra (pseudo-inverse, null basis, least squares), independent of the
+//! library's factorisation; the library's checker verdict is compared with the result.
+//!
+//! `proofs/theorem1_isolability.md` (unique isolation ⇔ eq. 14 under rank 4, and
+//! `Ŵ* = Λ_i W̄`), `proofs/least_rotor_count.md` (n = 4 and n = 5).
+
+use nalgebra::{DMatrix, DVector};
+use rotor_ftc::airframe::{presets, Airframe};
+use rotor_ftc::allocation::assumptions;
+
+fn matrix(airframe: &Airframe) -> DMatrix<f64> {
+    let a = airframe.allocation_matrix();
+    DMatrix::from_fn(4, a.rotor_count(), |r, c| a.get(r, c))
+}
+
+fn load(rel: &str) -> Airframe {
+    Airframe::load(&format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// Moore–Penrose inverse (nalgebra), singular values below `1e-12 σ₁` dropped.
+fn pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let smax = a.clone().svd(false, false).singular_values.max();
+    a.clone().pseudo_inverse(1e-12 * smax).unwrap()
+}
+
+/// An orthonormal basis of Null(A): `I − A⁺A` is the orthogonal projector onto it;
+/// its column space, orthonormalised by an SVD, keeping singular values near 1.
+fn null_basis(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.ncols();
+    let p = DMatrix::identity(n, n) - pinv(a) * a;
+    let svd = p.svd(true, false);
+    let u = svd.u.unwrap();
+    let keep: Vec<usize> = (0..n).filter(|&k| svd.singular_values[k] > 0.5).collect();
+    u.select_columns(&keep)
+}
+
+/// The hypotheses `j` (0-based) for which eq. (19), `Ŵ + N ν = Λ_j(β) W̄`, has a
+/// solution `(ν, β)`, with the recovered `β` and `Ŵ* = Ŵ + N ν`.
+fn consistent_hypotheses(
+    a: &DMatrix<f64>,
+    w_bar: &DVector<f64>,
+    chi: &DVector<f64>,
+) -> Vec<(usize, f64, DVector<f64>)> {
+    let n = a.ncols();
+    let w_hat = pinv(a) * chi; // eq. (16)
+    let nb = null_basis(a);
+    let k = nb.ncols();
+    let mut out = Vec::new();
+    let scale = w_bar.norm();
+    for j in 0..n {
+        // Λ_j(β) W̄ = W̄ + (β − 1) W̄_j e_j, so [N, e_j] [ν; γ] = W̄ − Ŵ with
+        // γ = −(β − 1) W̄_j (scaled by ‖W̄‖ so that every column has unit size). If
+        // W̄_j = 0 the hypothesis does not depend on β: the system is N ν = W̄ − Ŵ.
+        let cols = if w_bar[j] == 0.0 { k } else { k + 1 };
+        let mut m = DMatrix::zeros(n, cols);
+        m.view_mut((0, 0), (n, k)).copy_from(&nb);
+        if cols > k {
+            m[(j, k)] = 1.0;
+        }
+        let rhs = (w_bar - &w_hat) / scale;
+        let x = m.clone().svd(true, true).solve(&rhs, 1e-12).unwrap();
+        let residual = (&m * &x - &rhs).norm();
+        if residual <= 1e-9 {
+            let nu = x.rows(0, k).clone_owned() * scale;
+            let beta = if cols > k { 1.0 - x[k] * scale / w_bar[j] } else { f64::NAN };
+            out.push((j, beta, &w_hat + &nb * nu));
+        }
+    }
+    out
+}
+
+/// A hover-like command: `W̄ = A⁺ (0, 0, 0, T)` plus a pattern that keeps every entry
+/// non-zero and distinct.
+fn command(a: &DMatrix<f64>) -> DVector<f64> {
+    let n = a.ncols();
+    let hover = pinv(a) * DVector::from_vec(vec![0.0, 0.0, 0.0, 60.0]);
+    DVector::from_fn(n, |i, _| hover[i] * (1.0 + 0.05 * (i as f64 + 1.0)))
+}
+
+fn faulty(w_bar: &DVector<f64>, i: usize, alpha: f64) -> DVector<f64> {
+    let mut w = w_bar.clone();
+    w[i] *= alpha;
+    w
+}
+
+/// Every single-rotor fault of every isolable airframe here is consistent with its
+/// own hypothesis only, recovers `α_i` and `Ŵ* = Λ_i W̄`; and the checker says
+/// isolable. The 5-rotor example and the 4-rotor quad are included.
+#[test]
+fn single_faults_are_uniquely_isolated_on_isolable_airframes() {
+    let airframes = [
+        presets::paper_hexarotor(),
+        presets::x8_octorotor(),
+        load("airframes/pentarotor-example.toml"),
+        load("tests/data/px4/4001_quad_x"),
+        load("tests/data/px4/6001_hexa_x"),
+        load("tests/data/px4/12001_octo_cox"),
+        load("tests/data/px4/10019_omnicopter"),
+    ];
+    for airframe in &airframes {
+        let a = matrix(airframe);
+        assert!(assumptions::check(&airframe.allocation_matrix()).unwrap().isolable, "{}", airframe.name());
+        let w_bar = command(&a);
+        assert!(w_bar.iter().all(|w| w.abs() > 1.0), "{}: W̄ = {w_bar}", airframe.name());
+        for i in 0..a.ncols() {
+            for alpha in [0.0, 0.4, 0.8, 0.99, 1.5] {
+                let truth = faulty(&w_bar, i, alpha);
+                let chi = &a * &truth;
+                let found = consistent_hypotheses(&a, &w_bar, &chi);
+                let js: Vec<usize> = found.iter().map(|h| h.0).collect();
+                assert_eq!(js, vec![i], "{}: fault ({}, {alpha})", airframe.name(), i + 1);
+                let (_, beta, w_star) = &found[0];
+                assert!((beta - alpha).abs() <= 1e-9, "{}: β = {beta}, α = {alpha}", airframe.name());
+                assert!((w_star - &truth).norm() <= 1e-9 * truth.norm(), "{}: Ŵ* ≠ Λ_i W̄", airframe.name());
+            }
+        }
+    }
+}
+
+/// Eq. (36) as printed: a fault on rotor 6 is equally consistent with rotor 8 (and the
+/// converse), every other fault is unique. The checker's verdict (pair [6, 8]) is
+/// exactly the set of confusable faults.
+#[test]
+fn the_printed_octorotor_confuses_exactly_rotors_6_and_8() {
+    let airframe = presets::paper_octorotor_as_printed();
+    let a = matrix(&airframe);
+    let report = assumptions::check(&airframe.allocation_matrix()).unwrap();
+    assert_eq!(report.parallel_pairs, vec![[6, 8]]);
+    let w_bar = command(&a);
+    for i in 0..8 {
+        let chi = &a * faulty(&w_bar, i, 0.5);
+        let js: Vec<usize> = consistent_hypotheses(&a, &w_bar, &chi).iter().map(|h| h.0 + 1).collect();
+        let expected = match i + 1 {
+            6 | 8 => vec![6, 8],
+            k => vec![k],
+        };
+        assert_eq!(js, expected, "fault on rotor {}", i + 1);
+    }
+}
+
+/// `W̄_i = 0`: the fault changes nothing, every hypothesis is consistent (with
+/// `β = 1`, or any β for rotor i): a rotor commanded to zero cannot be diagnosed.
+#[test]
+fn a_rotor_commanded_to_zero_cannot_be_diagnosed() {
+    let a = matrix(&presets::paper_hexarotor());
+    let mut w_bar = command(&a);
+    w_bar[2] = 0.0;
+    let chi = &a * faulty(&w_bar, 2, 0.3);
+    assert_eq!(consistent_hypotheses(&a, &w_bar, &chi).len(), 6);
+}
+
+/// A zero column (a rotor whose thrust and torque vanish, e.g. a horizontal axis
+/// through the centre with `k_d = 0`): its fault is invisible, the checker refuses it.
+#[test]
+fn a_zero_column_makes_isolation_impossible() {
+    let mut a = matrix(&presets::paper_hexarotor());
+    a = a.insert_column(6, 0.0);
+    let w_bar = DVector::from_fn(7, |i, _| 1000.0 + 10.0 * i as f64);
+    let chi = &a * faulty(&w_bar, 6, 0.2);
+    assert_eq!(consistent_hypotheses(&a, &w_bar, &chi).len(), 7);
+    let cols: Vec<[f64; 4]> = (0..7).map(|c| [a[(0, c)], a[(1, c)], a[(2, c)], a[(3, c)]]).collect();
+    let r = assumptions::check(&rotor_ftc::allocation::AllocationMatrix::from_columns(cols)).unwrap();
+    assert!(r.surjective && !r.isolable);
+    assert_eq!(r.zero_columns, vec![7]);
+    assert_eq!(r.parallel_pairs, (1..=6).map(|i| [i, 7]).collect::<Vec<_>>());
+}
+
+/// n = 5: N is one vector; eq. (18) says it has at least 3 non-zero entries. The
+/// pentagon example is mirror-symmetric about rotor 2's arm (rotors 1, 3 both ccw,
+/// 4, 5 both cw), so `N₂ = 0` and N has exactly 4 non-zero entries: still isolable,
+/// but rotor 2 carries no redundancy: without it the other four columns have rank 3.
+#[test]
+fn five_rotors_one_null_vector() {
+    let airframe = load("airframes/pentarotor-example.toml");
+    let a = matrix(&airframe);
+    let report = assumptions::check(&airframe.allocation_matrix()).unwrap();
+    assert!(report.isolable && report.redundant && !report.paper_rotor_count && report.proof_rotor_count);
+    let nb = null_basis(&a);
+    assert_eq!(nb.ncols(), 1);
+    let nonzero: Vec<usize> = (0..5).filter(|&k| nb[k].abs() > 1e-12).map(|k| k + 1).collect();
+    assert_eq!(nonzero, vec![1, 3, 4, 5], "N = {nb}");
+    for lost in 0..5 {
+        let kept: Vec<usize> = (0..5).filter(|&k| k != lost).collect();
+        let s = a.select_columns(&kept).svd(false, false).singular_values;
+        let rank = s.iter().filter(|&&x| x > 1e-9 * s.max()).count();
+        assert_eq!(rank, if lost == 1 { 3 } else { 4 }, "without rotor {}", lost + 1);
+    }
+}
+
+/// n = 4: A is invertible, `W = A⁻¹ χ` directly (Ŵ = Λ_i W̄ without any search), and a
+/// lost rotor leaves `A Λ_i` of rank 3: nothing is redundant.
+#[test]
+fn four_rotors_isolation_is_direct_and_nothing_is_redundant() {
+    let airframe = load("tests/data/px4/4001_quad_x");
+    let a = matrix(&airframe);
+    let inv = a.clone().try_inverse().expect("rank 4");
+    let w_bar = command(&a);
+    for i in 0..4 {
+        let truth = faulty(&w_bar, i, 0.6);
+        let w = &inv * (&a * &truth);
+        assert!((w - &truth).norm() <= 1e-9 * truth.norm());
+        let lost = faulty(&DVector::from_element(4, 1.0), i, 0.0);
+        let reduced = &a * DMatrix::from_diagonal(&lost);
+        let s = reduced.svd(false, false).singular_values;
+        assert!(s.min() <= 1e-12 * s.max(), "rotor {} lost: rank 4?", i + 1);
+    }
+    let report = assumptions::check(&airframe.allocation_matrix()).unwrap();
+    assert!(report.isolable && !report.redundant);
+}
