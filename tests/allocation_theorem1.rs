@@ -210,3 +210,21 @@ fn four_rotors_isolation_is_direct_and_nothing_is_redundant() {
     let report = assumptions::check(&airframe.allocation_matrix()).unwrap();
     assert!(report.isolable && !report.redundant);
 }
+
+/// For every n ≥ 4 there is an isolable A: columns on the moment curve
+/// `(1, t, t², t³)` at distinct `t` (every 4 of them form a Vandermonde matrix, so
+/// rank 4 and no two are parallel). `proofs/least_rotor_count.md`.
+#[test]
+fn moment_curve_columns_are_isolable_for_every_n() {
+    for n in 4..=12 {
+        let cols: Vec<[f64; 4]> = (0..n)
+            .map(|k| {
+                let t = -1.0 + 2.0 * k as f64 / (n - 1) as f64;
+                [1.0, t, t * t, t * t * t]
+            })
+            .collect();
+        let r = assumptions::check(&rotor_ftc::allocation::AllocationMatrix::from_columns(cols)).unwrap();
+        assert!(r.surjective && r.pairwise_independent && r.row_deletion_full_rank && r.isolable, "n = {n}: {r:?}");
+        assert_eq!(r.redundant, n > 4);
+    }
+}
