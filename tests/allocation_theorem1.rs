@@ -228,3 +228,82 @@ fn moment_curve_columns_are_isolable_for_every_n() {
         assert_eq!(r.redundant, n > 4);
     }
 }
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn generic() -> impl Strategy<Value = DMatrix<f64>> {
+        (5usize..=12).prop_flat_map(|n| {
+            (prop::collection::vec(-1.0f64..1.0, 4 * n), prop::collection::vec(-6.0f64..-4.0, 4)).prop_map(
+                move |(v, e)| {
+                    let mut a = DMatrix::from_vec(4, n, v);
+                    for r in 0..4 {
+                        a.row_mut(r).scale_mut(10f64.powf(e[r]));
+                    }
+                    a
+                },
+            )
+        })
+    }
+
+    fn checker(a: &DMatrix<f64>) -> assumptions::AssumptionReport {
+        let cols: Vec<[f64; 4]> = (0..a.ncols()).map(|c| [a[(0, c)], a[(1, c)], a[(2, c)], a[(3, c)]]).collect();
+        assumptions::check(&rotor_ftc::allocation::AllocationMatrix::from_columns(cols)).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        /// Theorem, (b) ⇒ (a): on random matrices the checker calls isolable, a random
+        /// single fault is consistent with its own hypothesis only.
+        #[test]
+        fn random_isolable_matrices_isolate_every_fault(
+            a in generic(),
+            w in prop::collection::vec(0.5f64..2.0, 12),
+            i in any::<prop::sample::Index>(),
+            alpha in 0.0f64..0.95,
+        ) {
+            let n = a.ncols();
+            let report = checker(&a);
+            prop_assume!(report.isolable);
+            let w_bar = DVector::from_fn(n, |k, _| 1e5 * w[k]);
+            let i = i.index(n);
+            let truth = faulty(&w_bar, i, alpha);
+            let found = consistent_hypotheses(&a, &w_bar, &(&a * &truth));
+            prop_assert_eq!(found.iter().map(|h| h.0).collect::<Vec<_>>(), vec![i]);
+            prop_assert!((found[0].1 - alpha).abs() <= 1e-8);
+            prop_assert!((&found[0].2 - &truth).norm() <= 1e-8 * truth.norm());
+        }
+
+        /// Theorem, (a) ⇒ (b): make column j parallel to column i (factor c of either
+        /// sign); a fault on i is then also consistent with j, with the factor
+        /// β = 1 + (α − 1) W̄_i / (c W̄_j) of the proof, and the checker names [i, j].
+        #[test]
+        fn a_parallel_pair_makes_faults_ambiguous(
+            a in generic(),
+            w in prop::collection::vec(0.5f64..2.0, 12),
+            ij in (any::<prop::sample::Index>(), any::<prop::sample::Index>()),
+            c in prop_oneof![0.2f64..5.0, -5.0f64..-0.2],
+            alpha in 0.0f64..0.95,
+        ) {
+            let mut a = a;
+            let n = a.ncols();
+            let i = ij.0.index(n);
+            let j = (i + 1 + ij.1.index(n - 1)) % n;
+            let col = a.column(i) * c;
+            a.set_column(j, &col);
+            let report = checker(&a);
+            prop_assert!(report.parallel_pairs.contains(&[i.min(j) + 1, i.max(j) + 1]));
+            prop_assert!(!report.isolable);
+            let w_bar = DVector::from_fn(n, |k, _| 1e5 * w[k]);
+            let found = consistent_hypotheses(&a, &w_bar, &(&a * faulty(&w_bar, i, alpha)));
+            let js: Vec<usize> = found.iter().map(|h| h.0).collect();
+            prop_assert!(js.contains(&i) && js.contains(&j), "{:?}", js);
+            let beta_j = found.iter().find(|h| h.0 == j).unwrap().1;
+            // a_j = c a_i, so a_i = a_j / c: β − 1 = (α − 1) W̄_i / (c W̄_j).
+            let expected = 1.0 + (alpha - 1.0) * w_bar[i] / (c * w_bar[j]);
+            prop_assert!((beta_j - expected).abs() <= 1e-8 * expected.abs().max(1.0), "{} vs {}", beta_j, expected);
+        }
+    }
+}
