@@ -187,8 +187,8 @@ fn generic() -> impl Strategy<Value = DMatrix<f64>> {
             move |(v, e, magnitudes)| {
                 let mut a = DMatrix::from_vec(4, n, v);
                 if magnitudes {
-                    for r in 0..4 {
-                        a.row_mut(r).scale_mut(10f64.powf(e[r]));
+                    for (r, ek) in e.iter().enumerate() {
+                        a.row_mut(r).scale_mut(10f64.powf(*ek));
                     }
                 }
                 a
@@ -307,8 +307,8 @@ fn built_to_fail() -> impl Strategy<Value = (DMatrix<f64>, Option<[usize; 2]>)> 
                 let v = DMatrix::from_vec(n, 4, v).qr().q();
                 let sigma = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![s[0], s[1], s[2], 0.0]));
                 let mut a = u * sigma * v.transpose();
-                for r in 0..4 {
-                    a.row_mut(r).scale_mut(10f64.powf(e[r]));
+                for (r, ek) in e.iter().enumerate() {
+                    a.row_mut(r).scale_mut(10f64.powf(*ek));
                 }
                 (a, None)
             })

@@ -238,8 +238,8 @@ mod random {
             (prop::collection::vec(-1.0f64..1.0, 4 * n), prop::collection::vec(-6.0f64..-4.0, 4)).prop_map(
                 move |(v, e)| {
                     let mut a = DMatrix::from_vec(4, n, v);
-                    for r in 0..4 {
-                        a.row_mut(r).scale_mut(10f64.powf(e[r]));
+                    for (r, ek) in e.iter().enumerate() {
+                        a.row_mut(r).scale_mut(10f64.powf(*ek));
                     }
                     a
                 },

@@ -29,7 +29,7 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
     let syntax =
         |message: String| AirframeError::Syntax { origin: origin.to_string(), format: "PX4 parameters", message };
     let count = match params.get("CA_ROTOR_COUNT") {
-        Some(&(c, _)) if c.fract() == 0.0 && c >= 1.0 && c <= 64.0 => c as usize,
+        Some(&(c, _)) if c.fract() == 0.0 && (1.0..=64.0).contains(&c) => c as usize,
         Some(&(c, line)) => {
             return Err(AirframeError::field(
                 origin,
