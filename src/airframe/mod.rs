@@ -2,7 +2,7 @@
 //! mass and inertia, and the allocation matrix `A` of eq. (3) built from them.
 //!
 //! Every [`Airframe`] is validated on construction ([`Airframe::new`]); files
-//! ([`file`], [`px4`]) and presets ([`presets`]) all go through it, so the rest of
+//! ([`file`](mod@file), [`px4`]) and presets ([`presets`]) all go through it, so the rest of
 //! the crate can rely on finite coefficients, unit axes, positive limits and rotors
 //! at distinct positions.
 
