@@ -241,6 +241,23 @@ mod tests {
         assert_eq!(printed.rank_deficient_row_deletions, vec![[6, 8]]);
     }
 
+    /// Degenerate matrices give verdicts, not panics: all-zero, one column, n < 4.
+    #[test]
+    fn degenerate_matrices() {
+        let zero = check(&AllocationMatrix::from_columns([[0.0; 4]; 3])).unwrap();
+        assert_eq!((zero.rank, zero.isolable, zero.surjective), (0, false, false));
+        assert_eq!(zero.zero_columns, vec![1, 2, 3]);
+        assert_eq!(zero.parallel_pairs, vec![[1, 2], [1, 3], [2, 3]]);
+        assert_eq!((zero.margins.rank, zero.margins.row_deletion), (0.0, 0.0));
+        let one = check(&AllocationMatrix::from_columns([[1.0, 0.0, 0.0, 1.0]])).unwrap();
+        assert_eq!((one.rank, one.isolable, one.margins.pairwise, one.margins.pairwise_worst), (1, false, 1.0, None));
+        let three =
+            check(&AllocationMatrix::from_columns([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]))
+                .unwrap();
+        assert_eq!((three.rank, three.pairwise_independent, three.isolable), (3, true, false));
+        assert!(!three.row_deletion_full_rank && !three.proof_rotor_count);
+    }
+
     /// Known values: orthogonal unit vectors (sin 1, σ_min 1), a 45° pair, parallel
     /// and antiparallel pairs, a zero vector.
     #[test]
