@@ -153,6 +153,18 @@ fn norm4(u: &[f64; 4]) -> f64 {
 }
 
 /// Check Assumptions 3–5 (eqs. 13, 14, 18) on `A`; see the module docs for the margins.
+///
+/// ```
+/// use rotor_ftc::airframe::presets;
+/// use rotor_ftc::allocation::assumptions;
+///
+/// // Eq. (36) as printed: columns 6 and 8 are equal.
+/// let report = assumptions::check(&presets::paper_octorotor_as_printed().allocation_matrix())?;
+/// assert!(report.surjective && !report.isolable);
+/// assert_eq!(report.parallel_pairs, vec![[6, 8]]);
+/// assert_eq!(report.rank_deficient_row_deletions, vec![[6, 8]]); // (14) ⇔ (18), pair by pair
+/// # Ok::<(), rotor_ftc::allocation::AllocationError>(())
+/// ```
 pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> {
     let n = a.rotor_count();
     let f = a.factorize()?;

@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use clap::Args;
+use serde::Serialize;
 
 use super::CliResult;
 use rotor_ftc::airframe::{presets, Airframe};
@@ -37,16 +38,30 @@ pub fn run(args: &CheckArgs) -> CliResult {
     let tilted = tilted_rotors(&airframe);
     let notes = notes(&report, &tilted);
     if args.json {
-        let mut value = serde_json::to_value(&report)?;
-        value["name"] = airframe.name().into();
-        value["source"] = source(&args.airframe).into();
-        value["tilted_rotors"] = tilted.into();
-        value["notes"] = notes.into();
-        emit(&(serde_json::to_string_pretty(&value)? + "\n"))?;
+        let out = JsonReport {
+            name: airframe.name(),
+            source: source(&args.airframe),
+            report: &report,
+            tilted_rotors: &tilted,
+            notes: &notes,
+        };
+        emit(&(serde_json::to_string_pretty(&out)? + "\n"))?;
     } else {
         emit(&table(&airframe, &args.airframe, &report, &notes))?;
     }
     Ok(if report.isolable { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The `--json` object: the airframe's name and source, then every field of the
+/// [`AssumptionReport`] in its declared order, then the tilted rotors and the notes.
+#[derive(Serialize)]
+struct JsonReport<'a> {
+    name: &'a str,
+    source: String,
+    #[serde(flatten)]
+    report: &'a AssumptionReport,
+    tilted_rotors: &'a [usize],
+    notes: &'a [String],
 }
 
 /// Write to stdout; a closed pipe (`rotor-ftc check x | head`) is not an error.
