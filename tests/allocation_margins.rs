@@ -1,11 +1,14 @@
 //! The checker's margins near failure: accurate (no `√ε` cancellation) and coherent
-//! (eq. 14 and eq. 18 fail together, at the same tolerance), against references
-//! computed here with nalgebra.
+//! (eq. 14 and eq. 18 fail together, at the same tolerance), against the reference
+//! linear algebra of `allocation_reference.rs`.
 
 use faer::MatRef;
 use nalgebra::{DMatrix, Vector4};
 use rotor_ftc::airframe::presets;
 use rotor_ftc::allocation::{assumptions, AllocationMatrix, RANK_TOLERANCE};
+
+#[path = "allocation_reference.rs"]
+mod linalg;
 
 fn allocation(a: &DMatrix<f64>) -> AllocationMatrix {
     AllocationMatrix::from_faer(MatRef::from_column_major_slice(a.as_slice(), 4, a.ncols())).unwrap()
@@ -39,41 +42,28 @@ fn hexarotor_with_near_parallel_pair(delta: f64) -> DMatrix<f64> {
     out
 }
 
-/// σ_min over all (n−2)-row submatrices of an orthonormal null basis, nalgebra-only:
-/// the null basis from the full SVD of Aᵀ A's complement, via the QR of [Aᵀ | I].
+/// σ_min over all (n−2)-row submatrices of an orthonormal null basis of `D A`
+/// (Householder completion, Jacobi singular values: `allocation_reference.rs`).
 fn reference_row_deletion(a: &DMatrix<f64>) -> f64 {
     let n = a.ncols();
-    let norms: Vec<f64> = (0..4).map(|r| a.row(r).norm()).collect();
-    let da = DMatrix::from_fn(4, n, |r, c| a[(r, c)] / norms[r]);
-    // Full QR of (DA)ᵀ (n×4): the last n − 4 columns of Q span Null(DA).
-    let q = da.transpose().qr();
-    let full_q = {
-        // nalgebra gives the thin Q; complete it by QR of [Q_thin | I].
-        let thin = q.q();
-        let mut m = DMatrix::zeros(n, 4 + n);
-        m.view_mut((0, 0), (n, 4)).copy_from(&thin);
-        m.view_mut((0, 4), (n, n)).copy_from(&DMatrix::identity(n, n));
-        m.qr().q()
-    };
-    let null = full_q.columns(4, n - 4).clone_owned();
+    let null = linalg::null_basis(&linalg::equilibrate(a));
     let mut best = f64::INFINITY;
     for i in 0..n {
         for j in i + 1..n {
             let kept: Vec<usize> = (0..n).filter(|&r| r != i && r != j).collect();
-            let s = null.select_rows(&kept).svd(false, false).singular_values;
-            best = best.min(s.iter().copied().fold(f64::INFINITY, f64::min));
+            let s = linalg::singular_values(&null.select_rows(&kept));
+            best = best.min(*s.last().unwrap());
         }
     }
     best
 }
 
-/// `sin θ` between columns `i` and `j` of `D A`, nalgebra-only: for unit `u, v` the
+/// `sin θ` between columns `i` and `j` of `D A`, from the reference: for unit `u, v` the
 /// singular values of `[u v]` are `√(1 ± cos θ)`, so `sin θ = σ₁σ₂`.
 fn reference_sine(a: &DMatrix<f64>, i: usize, j: usize) -> f64 {
-    let norms: Vec<f64> = (0..4).map(|r| a.row(r).norm()).collect();
-    let da = DMatrix::from_fn(4, a.ncols(), |r, c| a[(r, c)] / norms[r]);
+    let da = linalg::equilibrate(a);
     let pair = DMatrix::from_columns(&[da.column(i).normalize(), da.column(j).normalize()]);
-    let s = pair.svd(false, false).singular_values;
+    let s = linalg::singular_values(&pair);
     s[0] * s[1]
 }
 
@@ -149,8 +139,8 @@ fn the_raw_matrix_would_make_the_verdict_depend_on_units() {
         c[2] *= 1e-3; // N·m → kN·m
     }
     let raw = DMatrix::from_fn(4, 6, |r, c| cols[c][r]);
-    let s = raw.clone().svd(false, false).singular_values;
-    let (smax, smin) = (s.max(), s.min());
+    let s = linalg::singular_values(&raw);
+    let (smax, smin) = (s[0], s[3]);
     assert!(smin / smax < RANK_TOLERANCE, "raw ratio {}", smin / smax);
     let r = assumptions::check(&AllocationMatrix::from_columns(cols)).unwrap();
     assert_eq!(r.rank, 4);

@@ -1,6 +1,6 @@
 //! Property tests of the allocation core against a brute-force reference written
-//! here, independently of the library: nalgebra SVDs and a Gaussian elimination with
-//! full pivoting on the row-equilibrated matrix, every column pair and every
+//! here, independently of the library: Jacobi SVDs (`allocation_reference.rs`) and a
+//! Gaussian elimination with full pivoting on the row-equilibrated matrix, every column pair and every
 //! `(n−2)`-row submatrix of the null-space basis enumerated.
 //!
 //! Matrices: random 4×n, n = 5..12, generic (entries in [−1, 1], rows optionally
@@ -21,6 +21,9 @@ use proptest::prelude::*;
 use rotor_ftc::airframe::{Rotor, Spin};
 use rotor_ftc::allocation::{assumptions, AllocationMatrix};
 
+#[path = "allocation_reference.rs"]
+mod linalg;
+
 /// The checker's tolerance, restated (the reference decides with the same number).
 const TOL: f64 = 1e-9;
 
@@ -28,24 +31,7 @@ const TOL: f64 = 1e-9;
 // The reference.
 // ---------------------------------------------------------------------------------
 
-/// `D A`: each non-zero row divided by its Euclidean norm.
-fn equilibrate(a: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut da = a.clone();
-    for r in 0..a.nrows() {
-        let norm = a.row(r).norm();
-        if norm > 0.0 {
-            da.row_mut(r).scale_mut(1.0 / norm);
-        }
-    }
-    da
-}
-
-/// Singular values, largest first (nalgebra's SVD).
-fn singular_values(m: &DMatrix<f64>) -> Vec<f64> {
-    let mut s: Vec<f64> = m.clone().svd(false, false).singular_values.iter().copied().collect();
-    s.sort_by(|x, y| y.partial_cmp(x).unwrap());
-    s
-}
+use linalg::{equilibrate, singular_values};
 
 /// Gaussian elimination with full pivoting to reduced row echelon form; returns the
 /// rank (pivots above `TOL` times the first) and a basis of the null space (not
