@@ -102,13 +102,24 @@ fn jacobi_singular_values_of_known_matrices() {
     assert!((s[0] - 15.0).abs() < 1e-13 && s[1..].iter().all(|x| *x < 1e-14), "{s:?}");
 }
 
-/// The matrix on which nalgebra's SVD gave 1.0038: `I − A⁺A` for a 4×9 A has singular
-/// values exactly five 1s and four 0s.
+/// The matrix on which nalgebra's SVD gave 1.0038: the projector `I − A⁺A` onto the
+/// null space of this 4×9 A (a case proptest generated) has singular values exactly
+/// five 1s and four 0s.
 #[test]
 fn jacobi_singular_values_of_a_projector() {
-    let a = DMatrix::from_fn(4, 9, |r, c| {
-        ((3 * r + 7 * c) as f64 * 0.91 + r as f64).sin() + if r == c { 2.0 } else { 0.0 }
-    });
+    #[rustfmt::skip]
+    let data = [
+        -0.7582478541781174, 0.0, 0.7092149932820581, -0.6655413345319438,
+        0.6462297021918901, 0.16154171060965145, 0.9230662048663917, 0.2781141256662036,
+        -0.7001545833222915, 0.6928284360862184, 0.0, 0.30558945635045925,
+        0.685418988883079, -0.901912315008996, 0.22624052591951088, 0.5796761899368719,
+        -0.4134414394002077, -0.17848455659012458, 0.0, 0.6704717092684098,
+        0.9608427502063868, 0.0, -0.10559135439971075, -0.9625099778315185,
+        -0.2589186103323155, -0.556482020773186, 0.0, 0.39377385577453083,
+        -0.6215558638503398, 0.3999192039606027, -0.20291979354217646, 0.1960925020158755,
+        0.9442478908262851, 0.7117758651054016, 0.0, 0.30893001507901624,
+    ];
+    let a = DMatrix::from_column_slice(4, 9, &data);
     let nb = null_basis(&a);
     assert!((&a * &nb).abs().max() < 1e-14 * a.abs().max());
     assert!((nb.transpose() * &nb - DMatrix::identity(5, 5)).abs().max() < 1e-14);
