@@ -1,3 +1,13 @@
-//! The closed-loop simulator: plant eq. (1), motors, sensors, controller, trajectories.
+//! The closed-loop simulator of §4: plant eq. (1) ([`plant`]), motors ([`motors`]),
+//! sensors with noise and delays ([`sensors`]), the geometric tracking controller
+//! ([`controller`]), trajectories ([`trajectory`]), the loop with its fault-tolerance
+//! hook ([`runner`]), recording ([`record`]), scenario files ([`scenario`]) and the
+//! output files ([`output`], [`plots`]).
 
+pub mod controller;
+pub mod motors;
+pub mod plant;
+pub mod record;
+pub mod runner;
+pub mod sensors;
 pub mod trajectory;

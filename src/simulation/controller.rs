@@ -1,0 +1,319 @@
+//! The baseline controller: geometric tracking on SE(3) (Lee, Leok and McClamroch,
+//! CDC 2010) with a bounded outer loop, then allocation through the current
+//! allocation matrix and clipping (NOTES §4).
+//!
+//! Lee et al. write the model exactly as eq. (1) (z down, `m v̇ = m g e₃ − T R e₃`), so
+//! the law carries over to the FRD/z-down frames of the paper unchanged. With the
+//! controller's model `m̂, M̂` (the true ones scaled by the mismatch factor), gains
+//! `k_x = c_x m̂`, `k_v = c_v m̂`, `k_R = c_R M̂`, `k_Ω = c_Ω M̂` and measured `p̃, ṽ, R̃, ω̃`:
+//!
+//! 1. outer loop, bounded: `a_fb = sat_{a_max}(−c_x e_x − c_v e_v)` with `e_x = p̃ − p_d`,
+//!    `e_v = ṽ − v_d` and `sat_a(u) = u min(1, a/|u|)`; the desired force
+//!    `F = m̂ (g e₃ − a_d − a_fb)` (so that `−T R e₃ = −F` gives `v̇ = a_d + a_fb`);
+//! 2. thrust `T̄ = F · R̃ e₃`; desired attitude `b₃ = F/|F|`,
+//!    `b₂ = b₃ × b₁c / |b₃ × b₁c|` with `b₁c = (cos ψ_d, sin ψ_d, 0)`, `b₁ = b₂ × b₃`;
+//! 3. `e_R = ½ (R_dᵀR̃ − R̃ᵀR_d)^∨`, `e_Ω = ω̃ − R̃ᵀR_d Ω_d`,
+//!    `τ̄ = −k_R e_R − k_Ω e_Ω + ω̃ × M̂ω̃ − M̂ (ω̃^ R̃ᵀR_d Ω_d − R̃ᵀR_d Ω̇_d)`;
+//! 4. `W̄ = Â⁺ (τ̄, T̄)` through the **current** allocation `Â` (the model's `A` until
+//!    the fault-tolerance loop installs `A Λ̂`), clipped to `[ω_min², ω_max²]`; the
+//!    commanded speeds are `√W̄`.
+//!
+//! Since `|a_fb| ≤ a_max < g` and the reference accelerations are small,
+//! `F_z ≥ m̂ (g − a_max − |a_d|) > 0`: the desired thrust always points up.
+//!
+//! **Feedforward** `Ω_d, Ω̇_d`: from the reference alone (differential flatness,
+//! feedback terms' derivatives neglected; the yaw rate of the reference taken as 0):
+//! the reference attitude `R_r(s)` is built as in step 2 from `g e₃ − a_r(s)` with
+//! `a_r(t ± δ) = a + j δ ± … + s δ²/2` (Taylor in jerk `j` and snap `s`), and with
+//! `f(±δ) = log(R_r(t)ᵀ R_r(t ± δ))^∨`, `Ω_d = (f(δ) − f(−δ)) / 2δ`,
+//! `Ω̇_d = (f(δ) + f(−δ)) / δ²` (both `O(δ²)`, `δ = 0.01` s).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::plant::GRAVITY;
+use super::sensors::Measurement;
+use crate::allocation::{AllocationError, AllocationMatrix};
+use crate::geometry::{hat, vee};
+
+/// Step of the flatness differences of the feedforward, s.
+const FEEDFORWARD_STEP: f64 = 0.01;
+
+/// What the controller tracks at one instant: the reference and its derivatives up to
+/// snap (world frame, z down) and the yaw angle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Target {
+    /// `p_d`, m.
+    pub position: Vector3<f64>,
+    /// `v_d`, m/s.
+    pub velocity: Vector3<f64>,
+    /// `a_d`, m/s².
+    pub acceleration: Vector3<f64>,
+    /// Jerk, m/s³.
+    pub jerk: Vector3<f64>,
+    /// Snap, m/s⁴.
+    pub snap: Vector3<f64>,
+    /// Yaw `ψ_d`, rad.
+    pub yaw: f64,
+}
+
+impl Target {
+    /// Hold `position` with yaw `yaw` (all derivatives zero).
+    pub fn hover(position: Vector3<f64>, yaw: f64) -> Self {
+        Target { position, yaw, ..Target::default() }
+    }
+}
+
+/// Gains, as multiples of the model's mass and inertia (NOTES §4 starting point:
+/// 4, 3, 36, 9.6 and a 0.5 g acceleration cap).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// `c_x`: `k_x = c_x m̂`, 1/s².
+    pub position: f64,
+    /// `c_v`: `k_v = c_v m̂`, 1/s.
+    pub velocity: f64,
+    /// `c_R`: `k_R = c_R M̂`, 1/s².
+    pub attitude: f64,
+    /// `c_Ω`: `k_Ω = c_Ω M̂`, 1/s.
+    pub rate: f64,
+    /// `a_max` of the outer loop, in units of `g`.
+    pub max_acceleration_g: f64,
+}
+
+impl Gains {
+    /// The NOTES' starting point.
+    pub const NOTES: Gains = Gains { position: 4.0, velocity: 3.0, attitude: 36.0, rate: 9.6, max_acceleration_g: 0.5 };
+}
+
+/// The geometric tracking controller and its allocation.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    mass: f64,
+    inertia: Matrix3<f64>,
+    gains: Gains,
+    nominal_allocation: AllocationMatrix,
+    allocation: AllocationMatrix,
+    pinv_rows: Vec<[f64; 4]>,
+    min_effect: Vec<f64>,
+    max_effect: Vec<f64>,
+    wrench: [f64; 4],
+    desired_attitude: Matrix3<f64>,
+    commanded_effect: Vec<f64>,
+    commanded_speed: Vec<f64>,
+}
+
+/// The attitude of step 2 of the module docs: `b₃ ∥ f`, heading from `yaw`.
+/// A zero `f` counts as `e₃`; `b₃ ∥ b₁c` (a 90° tilt towards the heading) uses
+/// `b₁c = (−sin ψ, cos ψ, 0)` instead.
+pub fn attitude_from_thrust_direction(f: &Vector3<f64>, yaw: f64) -> Matrix3<f64> {
+    let norm = f.norm();
+    let b3 = if norm > 1e-9 { f / norm } else { Vector3::z() };
+    let (s, c) = yaw.sin_cos();
+    let mut b2 = b3.cross(&Vector3::new(c, s, 0.0));
+    if b2.norm() < 1e-9 {
+        b2 = b3.cross(&Vector3::new(-s, c, 0.0));
+    }
+    let b2 = b2.normalize();
+    let b1 = b2.cross(&b3);
+    Matrix3::from_columns(&[b1, b2, b3])
+}
+
+/// `log(R)^∨` for a rotation `R` of angle below π/2 (used on small increments).
+fn log_small(r: &Matrix3<f64>) -> Vector3<f64> {
+    let s = vee(r); // sin θ · axis for a rotation (vee takes the skew part).
+    let sin_t = s.norm();
+    if sin_t < 1e-8 {
+        return s;
+    }
+    s * (sin_t.clamp(-1.0, 1.0).asin() / sin_t)
+}
+
+/// Flatness feedforward `(Ω_d, Ω̇_d)` of a target (module docs).
+pub fn feedforward_rates(target: &Target) -> (Vector3<f64>, Vector3<f64>) {
+    let d = FEEDFORWARD_STEP;
+    let g = Vector3::new(0.0, 0.0, GRAVITY);
+    let f_at = |s: f64| g - (target.acceleration + target.jerk * s + target.snap * (0.5 * s * s));
+    let r0 = attitude_from_thrust_direction(&f_at(0.0), target.yaw);
+    let rp = attitude_from_thrust_direction(&f_at(d), target.yaw);
+    let rm = attitude_from_thrust_direction(&f_at(-d), target.yaw);
+    let fp = log_small(&(r0.transpose() * rp));
+    let fm = log_small(&(r0.transpose() * rm));
+    ((fp - fm) / (2.0 * d), (fp + fm) / (d * d))
+}
+
+impl Controller {
+    /// A controller for a vehicle whose model has mass `mass`, inertia `inertia` and
+    /// allocation `allocation` (all as the controller believes them), rotor speed
+    /// limits `[min_speed_i, max_speed_i]`, and the given gains.
+    pub fn new(
+        mass: f64,
+        inertia: Matrix3<f64>,
+        allocation: AllocationMatrix,
+        min_speed: &[f64],
+        max_speed: &[f64],
+        gains: Gains,
+    ) -> Result<Self, AllocationError> {
+        let n = allocation.rotor_count();
+        let pinv_rows = allocation.factorize()?.pseudo_inverse_rows();
+        Ok(Controller {
+            mass,
+            inertia,
+            gains,
+            nominal_allocation: allocation.clone(),
+            allocation,
+            pinv_rows,
+            min_effect: min_speed.iter().map(|s| s * s).collect(),
+            max_effect: max_speed.iter().map(|s| s * s).collect(),
+            wrench: [0.0; 4],
+            desired_attitude: Matrix3::identity(),
+            commanded_effect: vec![0.0; n],
+            commanded_speed: vec![0.0; n],
+        })
+    }
+
+    /// Install a new allocation `Â` (e.g. `A Λ̂` of eq. 34): its pseudo-inverse is
+    /// computed here, once, and used by every later [`Controller::compute`]. It must
+    /// have as many columns as the vehicle has rotors.
+    pub fn set_allocation(&mut self, allocation: AllocationMatrix) -> Result<(), AllocationError> {
+        if allocation.rotor_count() != self.pinv_rows.len() {
+            return Err(AllocationError::Shape { rows: 4, cols: allocation.rotor_count() });
+        }
+        self.pinv_rows = allocation.factorize()?.pseudo_inverse_rows();
+        self.allocation = allocation;
+        Ok(())
+    }
+
+    /// The allocation in use now.
+    pub fn allocation(&self) -> &AllocationMatrix {
+        &self.allocation
+    }
+
+    /// The model's fault-free allocation `A` (with the mismatch).
+    pub fn nominal_allocation(&self) -> &AllocationMatrix {
+        &self.nominal_allocation
+    }
+
+    /// The model's mass `m̂`, kg.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// The model's inertia `M̂`.
+    pub fn inertia(&self) -> &Matrix3<f64> {
+        &self.inertia
+    }
+
+    /// One control update from the measurement `m` towards `target`: computes the
+    /// wrench `(τ̄, T̄)`, the commanded effect `W̄` (after clipping) and speeds `√W̄`.
+    pub fn compute(&mut self, m: &Measurement, target: &Target) {
+        let g = self.gains;
+        let (mass, j) = (self.mass, &self.inertia);
+        // 1. Bounded outer loop.
+        let e_x = m.position - target.position;
+        let e_v = m.velocity - target.velocity;
+        let mut a_fb = -(e_x * g.position + e_v * g.velocity);
+        let a_max = g.max_acceleration_g * GRAVITY;
+        let n = a_fb.norm();
+        if n > a_max {
+            a_fb *= a_max / n;
+        }
+        let force = (Vector3::new(0.0, 0.0, GRAVITY) - target.acceleration - a_fb) * mass;
+        // 2. Thrust and desired attitude.
+        let r = &m.attitude;
+        let thrust = force.dot(&r.column(2));
+        let rd = attitude_from_thrust_direction(&force, target.yaw);
+        // 3. Attitude loop.
+        let (omega_d, omega_d_dot) = feedforward_rates(target);
+        let rt_rd = r.transpose() * rd;
+        let e_r = vee(&(rd.transpose() * r - rt_rd.transpose()));
+        let w = &m.angular_velocity;
+        let omega_d_body = rt_rd * omega_d;
+        let e_w = w - omega_d_body;
+        let torque = -(j * e_r) * g.attitude - (j * e_w) * g.rate + w.cross(&(j * w))
+            - j * (hat(w) * omega_d_body - rt_rd * omega_d_dot);
+        self.wrench = [torque.x, torque.y, torque.z, thrust];
+        self.desired_attitude = rd;
+        // 4. Allocation through the current Â, then clipping.
+        for (i, row) in self.pinv_rows.iter().enumerate() {
+            let w_bar = row[0] * torque.x + row[1] * torque.y + row[2] * torque.z + row[3] * thrust;
+            let clipped = w_bar.clamp(self.min_effect[i], self.max_effect[i]);
+            self.commanded_effect[i] = clipped;
+            self.commanded_speed[i] = clipped.sqrt();
+        }
+    }
+
+    /// The wrench `[τ̄x, τ̄y, τ̄z, T̄]` asked for by the last [`Controller::compute`]
+    /// (before allocation and clipping).
+    pub fn wrench(&self) -> [f64; 4] {
+        self.wrench
+    }
+
+    /// The desired attitude `R_d` of the last update.
+    pub fn desired_attitude(&self) -> &Matrix3<f64> {
+        &self.desired_attitude
+    }
+
+    /// The commanded effect `W̄` after clipping (what the isolator must use).
+    pub fn commanded_effect(&self) -> &[f64] {
+        &self.commanded_effect
+    }
+
+    /// The commanded rotor speeds `√W̄`, rad/s.
+    pub fn commanded_speed(&self) -> &[f64] {
+        &self.commanded_speed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn attitude_from_thrust_direction_is_a_rotation_with_b3_along_f() {
+        for (f, yaw) in [
+            (Vector3::new(0.0, 0.0, 9.8), 0.3),
+            (Vector3::new(1.0, -2.0, 9.0), -2.0),
+            (Vector3::new(1.0, 0.0, 0.0), 0.0),
+            (Vector3::zeros(), 1.0),
+        ] {
+            let r = attitude_from_thrust_direction(&f, yaw);
+            assert_relative_eq!(r.transpose() * r, Matrix3::identity(), epsilon = 1e-14);
+            assert_relative_eq!(r.determinant(), 1.0, epsilon = 1e-14);
+            if f.norm() > 0.0 {
+                assert_relative_eq!(r.column(2).into_owned(), f.normalize(), epsilon = 1e-14);
+            }
+        }
+        // Level with yaw ψ: a rotation by ψ about z.
+        let r = attitude_from_thrust_direction(&Vector3::new(0.0, 0.0, 1.0), 0.5);
+        assert_relative_eq!(r, crate::geometry::exp_so3(&Vector3::new(0.0, 0.0, 0.5)), epsilon = 1e-14);
+    }
+
+    /// On the circle `a(t) = −ρ w² (cos wt, sin wt, 0)`, the reference body rate has the
+    /// closed form of a cone: the thrust direction turns about z at rate w. Check
+    /// `Ω_d` and `Ω̇_d` against central differences of the exact attitude history.
+    #[test]
+    fn feedforward_matches_the_exact_reference_attitude() {
+        let (rho, w) = (7.5, 0.4);
+        let target_at = |t: f64| {
+            let (s, c) = (w * t).sin_cos();
+            Target {
+                position: Vector3::new(rho * c, rho * s, 0.0),
+                velocity: Vector3::new(-rho * w * s, rho * w * c, 0.0),
+                acceleration: Vector3::new(-rho * w * w * c, -rho * w * w * s, 0.0),
+                jerk: Vector3::new(rho * w.powi(3) * s, -rho * w.powi(3) * c, 0.0),
+                snap: Vector3::new(rho * w.powi(4) * c, rho * w.powi(4) * s, 0.0),
+                yaw: 0.0,
+            }
+        };
+        let g = Vector3::new(0.0, 0.0, GRAVITY);
+        let att = |t: f64| attitude_from_thrust_direction(&(g - target_at(t).acceleration), 0.0);
+        let t = 1.3;
+        let h = 1e-4;
+        let exact_rate = |t: f64| log_small(&(att(t - h).transpose() * att(t + h))) / (2.0 * h);
+        let (om, om_dot) = feedforward_rates(&target_at(t));
+        assert_relative_eq!(om, exact_rate(t), epsilon = 1e-6);
+        let dot = (exact_rate(t + 1e-3) - exact_rate(t - 1e-3)) / 2e-3;
+        assert_relative_eq!(om_dot, dot, epsilon = 1e-5);
+        assert!(om.norm() > 1e-3, "the test must exercise a non-zero rate");
+    }
+}

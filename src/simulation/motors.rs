@@ -1,0 +1,262 @@
+//! The actuators: each motor–propeller is a second-order system on its rotor speed,
+//!
+//! $$ \frac{\omega_i(s)}{\omega_{c,i}(s)} = \frac{\omega_n^2}{s^2 + 2\zeta\omega_n s + \omega_n^2},
+//!    \qquad 2\zeta = 1.414,\ \omega_n = 30\ \mathrm{rad/s} $$
+//!
+//! (NOTES, §4: "frequency and bandwidth 1.414 and 30"), its speed saturated to the
+//! airframe's `[min_speed, max_speed]`. The actuator effect is `W_i = α_i ω_i²`, with
+//! the fault factor `α_i` of eq. (4) (`1` when healthy) switched in at each fault's
+//! time; the true wrench is `A_true W`.
+//!
+//! The linear motor dynamics are advanced with their exact zero-order-hold
+//! discretisation (the command is held over a step): `x_{k+1} = Φ x_k + Γ u_k` with
+//! `x = (ω, ω̇)`, `Φ = e^{F h}`, `Γ = ∫₀ʰ e^{F s} ds G`, both computed once from the
+//! matrix exponential of the augmented matrix `[[F, G], [0, 0]] h`. After each step a
+//! speed outside its range is put back on the bound with zero rate (the motor cannot
+//! turn faster than its limit nor backwards).
+
+use nalgebra::Matrix3;
+use thiserror::Error;
+
+/// `2ζ` of the motor model (NOTES §4).
+pub const MOTOR_TWO_ZETA: f64 = 1.414;
+/// `ω_n` of the motor model, rad/s (NOTES §4).
+pub const MOTOR_NATURAL_FREQUENCY: f64 = 30.0;
+
+/// A loss of effectiveness of one rotor from a given time on (eq. 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fault {
+    /// The rotor, 0-based (files and reports use 1-based numbers).
+    pub rotor: usize,
+    /// Fault factor `α ∈ [0, 1]`: `W_i = α ω_i²` (0 = rotor lost, 1 = healthy).
+    pub alpha: f64,
+    /// Time from which the fault acts, s.
+    pub time: f64,
+}
+
+/// Why a motor bank could not be built.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum MotorError {
+    /// A fault names a rotor the airframe does not have, or has `α ∉ [0, 1]` or a
+    /// non-finite time.
+    #[error("fault {index}: {message}")]
+    BadFault {
+        /// 1-based position of the fault in the list.
+        index: usize,
+        /// What was wrong.
+        message: String,
+    },
+    /// Step, natural frequency or damping not finite and positive.
+    #[error("motor model: {0}")]
+    BadModel(String),
+}
+
+/// The rotors' speeds and rates, their limits, and the fault schedule.
+#[derive(Debug, Clone)]
+pub struct Motors {
+    speed: Vec<f64>,
+    rate: Vec<f64>,
+    min_speed: Vec<f64>,
+    max_speed: Vec<f64>,
+    factors: Vec<f64>,
+    faults: Vec<Fault>,
+    phi: [[f64; 2]; 2],
+    gamma: [f64; 2],
+}
+
+impl Motors {
+    /// A bank of `min_speed.len()` motors with time step `h`, `2ζ` and `ω_n`, and the
+    /// given faults (applied in time order; a later fault on the same rotor replaces the
+    /// earlier factor). All speeds start at `min_speed`; see [`Motors::set_steady`].
+    pub fn new(
+        min_speed: Vec<f64>,
+        max_speed: Vec<f64>,
+        h: f64,
+        two_zeta: f64,
+        natural_frequency: f64,
+        mut faults: Vec<Fault>,
+    ) -> Result<Self, MotorError> {
+        let n = min_speed.len();
+        for (k, v) in [("step", h), ("2 zeta", two_zeta), ("natural frequency", natural_frequency)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(MotorError::BadModel(format!("{k} must be finite and > 0, got {v}")));
+            }
+        }
+        for (index, f) in faults.iter().enumerate() {
+            let bad = |message: String| MotorError::BadFault { index: index + 1, message };
+            if f.rotor >= n {
+                return Err(bad(format!("rotor {} does not exist (the airframe has {n})", f.rotor + 1)));
+            }
+            if !(0.0..=1.0).contains(&f.alpha) {
+                return Err(bad(format!("alpha must be in [0, 1], got {}", f.alpha)));
+            }
+            if !f.time.is_finite() {
+                return Err(bad(format!("time must be finite, got {}", f.time)));
+            }
+        }
+        faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+        let wn = natural_frequency;
+        // Augmented [[F, G], [0, 0]] h, F = [[0, 1], [−ωn², −2ζωn]], G = [0, ωn²]ᵀ.
+        let aug = Matrix3::new(0.0, 1.0, 0.0, -wn * wn, -two_zeta * wn, wn * wn, 0.0, 0.0, 0.0) * h;
+        let e = aug.exp();
+        Ok(Motors {
+            speed: min_speed.clone(),
+            rate: vec![0.0; n],
+            max_speed,
+            min_speed,
+            factors: vec![1.0; n],
+            faults,
+            phi: [[e[(0, 0)], e[(0, 1)]], [e[(1, 0)], e[(1, 1)]]],
+            gamma: [e[(0, 2)], e[(1, 2)]],
+        })
+    }
+
+    /// Number of motors.
+    pub fn len(&self) -> usize {
+        self.speed.len()
+    }
+
+    /// True for a bank of no motors.
+    pub fn is_empty(&self) -> bool {
+        self.speed.is_empty()
+    }
+
+    /// Put every motor at rest at the (clamped) speed `speeds[i]`: the steady state of
+    /// a constant command.
+    pub fn set_steady(&mut self, speeds: &[f64]) {
+        for i in 0..self.len() {
+            self.speed[i] = speeds[i].clamp(self.min_speed[i], self.max_speed[i]);
+            self.rate[i] = 0.0;
+        }
+    }
+
+    /// Advance every motor by one step with the commanded speeds held (exact ZOH, then
+    /// saturation), and update the fault factors to their values at time `t_end`.
+    pub fn step(&mut self, commanded_speed: &[f64], t_end: f64) {
+        let (p, g) = (&self.phi, &self.gamma);
+        for i in 0..self.speed.len() {
+            let (s, r, u) = (self.speed[i], self.rate[i], commanded_speed[i]);
+            let mut s1 = p[0][0] * s + p[0][1] * r + g[0] * u;
+            let mut r1 = p[1][0] * s + p[1][1] * r + g[1] * u;
+            if s1 > self.max_speed[i] {
+                s1 = self.max_speed[i];
+                r1 = 0.0;
+            } else if s1 < self.min_speed[i] {
+                s1 = self.min_speed[i];
+                r1 = 0.0;
+            }
+            self.speed[i] = s1;
+            self.rate[i] = r1;
+        }
+        self.update_factors(t_end);
+    }
+
+    /// Set the fault factors to their values at time `t` (every fault with `time ≤ t`).
+    pub fn update_factors(&mut self, t: f64) {
+        self.factors.iter_mut().for_each(|a| *a = 1.0);
+        for f in &self.faults {
+            if f.time > t {
+                break;
+            }
+            self.factors[f.rotor] = f.alpha;
+        }
+    }
+
+    /// Rotor speeds `ω_i`, rad/s.
+    pub fn speeds(&self) -> &[f64] {
+        &self.speed
+    }
+
+    /// True fault factors `α_i` in force now.
+    pub fn fault_factors(&self) -> &[f64] {
+        &self.factors
+    }
+
+    /// The faults, in time order.
+    pub fn faults(&self) -> &[Fault] {
+        &self.faults
+    }
+
+    /// The actuator effect `W_i = α_i ω_i²` (eq. 4 with the motor's actual speed) into `out`.
+    pub fn effect(&self, out: &mut [f64]) {
+        for ((o, s), a) in out.iter_mut().zip(&self.speed).zip(&self.factors) {
+            *o = a * s * s;
+        }
+    }
+
+    /// The discrete transition `(Φ, Γ)` of one step (for tests).
+    pub fn discretisation(&self) -> ([[f64; 2]; 2], [f64; 2]) {
+        (self.phi, self.gamma)
+    }
+}
+
+/// The motor's step response at time `t` from rest at 0 to a unit command, in closed
+/// form for an underdamped motor (`ζ < 1`): `1 − e^{−ζωt}(cos ω_d t + ζ/√(1−ζ²) sin ω_d t)`.
+pub fn underdamped_step_response(two_zeta: f64, natural_frequency: f64, t: f64) -> f64 {
+    let z = 0.5 * two_zeta;
+    let wd = natural_frequency * (1.0 - z * z).sqrt();
+    let decay = (-z * natural_frequency * t).exp();
+    1.0 - decay * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bank(faults: Vec<Fault>) -> Motors {
+        Motors::new(vec![0.0; 2], vec![625.0; 2], 1e-3, MOTOR_TWO_ZETA, MOTOR_NATURAL_FREQUENCY, faults).unwrap()
+    }
+
+    /// The discrete motor matches the closed-form step response of the continuous one.
+    #[test]
+    fn step_response_matches_the_transfer_function() {
+        let mut m = bank(vec![]);
+        for k in 1..=500 {
+            m.step(&[100.0, 0.0], k as f64 * 1e-3);
+            let t = k as f64 * 1e-3;
+            let expected = 100.0 * underdamped_step_response(MOTOR_TWO_ZETA, MOTOR_NATURAL_FREQUENCY, t);
+            assert!((m.speeds()[0] - expected).abs() < 1e-9, "t = {t}: {} vs {expected}", m.speeds()[0]);
+        }
+        // Settled: the DC gain is 1.
+        for k in 501..=3000 {
+            m.step(&[100.0, 0.0], k as f64 * 1e-3);
+        }
+        assert!((m.speeds()[0] - 100.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn speeds_are_saturated() {
+        let mut m = bank(vec![]);
+        for k in 1..=3000 {
+            m.step(&[2000.0, -50.0], k as f64 * 1e-3);
+            assert!(m.speeds()[0] <= 625.0 && m.speeds()[1] >= 0.0);
+        }
+        assert_eq!(m.speeds(), &[625.0, 0.0]);
+    }
+
+    #[test]
+    fn faults_switch_in_at_their_time_and_scale_the_effect() {
+        let mut m = bank(vec![Fault { rotor: 1, alpha: 0.3, time: 1.0 }, Fault { rotor: 0, alpha: 0.5, time: 0.5 }]);
+        m.set_steady(&[100.0, 200.0]);
+        let mut w = [0.0; 2];
+        m.update_factors(0.4);
+        m.effect(&mut w);
+        assert_eq!(w, [1e4, 4e4]);
+        m.update_factors(0.5);
+        m.effect(&mut w);
+        assert_eq!(w, [0.5e4, 4e4]);
+        m.update_factors(2.0);
+        m.effect(&mut w);
+        assert_eq!(w, [0.5e4, 0.3 * 4e4]);
+    }
+
+    #[test]
+    fn bad_faults_are_refused() {
+        let new = |f: Fault| Motors::new(vec![0.0; 2], vec![625.0; 2], 1e-3, 1.414, 30.0, vec![f]);
+        assert!(matches!(new(Fault { rotor: 2, alpha: 0.3, time: 1.0 }), Err(MotorError::BadFault { index: 1, .. })));
+        assert!(new(Fault { rotor: 0, alpha: 1.3, time: 1.0 }).is_err());
+        assert!(new(Fault { rotor: 0, alpha: 0.3, time: f64::NAN }).is_err());
+        assert!(Motors::new(vec![0.0], vec![1.0], 0.0, 1.414, 30.0, vec![]).is_err());
+    }
+}

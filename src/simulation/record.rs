@@ -1,0 +1,292 @@
+//! Running a [`Simulation`] for a duration while recording what the outputs need:
+//! the time series (at the output rate), the flight log (every step, in the
+//! identifier's log format) and the summary metrics. Rows go into buffers reserved
+//! before the loop, so recording does not allocate per step; files are written after
+//! the run ([`super::output`]).
+
+use std::time::Instant;
+
+use nalgebra::Matrix3;
+use serde::Serialize;
+
+use super::runner::{FaultTolerance, Outcome, Reference, Simulation, SimulationError};
+
+/// How to run and what to record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordOptions {
+    /// Simulated time to run, s.
+    pub duration: f64,
+    /// Rows of the time series per simulated second (at most one per step).
+    pub output_rate: f64,
+    /// Record the flight log (every step).
+    pub flight_log: bool,
+    /// Window at the end of the run over which `alpha_hat` is averaged, s (5 in the issue).
+    pub alpha_window: f64,
+}
+
+/// The summary of a run (`summary.json`). Rotor numbers are 1-based.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Whether the fault-tolerance loop ran.
+    pub ftc: bool,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached, s.
+    pub sim_time_s: f64,
+    /// Wall-clock time of the loop (with recording), s.
+    pub wall_time_s: f64,
+    /// Time of the first injected fault, s (null without faults).
+    pub fault_time_s: Option<f64>,
+    /// Rotor the fault-tolerance loop isolated, 1-based (null if none or no FTC).
+    pub isolated_rotor: Option<usize>,
+    /// Mean `α̂_i` per rotor over the last `alpha_window` seconds (null without FTC).
+    pub alpha_hat: Option<Vec<f64>>,
+    /// When the fault was first declared, s (null if never or no FTC).
+    pub detection_time_s: Option<f64>,
+    /// RMS of `|p − p_d|` over the whole run (every step), m.
+    pub pos_rmse_m: f64,
+    /// RMS of `|p − p_d|` from the first fault on, m (null without faults or if the run
+    /// ended before it).
+    pub pos_rmse_after_fault_m: Option<f64>,
+    /// Largest `|p − p_d|` from the first fault on, m.
+    pub max_pos_err_after_fault_m: Option<f64>,
+    /// Largest `|p − p_d|` over the whole run, m.
+    pub max_pos_err_m: f64,
+    /// The position error exceeded 50 m or the state became non-finite; the run stopped.
+    pub diverged: bool,
+    /// When it stopped, s (null if it completed).
+    pub diverged_at_s: Option<f64>,
+}
+
+/// Everything recorded in a run.
+#[derive(Debug, Clone)]
+pub struct Record {
+    /// Column names of [`Record::timeseries`].
+    pub timeseries_columns: Vec<String>,
+    /// Time-series rows, row-major.
+    pub timeseries: Vec<f64>,
+    /// Column names of [`Record::flight_log`].
+    pub flight_log_columns: Vec<String>,
+    /// Flight-log rows, row-major (empty if not recorded).
+    pub flight_log: Vec<f64>,
+    /// The summary.
+    pub summary: Summary,
+}
+
+impl Record {
+    /// Number of time-series rows.
+    pub fn timeseries_rows(&self) -> usize {
+        self.timeseries.len() / self.timeseries_columns.len()
+    }
+
+    /// Column `name` of the time series, if there is one.
+    pub fn timeseries_column(&self, name: &str) -> Option<Vec<f64>> {
+        let c = self.timeseries_columns.iter().position(|x| x == name)?;
+        let w = self.timeseries_columns.len();
+        Some(self.timeseries.chunks_exact(w).map(|r| r[c]).collect())
+    }
+}
+
+/// Column names of the time series for `n` rotors (see the README):
+/// `t`, true position `x y z`, reference `x_ref y_ref z_ref`, velocity `vx vy vz`,
+/// attitude `roll_deg pitch_deg yaw_deg` (Z-Y-X Euler angles of `R`), body rates
+/// `p q r`, commanded wrench `tau_x_cmd tau_y_cmd tau_z_cmd thrust_cmd`,
+/// `cmd_speed_i`, actual `speed_i`, true `alpha_i`, identified wrench
+/// `tau_x_id tau_y_id tau_z_id thrust_id` and `alpha_hat_i` (NaN while no
+/// fault-tolerance loop provides them), and `pos_err`.
+pub fn timeseries_columns(n: usize) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "t",
+        "x",
+        "y",
+        "z",
+        "x_ref",
+        "y_ref",
+        "z_ref",
+        "vx",
+        "vy",
+        "vz",
+        "roll_deg",
+        "pitch_deg",
+        "yaw_deg",
+        "p",
+        "q",
+        "r",
+        "tau_x_cmd",
+        "tau_y_cmd",
+        "tau_z_cmd",
+        "thrust_cmd",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for prefix in ["cmd_speed", "speed", "alpha"] {
+        c.extend((1..=n).map(|i| format!("{prefix}_{i}")));
+    }
+    c.extend(["tau_x_id", "tau_y_id", "tau_z_id", "thrust_id"].iter().map(|s| s.to_string()));
+    c.extend((1..=n).map(|i| format!("alpha_hat_{i}")));
+    c.push("pos_err".into());
+    c
+}
+
+/// Column names of the flight log, the identifier's log format:
+/// `t,wx,wy,wz,vx,vy,vz,r11,r12,r13,r21,…,r33,cmd1,…,cmdn` — measured (noisy, delayed)
+/// body rates, world velocity and attitude (row-major), and the commanded rotor speeds.
+pub fn flight_log_columns(n: usize) -> Vec<String> {
+    let mut c: Vec<String> = ["t", "wx", "wy", "wz", "vx", "vy", "vz"].iter().map(|s| s.to_string()).collect();
+    for i in 1..=3 {
+        for j in 1..=3 {
+            c.push(format!("r{i}{j}"));
+        }
+    }
+    c.extend((1..=n).map(|i| format!("cmd{i}")));
+    c
+}
+
+/// Z-Y-X Euler angles `(roll, pitch, yaw)` of `R` in degrees.
+pub fn euler_deg(r: &Matrix3<f64>) -> [f64; 3] {
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let pitch = -r[(2, 0)].clamp(-1.0, 1.0).asin();
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]
+}
+
+fn push_timeseries_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, out: &mut Vec<f64>) {
+    let n = sim.motors().len();
+    let t = sim.time();
+    let x = sim.state();
+    let target = sim.reference().target(t);
+    out.push(t);
+    out.extend(x.position.iter());
+    out.extend(target.position.iter());
+    out.extend(x.velocity.iter());
+    out.extend(euler_deg(&x.attitude));
+    out.extend(x.angular_velocity.iter());
+    out.extend(sim.controller().wrench());
+    out.extend(sim.controller().commanded_speed());
+    out.extend(sim.motors().speeds());
+    out.extend(sim.motors().fault_factors());
+    let ftc = sim.fault_tolerance();
+    out.extend(ftc.identified_wrench().unwrap_or([f64::NAN; 4]));
+    match ftc.fault_factors() {
+        Some(a) if a.len() == n => out.extend(a),
+        _ => out.extend(std::iter::repeat_n(f64::NAN, n)),
+    }
+    out.push((x.position - target.position).norm());
+}
+
+fn push_flight_log_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, out: &mut Vec<f64>) {
+    let m = sim.measurement();
+    out.push(m.time);
+    out.extend(m.angular_velocity.iter());
+    out.extend(m.velocity.iter());
+    for i in 0..3 {
+        for j in 0..3 {
+            out.push(m.attitude[(i, j)]);
+        }
+    }
+    out.extend(sim.controller().commanded_speed());
+}
+
+/// Run `sim` for `options.duration`, recording; `progress(t)` is called every 1000
+/// steps with the simulated time. Stops early when the run diverges
+/// ([`Simulation::divergence`]). `scenario`, `ftc` and `seed` only label the summary.
+pub fn run<R: Reference, F: FaultTolerance>(
+    sim: &mut Simulation<R, F>,
+    options: &RecordOptions,
+    labels: (&str, bool, u64),
+    progress: &mut dyn FnMut(f64),
+) -> Result<Record, SimulationError> {
+    let n = sim.motors().len();
+    let h = sim.step_size();
+    let total_steps = (options.duration / h).round().max(0.0) as u64;
+    let every = ((1.0 / (options.output_rate * h)).round() as u64).max(1);
+    let ts_cols = timeseries_columns(n);
+    let fl_cols = flight_log_columns(n);
+    let mut timeseries = Vec::with_capacity((total_steps / every + 2) as usize * ts_cols.len());
+    let mut flight_log =
+        Vec::with_capacity(if options.flight_log { (total_steps as usize + 1) * fl_cols.len() } else { 0 });
+    let fault_time = sim.motors().faults().first().map(|f| f.time);
+
+    let start = Instant::now();
+    push_timeseries_row(sim, &mut timeseries);
+    let (mut sum_sq, mut max_err, mut count) = (0.0, 0.0f64, 0u64);
+    let (mut sum_sq_after, mut max_after, mut count_after) = (0.0, 0.0f64, 0u64);
+    let mut outcome = Outcome::Completed;
+    for k in 0..total_steps {
+        let t = sim.time();
+        sim.step()?;
+        if options.flight_log {
+            push_flight_log_row(sim, &mut flight_log);
+        }
+        let e = sim.position_error();
+        sum_sq += e * e;
+        max_err = max_err.max(e);
+        count += 1;
+        if fault_time.is_some_and(|tf| t >= tf) {
+            sum_sq_after += e * e;
+            max_after = max_after.max(e);
+            count_after += 1;
+        }
+        if let Some(o) = sim.divergence() {
+            outcome = o;
+            push_timeseries_row(sim, &mut timeseries);
+            break;
+        }
+        if (k + 1) % every == 0 {
+            push_timeseries_row(sim, &mut timeseries);
+        }
+        if (k + 1) % 1000 == 0 {
+            progress(sim.time());
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+
+    let ftc = sim.fault_tolerance();
+    let w = ts_cols.len();
+    let t_last = sim.time();
+    let alpha_hat = ftc.fault_factors().map(|_| {
+        let first = ts_cols.iter().position(|c| c == "alpha_hat_1").unwrap_or(0);
+        (0..n)
+            .map(|i| {
+                let vals: Vec<f64> = timeseries
+                    .chunks_exact(w)
+                    .filter(|r| r[0] >= t_last - options.alpha_window && r[first + i].is_finite())
+                    .map(|r| r[first + i])
+                    .collect();
+                if vals.is_empty() {
+                    f64::NAN
+                } else {
+                    vals.iter().sum::<f64>() / vals.len() as f64
+                }
+            })
+            .collect()
+    });
+    let rms = |s: f64, c: u64| if c > 0 { (s / c as f64).sqrt() } else { 0.0 };
+    let summary = Summary {
+        scenario: labels.0.to_string(),
+        ftc: labels.1,
+        seed: labels.2,
+        steps: sim.steps(),
+        sim_time_s: t_last,
+        wall_time_s: wall,
+        fault_time_s: fault_time,
+        isolated_rotor: ftc.isolated_rotor().map(|i| i + 1),
+        alpha_hat,
+        detection_time_s: ftc.detection_time(),
+        pos_rmse_m: rms(sum_sq, count),
+        pos_rmse_after_fault_m: (count_after > 0).then(|| rms(sum_sq_after, count_after)),
+        max_pos_err_after_fault_m: (count_after > 0).then_some(max_after),
+        max_pos_err_m: max_err,
+        diverged: matches!(outcome, Outcome::Diverged { .. }),
+        diverged_at_s: match outcome {
+            Outcome::Diverged { time } => Some(time),
+            Outcome::Completed => None,
+        },
+    };
+    Ok(Record { timeseries_columns: ts_cols, timeseries, flight_log_columns: fl_cols, flight_log, summary })
+}

@@ -1,0 +1,299 @@
+//! The closed loop, one fixed step at a time (Figure 1 of the paper):
+//!
+//! ```text
+//! true state ─► sensors (noise, delay) ─► [fault tolerance hook] ─► controller ─► motors ─► plant (1)
+//!                                               │ new allocation Â          ▲
+//!                                               └───────────────────────────┘
+//! ```
+//!
+//! Per step `k` (time `t = k h`): the reference is sampled at `t`; the sensors read the
+//! true state at `t`; the [`FaultTolerance`] hook sees that measurement and the
+//! commanded effect after saturation of the previous step (the one that drove the
+//! motors up to `t`) and may install a new allocation; the controller computes the
+//! commanded speeds; the motors advance to `t + h` (fault factors at `t + h`); the
+//! plant advances to `t + h` with the true wrench `A_true W` interpolated between the
+//! step's ends. [`Simulation::step`] does no heap allocation.
+
+use thiserror::Error;
+
+use super::controller::{Controller, Target};
+use super::motors::Motors;
+use super::plant::{rkmk4_step, Disturbance, RigidBody, State, Wrench};
+use super::sensors::{Measurement, Sensors};
+use crate::allocation::{AllocationError, AllocationMatrix};
+
+/// Position error (m) beyond which a run counts as diverged and stops.
+pub const DIVERGENCE_POSITION_ERROR_M: f64 = 50.0;
+
+/// A reference trajectory the controller can track.
+pub trait Reference {
+    /// The target at time `t` (s).
+    fn target(&self, t: f64) -> Target;
+}
+
+/// A fixed hover point (position and yaw).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoverAt(pub Target);
+
+impl Reference for HoverAt {
+    fn target(&self, _t: f64) -> Target {
+        self.0
+    }
+}
+
+/// What a [`FaultTolerance`] hook may hand the controller: a new allocation `Â`
+/// (e.g. `A Λ̂` of eq. 34, built from [`Controller::nominal_allocation`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AllocationUpdate {
+    /// The allocation the controller must use from now on (4 × n).
+    pub allocation: AllocationMatrix,
+}
+
+/// The fault-tolerance loop of Figure 1 (identifier → decision → isolator →
+/// reconstruction), as the runner sees it. Called once per step, after the sensors
+/// and before the controller.
+pub trait FaultTolerance {
+    /// One update at time `t` with the delayed, noisy `measured` state and the
+    /// commanded effect `W̄` after saturation that drove the motors over the last
+    /// step. Return `Some` to install a new allocation (its pseudo-inverse is then
+    /// computed once, not per step).
+    fn update(&mut self, t: f64, measured: &Measurement, commanded_effect: &[f64]) -> Option<AllocationUpdate>;
+
+    /// The identified wrench `[τx, τy, τz, T]` (for the logs), if any.
+    fn identified_wrench(&self) -> Option<[f64; 4]> {
+        None
+    }
+
+    /// The current estimates `α̂_i` (for the logs), if any.
+    fn fault_factors(&self) -> Option<&[f64]> {
+        None
+    }
+
+    /// The rotor declared faulty (0-based), if any.
+    fn isolated_rotor(&self) -> Option<usize> {
+        None
+    }
+
+    /// When a fault was first declared, s.
+    fn detection_time(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// The baseline alone (`--no-ftc`): never changes the allocation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoFaultTolerance;
+
+impl FaultTolerance for NoFaultTolerance {
+    fn update(&mut self, _t: f64, _m: &Measurement, _w: &[f64]) -> Option<AllocationUpdate> {
+        None
+    }
+}
+
+/// Why the simulation could not go on.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SimulationError {
+    /// The fault-tolerance hook handed over an allocation that cannot be used.
+    #[error("t = {time} s: the new allocation was refused: {source}")]
+    BadAllocation {
+        /// When.
+        time: f64,
+        /// Why.
+        source: AllocationError,
+    },
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// Ran for the whole duration.
+    Completed,
+    /// Stopped at `time` (s): position error above [`DIVERGENCE_POSITION_ERROR_M`] or a
+    /// non-finite state.
+    Diverged {
+        /// When the run stopped, s.
+        time: f64,
+    },
+}
+
+/// The whole closed loop: true plant, motors, sensors, controller, reference and the
+/// fault-tolerance hook.
+#[derive(Debug, Clone)]
+pub struct Simulation<R: Reference, F: FaultTolerance> {
+    body: RigidBody,
+    true_columns: Vec<[f64; 4]>,
+    motors: Motors,
+    sensors: Sensors,
+    controller: Controller,
+    reference: R,
+    ftc: F,
+    disturbance: Disturbance,
+    h: f64,
+    steps: u64,
+    state: State,
+    wrench_start: Wrench,
+    effect: Vec<f64>,
+    measurement: Measurement,
+    target: Target,
+    position_error: f64,
+}
+
+impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
+    /// Assemble a loop. `true_allocation` is the plant's `A_true` (true coefficients);
+    /// the controller carries its own (mismatched) model. The motors start at rest at
+    /// the speeds the controller commands for a noise-free reading of `initial`, so a
+    /// vehicle that starts on its reference starts in equilibrium.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        body: RigidBody,
+        true_allocation: &AllocationMatrix,
+        mut motors: Motors,
+        sensors: Sensors,
+        mut controller: Controller,
+        reference: R,
+        ftc: F,
+        disturbance: Disturbance,
+        h: f64,
+        initial: State,
+    ) -> Self {
+        let n = true_allocation.rotor_count();
+        let true_columns: Vec<[f64; 4]> = (0..n).map(|i| true_allocation.column(i)).collect();
+        let target = reference.target(0.0);
+        let clean = Measurement {
+            time: 0.0,
+            angular_velocity: initial.angular_velocity,
+            attitude: initial.attitude,
+            velocity: initial.velocity,
+            position: initial.position,
+        };
+        controller.compute(&clean, &target);
+        motors.set_steady(controller.commanded_speed());
+        motors.update_factors(0.0);
+        let mut effect = vec![0.0; n];
+        motors.effect(&mut effect);
+        let wrench_start = Wrench::from_array(wrench_of(&true_columns, &effect));
+        Simulation {
+            body,
+            true_columns,
+            motors,
+            sensors,
+            controller,
+            reference,
+            ftc,
+            disturbance,
+            h,
+            steps: 0,
+            state: initial,
+            wrench_start,
+            effect,
+            measurement: clean,
+            target,
+            position_error: 0.0,
+        }
+    }
+
+    /// One closed-loop step from `t = k h` to `(k + 1) h` (module docs). Allocation-free.
+    pub fn step(&mut self) -> Result<(), SimulationError> {
+        let t = self.time();
+        self.target = self.reference.target(t);
+        self.position_error = (self.state.position - self.target.position).norm();
+        self.measurement = self.sensors.measure(t, &self.state);
+        if let Some(update) = self.ftc.update(t, &self.measurement, self.controller.commanded_effect()) {
+            self.controller
+                .set_allocation(update.allocation)
+                .map_err(|source| SimulationError::BadAllocation { time: t, source })?;
+        }
+        self.controller.compute(&self.measurement, &self.target);
+        let t_end = (self.steps + 1) as f64 * self.h;
+        self.motors.step(self.controller.commanded_speed(), t_end);
+        self.motors.effect(&mut self.effect);
+        let wrench_end = Wrench::from_array(wrench_of(&self.true_columns, &self.effect));
+        self.state = rkmk4_step(&self.body, &self.state, &self.wrench_start, &wrench_end, &self.disturbance, self.h);
+        self.wrench_start = wrench_end;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Simulated time now, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.h
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The step `h`, s.
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// The true state now.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The reference at the start of the last step (`t − h`).
+    pub fn target(&self) -> &Target {
+        &self.target
+    }
+
+    /// The measurement used in the last step.
+    pub fn measurement(&self) -> &Measurement {
+        &self.measurement
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The motors (actual speeds, true fault factors).
+    pub fn motors(&self) -> &Motors {
+        &self.motors
+    }
+
+    /// The fault-tolerance hook.
+    pub fn fault_tolerance(&self) -> &F {
+        &self.ftc
+    }
+
+    /// The reference.
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
+
+    /// The true actuator effect `W = Λ ω²` now.
+    pub fn effect(&self) -> &[f64] {
+        &self.effect
+    }
+
+    /// `|p − p_d|` at the start of the last step (true position against the reference), m.
+    pub fn position_error(&self) -> f64 {
+        self.position_error
+    }
+
+    /// `Some(Outcome::Diverged)` if the state is not finite or the position error at the
+    /// start of the last step is above [`DIVERGENCE_POSITION_ERROR_M`].
+    pub fn divergence(&self) -> Option<Outcome> {
+        let e = self.position_error;
+        if !self.state.is_finite() || !(e <= DIVERGENCE_POSITION_ERROR_M) {
+            Some(Outcome::Diverged { time: self.time() })
+        } else {
+            None
+        }
+    }
+}
+
+/// `A W` from the columns of `A`.
+fn wrench_of(columns: &[[f64; 4]], w: &[f64]) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (c, wi) in columns.iter().zip(w) {
+        for r in 0..4 {
+            out[r] += c[r] * wi;
+        }
+    }
+    out
+}
