@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, CliResult};
+use rotor_ftc_cli::{check, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -21,12 +21,16 @@ enum Command {
     /// Check an airframe's allocation matrix against the paper's assumptions; exit 0
     /// isolable, 1 valid but not isolable, 2 bad input.
     Check(check::CheckArgs),
+    /// Run a scenario in closed loop (plant, motors, sensors, controller) and write the
+    /// time series, flight log, summary and plots; exit 1 if the vehicle diverged.
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(code) => code,

@@ -4,6 +4,7 @@
 //! expected).
 
 pub mod check;
+pub mod simulate;
 
 use std::process::ExitCode;
 

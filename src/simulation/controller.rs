@@ -224,7 +224,7 @@ impl Controller {
         // 3. Attitude loop.
         let (omega_d, omega_d_dot) = feedforward_rates(target);
         let rt_rd = r.transpose() * rd;
-        let e_r = vee(&(rd.transpose() * r - rt_rd.transpose()));
+        let e_r = vee(&(rt_rd.transpose() - rt_rd)) * 0.5;
         let w = &m.angular_velocity;
         let omega_d_body = rt_rd * omega_d;
         let e_w = w - omega_d_body;

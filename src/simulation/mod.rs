@@ -6,8 +6,10 @@
 
 pub mod controller;
 pub mod motors;
+pub mod output;
 pub mod plant;
 pub mod record;
 pub mod runner;
+pub mod scenario;
 pub mod sensors;
 pub mod trajectory;

@@ -1,0 +1,93 @@
+//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR]`: run a scenario in closed loop
+//! and write `timeseries.csv`, `flight_log.csv`, `summary.json` and the SVG plots.
+//!
+//! Exit status 0 when the run completes, 1 when it diverged (the files are still
+//! written, up to where it stopped), 2 for bad input. The fault-tolerance loop is not
+//! wired in yet: a scenario with `[ftc] enabled = true` needs `--no-ftc`.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::Args;
+
+use super::{CliError, CliResult};
+use rotor_ftc::simulation::output;
+use rotor_ftc::simulation::record::{self, RecordOptions};
+use rotor_ftc::simulation::runner::NoFaultTolerance;
+use rotor_ftc::simulation::scenario::{Scenario, BUILT_IN};
+
+/// Arguments of `rotor-ftc simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// A built-in scenario (paper-case1, paper-case2) or a path to a scenario file (.toml).
+    pub scenario: String,
+    /// Run the baseline controller alone (the only mode until the fault-tolerance loop
+    /// is wired in).
+    #[arg(long)]
+    pub no_ftc: bool,
+    /// Output directory (default `out/<scenario name>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Run `simulate`.
+pub fn run(args: &SimulateArgs) -> CliResult {
+    let scenario = Scenario::load(&args.scenario)?;
+    if scenario.ftc.enabled && !args.no_ftc {
+        return Err(CliError(format!(
+            "{}: `ftc.enabled`: the fault-tolerance loop is not implemented yet, only --no-ftc runs exist; \
+             pass --no-ftc or set `enabled = false` in [ftc] (built-in scenarios: {})",
+            scenario.origin,
+            BUILT_IN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+    let mut sim = scenario.build(NoFaultTolerance)?;
+    let options = RecordOptions {
+        duration: scenario.duration,
+        output_rate: scenario.output_rate,
+        flight_log: true,
+        alpha_window: 5.0,
+    };
+    let started = Instant::now();
+    let mut last_print: Option<Instant> = None;
+    let mut progress = |t: f64| {
+        let now = Instant::now();
+        if now - started < Duration::from_secs(1) || last_print.is_some_and(|l| now - l < Duration::from_millis(200)) {
+            return;
+        }
+        last_print = Some(now);
+        eprint!("\rsimulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration);
+        let _ = std::io::stderr().flush();
+    };
+    let record = record::run(&mut sim, &options, (&scenario.name, false, scenario.seed), &mut progress)?;
+    if last_print.is_some() {
+        eprintln!();
+    }
+    let written = output::write_record(&out, &record)?;
+    let written_plots = output::write_plots(&out, &record, &scenario)?;
+    let s = &record.summary;
+    println!(
+        "{}: {} steps, {:.2} s simulated in {:.3} s wall ({:.0} steps/s), position RMSE {:.3} m{}",
+        scenario.name,
+        s.steps,
+        s.sim_time_s,
+        s.wall_time_s,
+        s.steps as f64 / s.wall_time_s.max(1e-12),
+        s.pos_rmse_m,
+        s.pos_rmse_after_fault_m.map(|e| format!(", after the fault {e:.3} m")).unwrap_or_default()
+    );
+    for p in written.iter().chain(&written_plots) {
+        println!("wrote {}", p.display());
+    }
+    if let Some(t) = s.diverged_at_s {
+        eprintln!(
+            "{}: diverged at t = {t:.3} s (position error above 50 m or a non-finite state); the run stopped there",
+            scenario.name
+        );
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
