@@ -7,10 +7,18 @@
 //! controller's model `m̂, M̂` (the true ones scaled by the mismatch factor), gains
 //! `k_x = c_x m̂`, `k_v = c_v m̂`, `k_R = c_R M̂`, `k_Ω = c_Ω M̂` and measured `p̃, ṽ, R̃, ω̃`:
 //!
-//! 1. outer loop, bounded: `a_fb = sat_{a_max}(−c_x e_x − c_v e_v)` with `e_x = p̃ − p_d`,
-//!    `e_v = ṽ − v_d` and `sat_a(u) = u min(1, a/|u|)`; the desired force
+//! 1. outer loop, bounded: `a_fb = sat_{a_max}(−c_v (e_v − sat_{v_max}(−(c_x/c_v) e_x)))`
+//!    with `e_x = p̃ − p_d`, `e_v = ṽ − v_d` and `sat_a(u) = u min(1, a/|u|)`. Where
+//!    neither saturation is active (`|e_x| ≤ v_max c_v / c_x`, default 3.75 m) this is
+//!    exactly Lee et al.'s `−c_x e_x − c_v e_v`; far away the vehicle closes in at an
+//!    error speed of at most `v_max` (default 5 m/s) with at most `a_max` (default
+//!    0.5 g), instead of building up speed and overshooting; the desired force
 //!    `F = m̂ (g e₃ − a_d − a_fb)` (so that `−T R e₃ = −F` gives `v̇ = a_d + a_fb`);
-//! 2. thrust `T̄ = F · R̃ e₃`; desired attitude `b₃ = F/|F|`,
+//! 2. thrust `T̄ = max(F · R̃ e₃, c_T m̂ g)`: Lee et al.'s `F · R e₃`, which is negative
+//!    when the vehicle is more than 90° from the desired tilt, bounded below by a
+//!    fraction `c_T` (default 0.25) of the weight, because rotors cannot push
+//!    backwards: with `T̄ ≤ 0` every `W̄_i` clips to 0 and no torque is left to turn the
+//!    vehicle over (the bound costs a brief push the wrong way while inverted); desired attitude `b₃ = F/|F|`,
 //!    `b₂ = b₃ × b₁c / |b₃ × b₁c|` with `b₁c = (cos ψ_d, sin ψ_d, 0)`, `b₁ = b₂ × b₃`;
 //! 3. `e_R = ½ (R_dᵀR̃ − R̃ᵀR_d)^∨`, `e_Ω = ω̃ − R̃ᵀR_d Ω_d`,
 //!    `τ̄ = −k_R e_R − k_Ω e_Ω + ω̃ × M̂ω̃ − M̂ (ω̃^ R̃ᵀR_d Ω_d − R̃ᵀR_d Ω̇_d)`;
@@ -77,11 +85,24 @@ pub struct Gains {
     pub rate: f64,
     /// `a_max` of the outer loop, in units of `g`.
     pub max_acceleration_g: f64,
+    /// `v_max` of the outer loop: the largest error speed the position loop asks for, m/s.
+    pub max_error_speed: f64,
+    /// `T_min`: lower bound of the commanded thrust, in units of the model's weight
+    /// `m̂ g` (module docs, step 2).
+    pub min_thrust_fraction: f64,
 }
 
 impl Gains {
     /// The NOTES' starting point.
-    pub const NOTES: Gains = Gains { position: 4.0, velocity: 3.0, attitude: 36.0, rate: 9.6, max_acceleration_g: 0.5 };
+    pub const NOTES: Gains = Gains {
+        position: 4.0,
+        velocity: 3.0,
+        attitude: 36.0,
+        rate: 9.6,
+        max_acceleration_g: 0.5,
+        max_error_speed: 5.0,
+        min_thrust_fraction: 0.25,
+    };
 }
 
 /// The geometric tracking controller and its allocation.
@@ -115,6 +136,16 @@ pub fn attitude_from_thrust_direction(f: &Vector3<f64>, yaw: f64) -> Matrix3<f64
     let b2 = b2.normalize();
     let b1 = b2.cross(&b3);
     Matrix3::from_columns(&[b1, b2, b3])
+}
+
+/// `sat_a(u) = u min(1, a/|u|)`: `u` scaled down to length `a` if longer.
+fn saturate(u: Vector3<f64>, a: f64) -> Vector3<f64> {
+    let n = u.norm();
+    if n > a {
+        u * (a / n)
+    } else {
+        u
+    }
 }
 
 /// `log(R)^∨` for a rotation `R` of angle below π/2 (used on small increments).
@@ -210,16 +241,12 @@ impl Controller {
         // 1. Bounded outer loop.
         let e_x = m.position - target.position;
         let e_v = m.velocity - target.velocity;
-        let mut a_fb = -(e_x * g.position + e_v * g.velocity);
-        let a_max = g.max_acceleration_g * GRAVITY;
-        let n = a_fb.norm();
-        if n > a_max {
-            a_fb *= a_max / n;
-        }
+        let v_cmd = saturate(-e_x * (g.position / g.velocity), g.max_error_speed);
+        let a_fb = saturate(-(e_v - v_cmd) * g.velocity, g.max_acceleration_g * GRAVITY);
         let force = (Vector3::new(0.0, 0.0, GRAVITY) - target.acceleration - a_fb) * mass;
         // 2. Thrust and desired attitude.
         let r = &m.attitude;
-        let thrust = force.dot(&r.column(2));
+        let thrust = force.dot(&r.column(2)).max(g.min_thrust_fraction * mass * GRAVITY);
         let rd = attitude_from_thrust_direction(&force, target.yaw);
         // 3. Attitude loop.
         let (omega_d, omega_d_dot) = feedforward_rates(target);

@@ -260,6 +260,16 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
         &self.ftc
     }
 
+    /// The fault-tolerance hook, mutably (e.g. to configure it between steps).
+    pub fn fault_tolerance_mut(&mut self) -> &mut F {
+        &mut self.ftc
+    }
+
+    /// Consume the simulation and return its hook (with whatever it learnt).
+    pub fn into_fault_tolerance(self) -> F {
+        self.ftc
+    }
+
     /// The reference.
     pub fn reference(&self) -> &R {
         &self.reference

@@ -18,13 +18,15 @@
 //! position = [0.0, 0.0, 0.0]
 //! velocity = [0.0, 0.0, 0.0]
 //! attitude_deg = [0.0, 0.0, 0.0]     # roll, pitch, yaw (Z-Y-X); or `rotation = [[..],[..],[..]]`
+//!                                    # (rows; orthonormal to 1e-6, then put exactly on SO(3))
 //! angular_velocity = [0.0, 0.0, 0.0] # rad/s, body
 //!
 //! [noise]          # standard deviations; defaults = §4 (0.001, 0.01, 0.02, 0.1); 0 turns a channel off
 //! [delays]         # s; defaults = §4 (0.02, 0.02, 0.1, 0.1)
 //! [mismatch]       # factor = 0.8 (default): the controller's model is airframe.scaled(factor)
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
-//! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5
+//! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
+//!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25
 //! [disturbance]    # force = [0,0,0] (N, world), torque = [0,0,0] (N m, body); default none
 //! [ftc]            # enabled = false, start_time = 0.0 (defaults)
 //!
@@ -215,6 +217,8 @@ struct GainsFile {
     attitude: Option<f64>,
     rate: Option<f64>,
     max_acceleration_g: Option<f64>,
+    max_error_speed: Option<f64>,
+    min_thrust_fraction: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -406,12 +410,14 @@ impl Scenario {
             (None, Some(rows)) => {
                 let m = Matrix3::from_row_slice(&rows.concat());
                 if !m.iter().all(|x| x.is_finite())
-                    || (m.transpose() * m - Matrix3::identity()).abs().max() > 1e-9
-                    || (m.determinant() - 1.0).abs() > 1e-9
+                    || (m.transpose() * m - Matrix3::identity()).abs().max() > 1e-6
+                    || (m.determinant() - 1.0).abs() > 1e-6
                 {
-                    return Err(c.err("initial.rotation", "a rotation matrix (orthonormal to 1e-9, determinant +1)"));
+                    return Err(c.err("initial.rotation", "a rotation matrix (orthonormal to 1e-6, determinant +1)"));
                 }
-                m
+                // Numbers typed with a few digits: put them exactly on SO(3) once, at
+                // load time (the nearest rotation, from the polar decomposition).
+                Rotation3::from_matrix_eps(&m, 1e-15, 100, Rotation3::identity()).into_inner()
             }
             (None, None) => Rotation3::from_euler_angles(0.0, 0.0, start.yaw).into_inner(),
         };
@@ -453,7 +459,16 @@ impl Scenario {
             rate: c.positive("gains.rate", g.rate.unwrap_or(gd.rate))?,
             max_acceleration_g: c
                 .positive("gains.max_acceleration_g", g.max_acceleration_g.unwrap_or(gd.max_acceleration_g))?,
+            max_error_speed: c.positive("gains.max_error_speed", g.max_error_speed.unwrap_or(gd.max_error_speed))?,
+            min_thrust_fraction: c
+                .non_negative("gains.min_thrust_fraction", g.min_thrust_fraction.unwrap_or(gd.min_thrust_fraction))?,
         };
+        if gains.min_thrust_fraction >= 1.0 {
+            return Err(c.err(
+                "gains.min_thrust_fraction",
+                format!("below 1 (a fraction of the weight), got {}", gains.min_thrust_fraction),
+            ));
+        }
         if gains.max_acceleration_g >= 1.0 {
             return Err(c.err(
                 "gains.max_acceleration_g",
