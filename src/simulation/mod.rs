@@ -8,6 +8,7 @@ pub mod controller;
 pub mod motors;
 pub mod output;
 pub mod plant;
+pub mod plots;
 pub mod record;
 pub mod runner;
 pub mod scenario;

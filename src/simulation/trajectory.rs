@@ -168,7 +168,7 @@ impl Trajectory {
 
     /// The reference at time `t` (s). Allocation-free; O(1) for hover and circle,
     /// O(log segments) for minimum snap. Before `t = 0` and after the end a minimum-snap
-    /// path rests at its first and last waypoint.
+    /// path rests at its first and last waypoint (see [`MinimumSnap::sample`]).
     pub fn sample(&self, t: f64) -> ReferencePoint {
         match self {
             Trajectory::Hover { position, yaw } => ReferencePoint::at_rest(*position, *yaw),
@@ -522,20 +522,23 @@ impl MinimumSnap {
         )
     }
 
-    /// The reference at time `t` (s); before 0 and after the end, at rest at the first
-    /// and last waypoint. Allocation-free, O(log segments).
+    /// The reference at time `t` (s). On `[0, duration]` the polynomial (at `t = 0` and
+    /// at the end its one-sided limits: velocity, acceleration and jerk zero, snap not);
+    /// before 0 (or NaN) and after the end, at rest at the first and last waypoint.
+    /// Allocation-free, O(log segments).
     pub fn sample(&self, t: f64) -> ReferencePoint {
         let m = self.segment_times.len();
-        if t.is_nan() || t <= 0.0 {
+        if t.is_nan() || t < 0.0 {
             return ReferencePoint::at_rest(self.waypoints[0], self.yaw);
         }
-        if t >= self.duration() {
+        if t > self.duration() {
             return ReferencePoint::at_rest(self.waypoints[m], self.yaw);
         }
-        // Segment j with start_times[j] <= t < start_times[j + 1].
+        // Segment j with start_times[j] <= t < start_times[j + 1] (the last one also
+        // holds t == duration).
         let j = self.start_times[1..m].partition_point(|&s| s <= t);
         let dt = self.segment_times[j];
-        let tau = (t - self.start_times[j]) / dt;
+        let tau = ((t - self.start_times[j]) / dt).min(1.0);
         let c = &self.coefficients[j];
         let mut out = [Vector3::zeros(); 5];
         let mut scale = 1.0;
@@ -629,9 +632,11 @@ fn softmax_times(u: &[f64], total_time: f64) -> Vec<f64> {
 /// Minimise `ln J(total · softmax(u))` over `u` by gradient descent with central
 /// finite differences and Armijo backtracking, from `u = 0` (equal times).
 ///
-/// `J` is smooth in the segment times, and the optimum at fixed total time exists
-/// (J → ∞ when any segment time → 0). A failed solve counts as an infinite cost, so
-/// the search only ever steps to splits it could solve.
+/// `J` is smooth in the segment times and grows without bound when a segment between
+/// distinct waypoints gets vanishing time, so the search stays inside. It is a local
+/// descent (not proved global); on case 1 it reproduces the split found independently
+/// in NOTES, and a property test checks it beats random splits. A failed solve counts
+/// as an infinite cost, so the search only ever steps to splits it could solve.
 fn minimise_snap_cost_split(waypoints: &[Vector3<f64>], total_time: f64) -> Result<Vec<f64>, TrajectoryError> {
     const MAX_ITERATIONS: usize = 200;
     const FD_STEP: f64 = 1e-5;
