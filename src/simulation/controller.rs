@@ -41,7 +41,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::plant::GRAVITY;
 use super::sensors::Measurement;
 use crate::allocation::{AllocationError, AllocationMatrix};
-use crate::geometry::{hat, vee};
+use crate::geometry::vee;
 
 /// Step of the flatness differences of the feedforward, s.
 const FEEDFORWARD_STEP: f64 = 0.01;
@@ -160,6 +160,10 @@ fn log_small(r: &Matrix3<f64>) -> Vector3<f64> {
 
 /// Flatness feedforward `(Ω_d, Ω̇_d)` of a target (module docs).
 pub fn feedforward_rates(target: &Target) -> (Vector3<f64>, Vector3<f64>) {
+    if target.jerk == Vector3::zeros() && target.snap == Vector3::zeros() {
+        // The three attitudes below coincide: both rates are exactly zero.
+        return (Vector3::zeros(), Vector3::zeros());
+    }
     let d = FEEDFORWARD_STEP;
     let g = Vector3::new(0.0, 0.0, GRAVITY);
     let f_at = |s: f64| g - (target.acceleration + target.jerk * s + target.snap * (0.5 * s * s));
@@ -256,7 +260,7 @@ impl Controller {
         let omega_d_body = rt_rd * omega_d;
         let e_w = w - omega_d_body;
         let torque = -(j * e_r) * g.attitude - (j * e_w) * g.rate + w.cross(&(j * w))
-            - j * (hat(w) * omega_d_body - rt_rd * omega_d_dot);
+            - j * (w.cross(&omega_d_body) - rt_rd * omega_d_dot);
         self.wrench = [torque.x, torque.y, torque.z, thrust];
         self.desired_attitude = rd;
         // 4. Allocation through the current Â, then clipping.
@@ -342,5 +346,106 @@ mod tests {
         let dot = (exact_rate(t + 1e-3) - exact_rate(t - 1e-3)) / 2e-3;
         assert_relative_eq!(om_dot, dot, epsilon = 1e-5);
         assert!(om.norm() > 1e-3, "the test must exercise a non-zero rate");
+    }
+
+    fn hexarotor_controller() -> Controller {
+        let a = crate::airframe::presets::paper_hexarotor().scaled(0.8);
+        Controller::new(
+            a.mass().unwrap(),
+            a.inertia().unwrap(),
+            a.allocation_matrix(),
+            &[0.0; 6],
+            &[625.0; 6],
+            Gains::NOTES,
+        )
+        .unwrap()
+    }
+
+    /// Near the reference (no saturation active), `compute` is Lee et al.'s law written
+    /// out literally, with `hat`/`vee` and full matrices, and its allocation is the
+    /// clipped `A⁺ (τ̄, T̄)`.
+    #[test]
+    fn compute_is_lees_law_near_the_reference() {
+        let mut c = hexarotor_controller();
+        let (m, j, g) = (c.mass(), *c.inertia(), Gains::NOTES);
+        let target = Target {
+            position: Vector3::new(1.0, 2.0, -3.0),
+            velocity: Vector3::new(0.5, -0.2, 0.1),
+            acceleration: Vector3::new(0.3, 0.1, -0.2),
+            jerk: Vector3::new(0.05, -0.02, 0.01),
+            snap: Vector3::new(-0.01, 0.02, 0.0),
+            yaw: 0.4,
+        };
+        let meas = Measurement {
+            time: 0.0,
+            position: target.position + Vector3::new(0.3, -0.2, 0.1),
+            velocity: target.velocity + Vector3::new(-0.1, 0.2, 0.05),
+            attitude: crate::geometry::exp_so3(&Vector3::new(0.05, -0.08, 0.42)),
+            angular_velocity: Vector3::new(0.1, -0.05, 0.02),
+        };
+        c.compute(&meas, &target);
+
+        // Literal law.
+        let e3 = Vector3::new(0.0, 0.0, 1.0);
+        let e_x = meas.position - target.position;
+        let e_v = meas.velocity - target.velocity;
+        let k_x = g.position * m;
+        let k_v = g.velocity * m;
+        let f = -k_x * e_x - k_v * e_v - m * GRAVITY * e3 + m * target.acceleration; // Lee's −F
+        let r = meas.attitude;
+        let thrust = -f.dot(&(r * e3));
+        let b3 = -f / f.norm();
+        let b1c = Vector3::new(target.yaw.cos(), target.yaw.sin(), 0.0);
+        let b2 = b3.cross(&b1c).normalize();
+        let rd = Matrix3::from_columns(&[b2.cross(&b3), b2, b3]);
+        let e_r = vee(&(rd.transpose() * r - r.transpose() * rd)) * 0.5;
+        let (od, od_dot) = feedforward_rates(&target);
+        let w = meas.angular_velocity;
+        let e_w = w - r.transpose() * rd * od;
+        let k_r = j * g.attitude;
+        let k_w = j * g.rate;
+        let tau = -k_r * e_r - k_w * e_w + w.cross(&(j * w))
+            - j * (crate::geometry::hat(&w) * r.transpose() * rd * od - r.transpose() * rd * od_dot);
+        let got = c.wrench();
+        for (a, b) in got.iter().zip([tau.x, tau.y, tau.z, thrust]) {
+            assert_relative_eq!(*a, b, epsilon = 1e-12, max_relative = 1e-10);
+        }
+        assert_relative_eq!(*c.desired_attitude(), rd, epsilon = 1e-12);
+        // Allocation: clip(A⁺ w), speeds √.
+        let pinv = c.allocation().factorize().unwrap().pseudo_inverse_rows();
+        for (i, row) in pinv.iter().enumerate() {
+            let w_bar: f64 = row.iter().zip(got).map(|(p, x)| p * x).sum();
+            assert_relative_eq!(c.commanded_effect()[i], w_bar.clamp(0.0, 625.0 * 625.0), max_relative = 1e-12);
+            assert_relative_eq!(c.commanded_speed()[i], c.commanded_effect()[i].sqrt(), max_relative = 1e-15);
+        }
+    }
+
+    /// Far from the reference the feedback acceleration is bounded by `a_max`, the
+    /// desired thrust direction keeps pointing up (`b₃·e₃ > 0`), and the thrust never
+    /// falls below `c_T m̂ g`, even upside down.
+    #[test]
+    fn outer_loop_is_bounded_and_thrust_has_a_floor() {
+        let mut c = hexarotor_controller();
+        let g = Gains::NOTES;
+        let target = Target::hover(Vector3::zeros(), 0.0);
+        for (dp, dv, att) in [
+            (Vector3::new(100.0, 0.0, 0.0), Vector3::zeros(), Vector3::zeros()),
+            (Vector3::new(-30.0, 40.0, 80.0), Vector3::new(10.0, -20.0, 5.0), Vector3::new(0.5, 0.0, 0.0)),
+            (Vector3::new(0.0, 0.0, -50.0), Vector3::zeros(), Vector3::new(3.0, 0.0, 0.0)),
+        ] {
+            let meas = Measurement {
+                time: 0.0,
+                position: dp,
+                velocity: dv,
+                attitude: crate::geometry::exp_so3(&att),
+                angular_velocity: Vector3::zeros(),
+            };
+            c.compute(&meas, &target);
+            let b3 = c.desired_attitude().column(2).into_owned();
+            // F = m̂ (g e₃ − a_fb) with |a_fb| ≤ a_max: the tilt of b₃ is at most asin(a_max/g).
+            let tilt = b3.z.acos();
+            assert!(tilt <= (g.max_acceleration_g).asin() + 1e-12, "tilt {tilt}");
+            assert!(c.wrench()[3] >= g.min_thrust_fraction * c.mass() * GRAVITY - 1e-12);
+        }
     }
 }

@@ -127,11 +127,34 @@ pub struct Disturbance {
     pub torque: Vector3<f64>,
 }
 
-/// `v̇` of eq. (1).
+/// `v̇` of eq. (1), from the thrust axis `R e₃` (the only part of `R` it needs).
 #[inline]
-fn linear_acceleration(body: &RigidBody, r: &Matrix3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
-    let re3 = r.column(2);
+fn linear_acceleration(body: &RigidBody, re3: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
     Vector3::new(0.0, 0.0, GRAVITY) - re3 * (w.thrust / body.mass) - d.force / body.mass
+}
+
+/// `(sin θ / θ, (1 − cos θ) / θ²)` from `θ²`, by their Taylor series below `θ² = 10⁻²`
+/// (truncation below `10⁻¹⁸` relative there) and in closed form above.
+#[inline]
+fn rodrigues_coefficients(theta2: f64) -> (f64, f64) {
+    if theta2 < 1e-2 {
+        let t2 = theta2;
+        let a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
+        let b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
+        (a, b)
+    } else {
+        let t = theta2.sqrt();
+        (t.sin() / t, (1.0 - t.cos()) / theta2)
+    }
+}
+
+/// `R exp(θ^) e₃` without forming `exp(θ^)`: Rodrigues' formula applied to `e₃`.
+#[inline]
+fn thrust_axis(r: &Matrix3<f64>, theta: &Vector3<f64>) -> Vector3<f64> {
+    let (a, b) = rodrigues_coefficients(theta.norm_squared());
+    let e3 = Vector3::z();
+    let t_e3 = theta.cross(&e3);
+    r * (e3 + t_e3 * a + theta.cross(&t_e3) * b)
 }
 
 /// `ω̇` of eq. (1).
@@ -158,7 +181,7 @@ pub fn derivative(
 ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     (
         x.velocity,
-        linear_acceleration(body, &x.attitude, w, d),
+        linear_acceleration(body, &x.attitude.column(2).into_owned(), w, d),
         x.angular_velocity,
         angular_acceleration(body, &x.angular_velocity, w, d),
     )
@@ -172,13 +195,13 @@ pub fn rkmk4_step(body: &RigidBody, x: &State, w0: &Wrench, w1: &Wrench, d: &Dis
 
     // Stage 1 (θ = 0, R = R_k).
     let k1p = v;
-    let k1v = linear_acceleration(body, &r, w0, d);
+    let k1v = linear_acceleration(body, &r.column(2).into_owned(), w0, d);
     let k1w = angular_acceleration(body, &om, w0, d);
     let k1t = om;
 
     // Stage 2.
     let t2 = k1t * (0.5 * h);
-    let r2 = r * exp_so3(&t2);
+    let r2 = thrust_axis(&r, &t2);
     let v2 = v + k1v * (0.5 * h);
     let om2 = om + k1w * (0.5 * h);
     let k2p = v2;
@@ -188,7 +211,7 @@ pub fn rkmk4_step(body: &RigidBody, x: &State, w0: &Wrench, w1: &Wrench, d: &Dis
 
     // Stage 3.
     let t3 = k2t * (0.5 * h);
-    let r3 = r * exp_so3(&t3);
+    let r3 = thrust_axis(&r, &t3);
     let v3 = v + k2v * (0.5 * h);
     let om3 = om + k2w * (0.5 * h);
     let k3p = v3;
@@ -198,7 +221,7 @@ pub fn rkmk4_step(body: &RigidBody, x: &State, w0: &Wrench, w1: &Wrench, d: &Dis
 
     // Stage 4.
     let t4 = k3t * h;
-    let r4 = r * exp_so3(&t4);
+    let r4 = thrust_axis(&r, &t4);
     let v4 = v + k3v * h;
     let om4 = om + k3w * h;
     let k4p = v4;
@@ -223,6 +246,29 @@ mod tests {
 
     fn body() -> RigidBody {
         RigidBody::new(6.05, Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769))).unwrap()
+    }
+
+    /// The series branch agrees with the closed form on both sides of the switch, and
+    /// `thrust_axis` is `R exp(θ^) e₃`.
+    #[test]
+    fn rodrigues_coefficients_and_thrust_axis() {
+        for theta2 in [1e-12, 1e-6, 0.5e-2, 0.999e-2, 1.001e-2, 0.3, 4.0] {
+            let t: f64 = f64::sqrt(theta2);
+            let (a, b) = rodrigues_coefficients(theta2);
+            assert_relative_eq!(a, t.sin() / t, max_relative = 1e-13);
+            if theta2 > 1e-6 {
+                assert_relative_eq!(b, (1.0 - t.cos()) / theta2, max_relative = 1e-9);
+            }
+        }
+        // Below the switch, against the closed form evaluated where it is accurate.
+        let (_, b) = rodrigues_coefficients(0.999e-2);
+        let t = 0.999e-2f64.sqrt();
+        assert_relative_eq!(b, 2.0 * (t / 2.0).sin().powi(2) / (t * t), max_relative = 1e-15);
+        let r = exp_so3(&Vector3::new(0.3, -0.7, 1.9));
+        for theta in [Vector3::new(1e-4, -2e-4, 3e-5), Vector3::new(0.05, 0.02, -0.04), Vector3::new(1.0, 2.0, -0.5)] {
+            let expected = (r * exp_so3(&theta)).column(2).into_owned();
+            assert_relative_eq!(thrust_axis(&r, &theta), expected, epsilon = 1e-15);
+        }
     }
 
     #[test]

@@ -377,7 +377,7 @@ impl Scenario {
     /// is used without a `name` key; `dir` resolves a relative airframe path.
     pub fn from_toml_str(text: &str, origin: &str, default_name: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text)
-            .map_err(|e| ScenarioError::Syntax { origin: origin.to_string(), message: e.to_string() })?;
+            .map_err(|e| ScenarioError::Syntax { origin: origin.to_string(), message: one_line(text, &e) })?;
         let c = Checker { origin };
 
         let airframe = load_airframe(&file.airframe, dir)
@@ -575,6 +575,21 @@ impl Scenario {
             field: "airframe".into(),
             expected: "an airframe with a positive mass and a positive definite inertia".into(),
         }
+    }
+}
+
+/// The parser's message on one line, with the line number and the offending line:
+/// `line 6 (`durration = 3.0`): unknown field `durration`, expected one of …`.
+fn one_line(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let start = span.start.min(text.len());
+            let line_no = text[..start].matches('\n').count() + 1;
+            let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+            format!("line {line_no} (`{line}`): {message}")
+        }
+        None => message,
     }
 }
 

@@ -100,7 +100,10 @@ impl<T: Copy> DelayLine<T> {
         }
         self.buffer[self.head] = x;
         // The oldest entry sits just after the head in the ring.
-        self.head = (self.head + 1) % self.buffer.len();
+        self.head += 1;
+        if self.head == self.buffer.len() {
+            self.head = 0;
+        }
         self.buffer[self.head]
     }
 }
