@@ -125,9 +125,11 @@ impl Motors {
     /// Put every motor at rest at the (clamped) speed `speeds[i]`: the steady state of
     /// a constant command.
     pub fn set_steady(&mut self, speeds: &[f64]) {
-        for i in 0..self.len() {
-            self.speed[i] = speeds[i].clamp(self.min_speed[i], self.max_speed[i]);
-            self.rate[i] = 0.0;
+        for (((s, r), target), (lo, hi)) in
+            self.speed.iter_mut().zip(&mut self.rate).zip(speeds).zip(self.min_speed.iter().zip(&self.max_speed))
+        {
+            *s = target.clamp(*lo, *hi);
+            *r = 0.0;
         }
     }
 
@@ -135,19 +137,22 @@ impl Motors {
     /// saturation), and update the fault factors to their values at time `t_end`.
     pub fn step(&mut self, commanded_speed: &[f64], t_end: f64) {
         let (p, g) = (&self.phi, &self.gamma);
-        for i in 0..self.speed.len() {
-            let (s, r, u) = (self.speed[i], self.rate[i], commanded_speed[i]);
+        let limits = self.min_speed.iter().zip(&self.max_speed);
+        for (((speed, rate), &u), (&lo, &hi)) in
+            self.speed.iter_mut().zip(&mut self.rate).zip(commanded_speed).zip(limits)
+        {
+            let (s, r) = (*speed, *rate);
             let mut s1 = p[0][0] * s + p[0][1] * r + g[0] * u;
             let mut r1 = p[1][0] * s + p[1][1] * r + g[1] * u;
-            if s1 > self.max_speed[i] {
-                s1 = self.max_speed[i];
+            if s1 > hi {
+                s1 = hi;
                 r1 = 0.0;
-            } else if s1 < self.min_speed[i] {
-                s1 = self.min_speed[i];
+            } else if s1 < lo {
+                s1 = lo;
                 r1 = 0.0;
             }
-            self.speed[i] = s1;
-            self.rate[i] = r1;
+            *speed = s1;
+            *rate = r1;
         }
         self.update_factors(t_end);
     }

@@ -174,7 +174,7 @@ fn push_timeseries_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, 
     out.extend(ftc.identified_wrench().unwrap_or([f64::NAN; 4]));
     match ftc.fault_factors() {
         Some(a) if a.len() == n => out.extend(a),
-        _ => out.extend(std::iter::repeat_n(f64::NAN, n)),
+        _ => out.extend((0..n).map(|_| f64::NAN)),
     }
     out.push((x.position - target.position).norm());
 }

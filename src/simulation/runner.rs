@@ -289,7 +289,7 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
     /// start of the last step is above [`DIVERGENCE_POSITION_ERROR_M`].
     pub fn divergence(&self) -> Option<Outcome> {
         let e = self.position_error;
-        if !self.state.is_finite() || !(e <= DIVERGENCE_POSITION_ERROR_M) {
+        if !self.state.is_finite() || e.is_nan() || e > DIVERGENCE_POSITION_ERROR_M {
             Some(Outcome::Diverged { time: self.time() })
         } else {
             None
