@@ -1,0 +1,45 @@
+//! `Simulation::step` does no heap allocation: counted by a global allocator that
+//! wraps the system one (this test binary only).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rotor_ftc::simulation::runner::NoFaultTolerance;
+use rotor_ftc::simulation::scenario::Scenario;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// 20 000 steps of each built-in case (noise, delays, the fault, minimum snap and
+/// circle references) without a single allocation.
+#[test]
+fn closed_loop_step_does_not_allocate() {
+    for name in ["paper-case1", "paper-case2"] {
+        let s = Scenario::load(name).unwrap();
+        let mut sim = s.build(NoFaultTolerance).unwrap();
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..20_000 {
+            sim.step().unwrap();
+        }
+        let after = ALLOCATIONS.load(Ordering::Relaxed);
+        assert_eq!(after - before, 0, "{name}: {} allocations in 20 000 steps", after - before);
+    }
+}
