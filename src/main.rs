@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, isolate, CliResult};
+use rotor_ftc_cli::{check, isolate, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -24,6 +24,9 @@ enum Command {
     /// Isolate a faulty rotor from the commanded effect and the identified wrench
     /// (Algorithm 1); exit 0 with the outcome, 2 bad input.
     Isolate(isolate::IsolateArgs),
+    /// Run a scenario in closed loop (plant, motors, sensors, controller) and write the
+    /// time series, flight log, summary and plots; exit 1 if the vehicle diverged.
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Isolate(a) => isolate::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(code) => code,

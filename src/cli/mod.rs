@@ -5,6 +5,7 @@
 
 pub mod check;
 pub mod isolate;
+pub mod simulate;
 
 use std::process::ExitCode;
 
