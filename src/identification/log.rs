@@ -1,0 +1,1 @@
+//! Flight logs in, wrench estimates out (see [`crate::identification`]).

@@ -1,0 +1,280 @@
+//! The Riccati equation (11): structured integrator against the literal faer
+//! reference, the closed form of `S`, long flights, the algebraic Riccati equation,
+//! and the detection of `γ` below the attainable level.
+
+mod identification_support;
+
+use identification_support::hexarotor_model;
+use nalgebra::{DMatrix, Matrix3, Matrix4, Matrix6, Vector3};
+use rotor_ftc::geometry::exp_so3;
+use rotor_ftc::identification::reference::ReferenceRiccati;
+use rotor_ftc::identification::riccati::Matrix10;
+use rotor_ftc::identification::{ChiWeight, Regressor, RiccatiError, RiccatiParams, StructuredRiccati};
+
+/// A tumbling attitude: `a(y)` changes every step.
+fn attitude(t: f64) -> Matrix3<f64> {
+    exp_so3(&Vector3::new(0.4 * (0.7 * t).sin(), 0.3 * (0.5 * t).cos(), 0.2 * t))
+}
+
+fn regressor(t: f64) -> Regressor {
+    hexarotor_model().regressor(&attitude(t))
+}
+
+fn max_abs(m: &DMatrix<f64>) -> f64 {
+    m.abs().max()
+}
+
+fn reference_as_nalgebra(r: &ReferenceRiccati) -> DMatrix<f64> {
+    let s = r.sigma();
+    DMatrix::from_fn(10, 10, |i, j| s[(i, j)])
+}
+
+fn structured_sigma(r: &StructuredRiccati) -> DMatrix<f64> {
+    let s: Matrix10 = r.sigma();
+    DMatrix::from_fn(10, 10, |i, j| s[(i, j)])
+}
+
+/// Run both integrators over `seconds`; the reference takes 10 sub-steps per step.
+fn compare(params: RiccatiParams, seconds: f64) -> (f64, f64) {
+    let dt = 1e-3;
+    let mut fast = StructuredRiccati::new(params).unwrap();
+    let mut slow = ReferenceRiccati::new(params).unwrap();
+    let steps = (seconds / dt).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        fast.step(dt, &regressor(t), &regressor(t + dt)).unwrap();
+        for j in 0..10 {
+            let (t0, t1) = (t + j as f64 * dt / 10.0, t + (j + 1) as f64 * dt / 10.0);
+            slow.step(dt / 10.0, &regressor(t0), &regressor(t1)).unwrap();
+        }
+    }
+    let (a, b) = (structured_sigma(&fast), reference_as_nalgebra(&slow));
+    (max_abs(&(&a - &b)), max_abs(&b))
+}
+
+#[test]
+fn structured_integrator_matches_the_literal_faer_reference() {
+    // Well-conditioned Q₀ so that the literal 10×10 integration keeps its digits.
+    for (weight, gamma) in [
+        (ChiWeight::Paper, 1.0),
+        (ChiWeight::Paper, 1.5),
+        (ChiWeight::Constant(Matrix4::identity() * 1e-3), 1.0),
+        (ChiWeight::Constant(Matrix4::from_diagonal(&[0.02, 0.01, 0.03, 1e-3].into())), 2.0),
+    ] {
+        let params = RiccatiParams { q0: Matrix4::identity() * 0.5, weight, gamma, ..RiccatiParams::default() };
+        let (diff, scale) = compare(params, 0.5);
+        assert!(diff <= 1e-9 * scale, "{weight:?}, gamma {gamma}: max |Σ_fast − Σ_ref| = {diff:e}, |Σ| = {scale}");
+    }
+}
+
+#[test]
+fn paper_weight_gives_the_closed_form_schur_complement_over_a_ten_minute_flight() {
+    // Paper's values; 600 s at 1 kHz with a(y) changing every step.
+    let params = RiccatiParams::default();
+    let mut r = StructuredRiccati::new(params).unwrap();
+    let dt = 1e-3;
+    let mut worst_s = 0.0f64;
+    let mut worst_sym = 0.0f64;
+    for k in 0..600_000 {
+        let t = k as f64 * dt;
+        r.step(dt, &regressor(t), &regressor(t + dt)).unwrap();
+        if (k + 1) % 1000 == 0 {
+            let t1 = t + dt;
+            // S(t) = (Q₀⁻¹ + KKᵀ t)⁻¹, computed here from the parameters alone.
+            let exact = (params.q0.try_inverse().unwrap() + params.kkt * t1).try_inverse().unwrap();
+            worst_s = worst_s.max((r.schur() - exact).abs().max() / exact.abs().max());
+            let sigma = r.sigma();
+            worst_sym = worst_sym.max((sigma - sigma.transpose()).abs().max());
+            assert!(sigma.cholesky().is_some(), "Σ not positive definite at t = {t1}");
+            assert!(r.sigma1_inverse().cholesky().is_some());
+            // λ_min(Σ₁⁻¹) ≥ min(1, λ_min(P₀⁻¹)) = 1 (proofs/identification_structured_riccati.md).
+            let lmin = r.sigma1_inverse().symmetric_eigenvalues().min();
+            assert!(lmin >= 1.0 - 1e-12, "λ_min(Π) = {lmin} at t = {t1}");
+        }
+    }
+    assert!(worst_s < 1e-12, "relative error of S against the closed form: {worst_s:e}");
+    assert_eq!(worst_sym, 0.0, "Σ rebuilt from (Π, P, S) is symmetric by construction");
+}
+
+#[test]
+fn sigma_stays_positive_definite_with_a_constant_weight_over_a_ten_minute_flight() {
+    let q = Matrix4::from_diagonal(&[0.02, 0.02, 0.05, 1e-3].into());
+    let params = RiccatiParams { q0: Matrix4::identity(), weight: ChiWeight::Constant(q), ..RiccatiParams::default() };
+    let mut r = StructuredRiccati::new(params).unwrap();
+    let dt = 1e-3;
+    for k in 0..600_000 {
+        let t = k as f64 * dt;
+        r.step(dt, &regressor(t), &regressor(t + dt)).unwrap();
+        if (k + 1) % 1000 == 0 {
+            let sigma = r.sigma();
+            assert!(sigma.cholesky().is_some(), "Σ not positive definite at t = {}", t + dt);
+            assert!(r.schur().cholesky().is_some());
+            assert_eq!(r.schur(), &r.schur().transpose());
+            assert_eq!(r.sigma1_inverse(), &r.sigma1_inverse().transpose());
+        }
+    }
+}
+
+/// The stabilising solution of `AᵀX + XA − XGX + C = 0` by the matrix sign function of
+/// the Hamiltonian `[[A, −G], [−C, −Aᵀ]]` (Roberts 1971): `[W₁₂; W₂₂ + I] X = −[W₁₁ + I; W₂₁]`.
+fn stabilising_are(a: &DMatrix<f64>, g: &DMatrix<f64>, c: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
+    let mut h = DMatrix::zeros(2 * n, 2 * n);
+    h.view_mut((0, 0), (n, n)).copy_from(a);
+    h.view_mut((0, n), (n, n)).copy_from(&-g);
+    h.view_mut((n, 0), (n, n)).copy_from(&-c);
+    h.view_mut((n, n), (n, n)).copy_from(&-a.transpose());
+    let mut z = h;
+    for _ in 0..100 {
+        let det = z.clone().lu().determinant().abs();
+        let scale = det.powf(-1.0 / (2 * n) as f64);
+        let zs = &z * scale;
+        let next = (&zs + zs.clone().try_inverse().unwrap()) * 0.5;
+        let change = (&next - &z).abs().max() / next.abs().max();
+        z = next;
+        if change < 1e-14 {
+            break;
+        }
+    }
+    let mut lhs = DMatrix::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n)).copy_from(&(z.view((n, n), (n, n)) + DMatrix::identity(n, n)));
+    let mut rhs = DMatrix::zeros(2 * n, n);
+    rhs.view_mut((0, 0), (n, n)).copy_from(&-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n)));
+    rhs.view_mut((n, 0), (n, n)).copy_from(&-z.view((n, 0), (n, n)));
+    let x = lhs.svd(true, true).solve(&rhs, 1e-14).unwrap();
+    (&x + x.transpose()) * 0.5
+}
+
+#[test]
+fn frozen_regressor_and_constant_weight_converge_to_the_algebraic_riccati_solution() {
+    let a_frozen = hexarotor_model().regressor(&attitude(0.7));
+    let q = Matrix4::from_diagonal(&[0.05, 0.02, 0.1, 2e-3].into());
+    let gamma = 1.2;
+    let kkt = Matrix4::identity() * 10.0;
+    let params = RiccatiParams {
+        q0: Matrix4::identity(),
+        weight: ChiWeight::Constant(q),
+        gamma,
+        kkt,
+        ..RiccatiParams::default()
+    };
+    let mut r = StructuredRiccati::new(params).unwrap();
+    for _ in 0..60_000 {
+        r.step(1e-3, &a_frozen, &a_frozen).unwrap();
+    }
+    let limit = structured_sigma(&r);
+
+    // Eq. (11) at rest: −ΣF − FᵀΣ + C − ΣGΣ = 0, i.e. AᵀΣ + ΣA − ΣGΣ + C = 0, A = −F.
+    let mut f = DMatrix::zeros(10, 10);
+    f.view_mut((0, 6), (6, 4)).copy_from(&a_frozen.dense());
+    let mut g = DMatrix::zeros(10, 10);
+    g.view_mut((0, 0), (6, 6)).copy_from(&Matrix6::identity());
+    g.view_mut((6, 6), (4, 4)).copy_from(&kkt);
+    let mut c = DMatrix::zeros(10, 10);
+    c.view_mut((0, 0), (6, 6)).copy_from(&Matrix6::identity());
+    c.view_mut((6, 6), (4, 4)).copy_from(&(q * -gamma.powi(-2)));
+    let x = stabilising_are(&-&f, &g, &c);
+    let residual = -(&x * &f) - f.transpose() * &x + &c - &x * &g * &x;
+    assert!(max_abs(&residual) < 1e-9 * max_abs(&x), "ARE residual {:e}", max_abs(&residual));
+    // Stabilising: A − GX = −F − GX is Hurwitz.
+    let closed = -&f - &g * &x;
+    assert!(closed.complex_eigenvalues().iter().all(|l| l.re < 0.0));
+    assert!(x.clone().cholesky().is_some(), "the stabilising solution is positive definite");
+    let diff = max_abs(&(&limit - &x));
+    assert!(diff < 1e-8 * max_abs(&x), "|Σ(60 s) − Σ_ARE| = {diff:e}, |Σ_ARE| = {}", max_abs(&x));
+}
+
+#[test]
+fn gamma_below_the_attainable_level_is_an_error_not_nan() {
+    let a = |t| regressor(t);
+    // A constant Q far above what γ = 1 allows: S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂ is driven negative.
+    let params = RiccatiParams {
+        q0: Matrix4::identity(),
+        weight: ChiWeight::Constant(Matrix4::identity() * 100.0),
+        ..RiccatiParams::default()
+    };
+    for mut r in [StructuredRiccati::new(params).unwrap()] {
+        let mut failed = None;
+        for k in 0..10_000 {
+            let t = k as f64 * 1e-3;
+            let before = r.clone();
+            match r.step(1e-3, &a(t), &a(t + 1e-3)) {
+                Ok(()) => assert!(r.schur().iter().all(|v| v.is_finite())),
+                Err(e) => {
+                    assert_eq!(r, before, "a failed step leaves the state unchanged");
+                    failed = Some(e);
+                    break;
+                }
+            }
+        }
+        match failed {
+            Some(RiccatiError::NotPositiveDefinite { time, .. }) => assert!(time > 0.0 && time < 0.1),
+            other => panic!("expected loss of positive definiteness, got {other:?}"),
+        }
+    }
+    // The paper's Q with γ < 1: Ṡ = (1 − γ⁻²) PᵀP − S W S < 0 drives S through zero.
+    let params = RiccatiParams { gamma: 0.9, ..RiccatiParams::default() };
+    let mut r = StructuredRiccati::new(params).unwrap();
+    let mut result = Ok(());
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-3;
+        result = r.step(1e-3, &a(t), &a(t + 1e-3));
+        if result.is_err() {
+            break;
+        }
+    }
+    let err = result.unwrap_err();
+    assert!(matches!(err, RiccatiError::NotPositiveDefinite { .. }), "{err}");
+    assert!(err.to_string().contains("gamma = 0.9"), "{err}");
+    // And γ = 1 (the paper's γ*) does not fail on the same data.
+    let mut r = StructuredRiccati::new(RiccatiParams::default()).unwrap();
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-3;
+        r.step(1e-3, &a(t), &a(t + 1e-3)).unwrap();
+    }
+}
+
+#[test]
+fn the_literal_reference_also_loses_definiteness_where_the_structured_one_does() {
+    let params = RiccatiParams {
+        q0: Matrix4::identity(),
+        weight: ChiWeight::Constant(Matrix4::identity() * 100.0),
+        ..RiccatiParams::default()
+    };
+    let fail_time = |mut step: Box<dyn FnMut(f64) -> Result<(), RiccatiError>>| {
+        for k in 0..10_000 {
+            if step(k as f64 * 1e-4).is_err() {
+                return k as f64 * 1e-4;
+            }
+        }
+        f64::INFINITY
+    };
+    let mut fast = StructuredRiccati::new(params).unwrap();
+    let mut slow = ReferenceRiccati::new(params).unwrap();
+    let t_fast = fail_time(Box::new(move |t| fast.step(1e-4, &regressor(t), &regressor(t + 1e-4))));
+    let t_slow = fail_time(Box::new(move |t| slow.step(1e-4, &regressor(t), &regressor(t + 1e-4))));
+    assert!(t_fast.is_finite() && (t_fast - t_slow).abs() <= 2e-4, "fast {t_fast} s, reference {t_slow} s");
+}
+
+#[test]
+fn bad_parameters_are_rejected() {
+    let bad = [
+        RiccatiParams { gamma: 0.0, ..RiccatiParams::default() },
+        RiccatiParams { gamma: f64::NAN, ..RiccatiParams::default() },
+        RiccatiParams { q0: Matrix4::zeros(), ..RiccatiParams::default() },
+        RiccatiParams { p0: -Matrix6::identity(), ..RiccatiParams::default() },
+        RiccatiParams { kkt: -Matrix4::identity(), ..RiccatiParams::default() },
+        RiccatiParams { weight: ChiWeight::Constant(-Matrix4::identity()), ..RiccatiParams::default() },
+    ];
+    for p in bad {
+        assert!(matches!(StructuredRiccati::new(p), Err(RiccatiError::Parameter { .. })), "{p:?}");
+        assert!(ReferenceRiccati::new(p).is_err());
+    }
+    let mut r = StructuredRiccati::new(RiccatiParams::default()).unwrap();
+    let a = regressor(0.0);
+    assert!(matches!(r.step(0.0, &a, &a), Err(RiccatiError::Step { .. })));
+    assert!(matches!(r.step(f64::NAN, &a, &a), Err(RiccatiError::Step { .. })));
+    let nan = Regressor { thrust_column: Vector3::new(f64::NAN, 0.0, 0.0), ..a };
+    assert!(matches!(r.step(1e-3, &a, &nan), Err(RiccatiError::NonFinite { .. })));
+}
