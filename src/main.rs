@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, isolate, CliResult};
+use rotor_ftc_cli::{check, identify, isolate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -24,6 +24,9 @@ enum Command {
     /// Isolate a faulty rotor from the commanded effect and the identified wrench
     /// (Algorithm 1); exit 0 with the outcome, 2 bad input.
     Isolate(isolate::IsolateArgs),
+    /// Identify thrust and torque from a flight log (H∞ identifier, §3.1) and, when the
+    /// log has commanded speeds, declare faults; exit 0, 2 bad input.
+    Identify(identify::IdentifyArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Isolate(a) => isolate::run(a),
+        Command::Identify(a) => identify::run(a),
     };
     match result {
         Ok(code) => code,

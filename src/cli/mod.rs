@@ -4,6 +4,7 @@
 //! expected).
 
 pub mod check;
+pub mod identify;
 pub mod isolate;
 
 use std::process::ExitCode;

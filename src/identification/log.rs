@@ -1,1 +1,437 @@
-//! Flight logs in, wrench estimates out (see [`crate::identification`]).
+//! Flight logs for `rotor-ftc identify`: CSV with a header row.
+//!
+//! | column | quantity | unit |
+//! |---|---|---|
+//! | `t` | time, strictly increasing | s |
+//! | `wx, wy, wz` | body rates `ω` (FRD) | rad/s |
+//! | `vx, vy, vz` | velocity `v`, world frame, z down | m/s |
+//! | `r11 … r33` | attitude `R` (body → world), row by row | — |
+//! | `cmd1 … cmdn` | commanded rotor speeds (after saturation), `W̄_i = cmd_i²`; optional | rad/s |
+//!
+//! Column order is free and other columns are ignored. Names are exact (lower case).
+//! A column that looks like a required one with a unit attached (`wx_deg`, `t_ms`,
+//! `vx[km/h]`, `wx (deg/s)`) while the plain column is missing is an error: the log
+//! uses a unit this reader does not convert, and guessing would be worse than
+//! stopping. Each row is checked: a value that is not a number is an error; an empty,
+//! `NaN` or infinite value makes the row *missing* (skipped and counted, the
+//! estimator waits for the next good row); `R` must be orthonormal to
+//! [`ROTATION_TOLERANCE`] (which also catches degrees or a transposed layout);
+//! commanded speeds must be `≥ 0`; time must increase strictly.
+
+use std::io::Read;
+
+use nalgebra::{Matrix3, Vector3};
+use thiserror::Error;
+
+/// `max |RᵀR − I|` allowed for a logged attitude.
+pub const ROTATION_TOLERANCE: f64 = 1e-3;
+
+/// The required columns, in the order they are stored in [`LogColumns::state`].
+pub const STATE_COLUMNS: [&str; 15] =
+    ["wx", "wy", "wz", "vx", "vy", "vz", "r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33"];
+
+/// What is wrong with a log. Every message names the file, the row (1-based line
+/// number in the file, the header being line 1) or the column, and what was expected.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum LogError {
+    /// The file could not be opened or read, or is not CSV.
+    #[error("{path}: cannot read the log: {message}")]
+    Read {
+        /// The path.
+        path: String,
+        /// The reader's message.
+        message: String,
+    },
+    /// A required column is missing.
+    #[error("{path}: column `{column}` is missing; expected {expected}")]
+    MissingColumn {
+        /// The path.
+        path: String,
+        /// The column name.
+        column: String,
+        /// What it holds.
+        expected: String,
+    },
+    /// A column in a unit this reader does not take.
+    #[error("{path}: column `{found}`: unknown unit; expected column `{column}` in {unit}")]
+    UnknownUnit {
+        /// The path.
+        path: String,
+        /// The header found.
+        found: String,
+        /// The column expected.
+        column: String,
+        /// Its unit.
+        unit: &'static str,
+    },
+    /// The same column twice.
+    #[error("{path}: column `{column}` appears twice in the header")]
+    DuplicateColumn {
+        /// The path.
+        path: String,
+        /// The column.
+        column: String,
+    },
+    /// `cmd1 … cmdn` do not match the airframe.
+    #[error("{path}: columns cmd1..cmd{found}: expected cmd1..cmd{expected}, one per rotor of the airframe{detail}")]
+    RotorCount {
+        /// The path.
+        path: String,
+        /// Highest `cmd` index found.
+        found: usize,
+        /// Rotors of the airframe.
+        expected: usize,
+        /// What is missing, if the numbering has a gap.
+        detail: String,
+    },
+    /// A value that is not a number, or out of range.
+    #[error("{path}: line {line}, column `{column}`: expected {expected}, got `{value}`")]
+    BadValue {
+        /// The path.
+        path: String,
+        /// 1-based line in the file.
+        line: u64,
+        /// The column.
+        column: String,
+        /// What was expected.
+        expected: &'static str,
+        /// The text found.
+        value: String,
+    },
+    /// Time did not increase.
+    #[error("{path}: line {line}, column `t`: expected a time after {previous} s (strictly increasing), got {got} s")]
+    TimeNotIncreasing {
+        /// The path.
+        path: String,
+        /// 1-based line.
+        line: u64,
+        /// Previous good time.
+        previous: f64,
+        /// The time found.
+        got: f64,
+    },
+    /// The log has a header but no rows.
+    #[error("{path}: no data rows after the header; expected at least two samples")]
+    Empty {
+        /// The path.
+        path: String,
+    },
+}
+
+/// The unit of each required column, for messages.
+fn unit_of(column: &str) -> &'static str {
+    match column.as_bytes()[0] {
+        b't' => "s",
+        b'w' => "rad/s (body FRD)",
+        b'v' => "m/s (world frame, z down)",
+        b'r' => "the rotation matrix entry R_ij (body to world), no unit",
+        _ => "rad/s (commanded rotor speed)",
+    }
+}
+
+/// Where each quantity is in a row.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LogColumns {
+    /// Index of `t`.
+    pub time: usize,
+    /// Indices of [`STATE_COLUMNS`].
+    pub state: [usize; 15],
+    /// Indices of `cmd1 … cmdn` (empty when the log has none).
+    pub commanded: Vec<usize>,
+}
+
+/// `wx_deg` → `wx` if `header` is a required column with a unit attached.
+fn unit_variant(header: &str) -> Option<&'static str> {
+    let names = std::iter::once("t").chain(STATE_COLUMNS);
+    for name in names {
+        if let Some(rest) = header.strip_prefix(name) {
+            let rest = rest.trim_start();
+            if rest.starts_with('_') || rest.starts_with('[') || rest.starts_with('(') {
+                return Some(name);
+            }
+        }
+    }
+    None
+}
+
+impl LogColumns {
+    /// Find the columns in a header; `rotors` is the airframe's rotor count.
+    pub fn from_header(path: &str, header: &[&str], rotors: usize) -> Result<LogColumns, LogError> {
+        let trimmed: Vec<&str> = header.iter().map(|h| h.trim()).collect();
+        for (i, h) in trimmed.iter().enumerate() {
+            let known = *h == "t" || STATE_COLUMNS.contains(h) || cmd_index(h).is_some();
+            if known && trimmed[..i].contains(h) {
+                return Err(LogError::DuplicateColumn { path: path.into(), column: h.to_string() });
+            }
+        }
+        let find = |name: &'static str| -> Result<usize, LogError> {
+            if let Some(i) = trimmed.iter().position(|h| *h == name) {
+                return Ok(i);
+            }
+            if let Some(found) = trimmed.iter().find(|h| unit_variant(h) == Some(name)) {
+                return Err(LogError::UnknownUnit {
+                    path: path.into(),
+                    found: found.to_string(),
+                    column: name.into(),
+                    unit: unit_of(name),
+                });
+            }
+            Err(LogError::MissingColumn { path: path.into(), column: name.into(), expected: unit_of(name).into() })
+        };
+        let time = find("t")?;
+        let mut state = [0; 15];
+        for (k, name) in STATE_COLUMNS.iter().enumerate() {
+            state[k] = find(name)?;
+        }
+        let mut cmds: Vec<(usize, usize)> =
+            trimmed.iter().enumerate().filter_map(|(i, h)| cmd_index(h).map(|k| (k, i))).collect();
+        cmds.sort_unstable();
+        let commanded: Vec<usize> = cmds.iter().map(|&(_, i)| i).collect();
+        if !cmds.is_empty() {
+            let highest = cmds.last().map_or(0, |c| c.0);
+            let gap = (1..=highest).find(|k| !cmds.iter().any(|c| c.0 == *k));
+            if highest != rotors || gap.is_some() {
+                return Err(LogError::RotorCount {
+                    path: path.into(),
+                    found: highest,
+                    expected: rotors,
+                    detail: gap.map(|g| format!(" (cmd{g} is missing)")).unwrap_or_default(),
+                });
+            }
+        }
+        Ok(LogColumns { time, state, commanded })
+    }
+}
+
+/// `cmd7` → 7.
+fn cmd_index(h: &str) -> Option<usize> {
+    let digits = h.strip_prefix("cmd")?;
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok().filter(|&k| k > 0)
+}
+
+/// One row of the log.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Row {
+    /// A complete row.
+    Sample {
+        /// Time, s.
+        t: f64,
+        /// Body rates, rad/s.
+        omega: Vector3<f64>,
+        /// World velocity, m/s.
+        velocity: Vector3<f64>,
+        /// Attitude, body → world.
+        rotation: Matrix3<f64>,
+    },
+    /// A row with an empty, `NaN` or infinite value: skipped. `t` is its time if that
+    /// was readable (NaN otherwise); `column` the first column missing.
+    Missing {
+        /// Time of the row, or NaN.
+        t: f64,
+        /// The first column without a finite value.
+        column: String,
+    },
+}
+
+/// Reads a log row by row, validating as it goes (module docs).
+pub struct LogReader<R: Read> {
+    path: String,
+    reader: csv::Reader<R>,
+    header: Vec<String>,
+    columns: LogColumns,
+    record: csv::StringRecord,
+    line: u64,
+    last_time: Option<f64>,
+    commanded: Vec<f64>,
+}
+
+impl LogReader<std::fs::File> {
+    /// Open `path` for an airframe with `rotors` rotors.
+    pub fn open(path: &str, rotors: usize) -> Result<Self, LogError> {
+        let file =
+            std::fs::File::open(path).map_err(|e| LogError::Read { path: path.into(), message: e.to_string() })?;
+        LogReader::new(path, file, rotors)
+    }
+}
+
+impl<R: Read> LogReader<R> {
+    /// Read the header from `input`; `path` names it in messages.
+    pub fn new(path: &str, input: R, rotors: usize) -> Result<Self, LogError> {
+        let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(false).from_reader(input);
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(|e| LogError::Read { path: path.into(), message: e.to_string() })?
+            .iter()
+            .map(|s| s.trim().to_string())
+            .collect();
+        let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+        let columns = LogColumns::from_header(path, &refs, rotors)?;
+        let n = columns.commanded.len();
+        Ok(LogReader {
+            path: path.into(),
+            reader,
+            header,
+            columns,
+            record: csv::StringRecord::new(),
+            line: 1,
+            last_time: None,
+            commanded: vec![0.0; n],
+        })
+    }
+
+    /// The columns found.
+    pub fn columns(&self) -> &LogColumns {
+        &self.columns
+    }
+
+    /// Whether the log has commanded speeds (`cmd1 … cmdn`).
+    pub fn has_commands(&self) -> bool {
+        !self.columns.commanded.is_empty()
+    }
+
+    /// The commanded effect `W̄_i = cmd_i²` of the last [`Row::Sample`].
+    pub fn commanded_effect(&self) -> &[f64] {
+        &self.commanded
+    }
+
+    /// 1-based line number of the last row read.
+    pub fn line(&self) -> u64 {
+        self.line
+    }
+
+    /// The next row, `None` at the end of the file.
+    pub fn next_row(&mut self) -> Result<Option<Row>, LogError> {
+        let more = self
+            .reader
+            .read_record(&mut self.record)
+            .map_err(|e| LogError::Read { path: self.path.clone(), message: e.to_string() })?;
+        if !more {
+            return Ok(None);
+        }
+        self.line = self.record.position().map_or(self.line + 1, |p| p.line());
+        let t = match self.value(self.columns.time, "a time in s")? {
+            Some(t) => t,
+            None => return Ok(Some(Row::Missing { t: f64::NAN, column: "t".into() })),
+        };
+        let mut s = [0.0; 15];
+        for k in 0..15 {
+            match self.value(self.columns.state[k], "a number")? {
+                Some(v) => s[k] = v,
+                None => return Ok(Some(Row::Missing { t, column: STATE_COLUMNS[k].into() })),
+            }
+        }
+        for k in 0..self.columns.commanded.len() {
+            match self.value(self.columns.commanded[k], "a rotor speed in rad/s")? {
+                Some(v) if v < 0.0 => {
+                    return Err(self.bad(self.columns.commanded[k], "a rotor speed >= 0 rad/s"));
+                }
+                Some(v) => self.commanded[k] = v * v,
+                None => return Ok(Some(Row::Missing { t, column: format!("cmd{}", k + 1) })),
+            }
+        }
+        if let Some(previous) = self.last_time {
+            if t <= previous {
+                return Err(LogError::TimeNotIncreasing { path: self.path.clone(), line: self.line, previous, got: t });
+            }
+        }
+        let rotation = Matrix3::new(s[6], s[7], s[8], s[9], s[10], s[11], s[12], s[13], s[14]);
+        if (rotation.transpose() * rotation - Matrix3::identity()).abs().max() > ROTATION_TOLERANCE
+            || rotation.determinant() < 0.0
+        {
+            return Err(self.bad(
+                self.columns.state[6],
+                "r11..r33 to form a rotation matrix (orthonormal to 1e-3, det +1), row by row",
+            ));
+        }
+        self.last_time = Some(t);
+        Ok(Some(Row::Sample {
+            t,
+            omega: Vector3::new(s[0], s[1], s[2]),
+            velocity: Vector3::new(s[3], s[4], s[5]),
+            rotation,
+        }))
+    }
+
+    fn bad(&self, index: usize, expected: &'static str) -> LogError {
+        LogError::BadValue {
+            path: self.path.clone(),
+            line: self.line,
+            column: self.header[index].clone(),
+            expected,
+            value: self.record.get(index).unwrap_or("").trim().to_string(),
+        }
+    }
+
+    /// The value at `index`: `Some(finite)`, `None` for empty/NaN/inf, error otherwise.
+    fn value(&self, index: usize, expected: &'static str) -> Result<Option<f64>, LogError> {
+        let text = self.record.get(index).unwrap_or("").trim();
+        if text.is_empty() {
+            return Ok(None);
+        }
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(Some(v)),
+            Ok(_) => Ok(None),
+            Err(_) => Err(self.bad(index, expected)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "t,wx,wy,wz,vx,vy,vz,r11,r12,r13,r21,r22,r23,r31,r32,r33";
+
+    fn reader(text: &str, rotors: usize) -> Result<LogReader<&[u8]>, LogError> {
+        LogReader::new("log.csv", text.as_bytes(), rotors)
+    }
+
+    #[test]
+    fn header_problems_name_the_column() {
+        let e = reader("t,wx,wy,vx,vy,vz,r11,r12,r13,r21,r22,r23,r31,r32,r33\n", 6).err().unwrap();
+        assert_eq!(e.to_string(), "log.csv: column `wz` is missing; expected rad/s (body FRD)");
+        let deg = HEADER.replace("wx,", "wx_deg,");
+        let e = reader(&format!("{deg}\n"), 6).err().unwrap();
+        assert_eq!(e.to_string(), "log.csv: column `wx_deg`: unknown unit; expected column `wx` in rad/s (body FRD)");
+        let e = reader(&format!("{HEADER},cmd1,cmd2,cmd3,cmd4\n"), 6).err().unwrap();
+        assert!(e.to_string().contains("cmd1..cmd4: expected cmd1..cmd6"), "{e}");
+        let e = reader(&format!("{HEADER},cmd1,cmd2,cmd4,cmd5,cmd6,cmd3,cmd3\n"), 6).err().unwrap();
+        assert!(matches!(e, LogError::DuplicateColumn { .. }), "{e}");
+        let e = reader(&format!("{HEADER},cmd1,cmd2,cmd4,cmd5,cmd6\n"), 6).err().unwrap();
+        assert!(e.to_string().contains("(cmd3 is missing)"), "{e}");
+        // Extra columns and any order are fine.
+        let shuffled = "r33,x,t,wz,wy,wx,vz,vy,vx,r11,r12,r13,r21,r22,r23,r31,r32,cmd2,cmd1";
+        let text = format!("{shuffled}\n");
+        let r = reader(&text, 2).unwrap();
+        assert_eq!(r.columns().time, 2);
+        assert_eq!(r.columns().commanded, vec![18, 17]);
+    }
+
+    #[test]
+    fn rows_are_checked_and_missing_values_skipped() {
+        let id = "1,0,0,0,1,0,0,0,1";
+        let text = format!(
+            "{HEADER}\n0,0.1,0,0,1,2,3,{id}\n0.001,NaN,0,0,1,2,3,{id}\n0.002,,0,0,1,2,3,{id}\n0.003,0.1,0,0,1,2,3,{id}\n0.003,0.1,0,0,1,2,3,{id}\n"
+        );
+        let mut r = reader(&text, 6).unwrap();
+        assert!(matches!(r.next_row().unwrap(), Some(Row::Sample { .. })));
+        assert_eq!(r.next_row().unwrap(), Some(Row::Missing { t: 0.001, column: "wx".into() }));
+        assert_eq!(r.next_row().unwrap(), Some(Row::Missing { t: 0.002, column: "wx".into() }));
+        assert!(matches!(r.next_row().unwrap(), Some(Row::Sample { .. })));
+        let e = r.next_row().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "log.csv: line 6, column `t`: expected a time after 0.003 s (strictly increasing), got 0.003 s"
+        );
+        let bad = format!("{HEADER}\n0,abc,0,0,1,2,3,{id}\n");
+        let e = reader(&bad, 6).unwrap().next_row().unwrap_err();
+        assert_eq!(e.to_string(), "log.csv: line 2, column `wx`: expected a number, got `abc`");
+        let degrees = format!("{HEADER}\n0,0,0,0,0,0,0,90,0,0,0,1,0,0,0,1\n");
+        let e = reader(&degrees, 6).unwrap().next_row().unwrap_err();
+        assert!(e.to_string().contains("line 2, column `r11`: expected r11..r33 to form a rotation"), "{e}");
+    }
+}

@@ -1,0 +1,276 @@
+//! `rotor-ftc identify AIRFRAME LOG.csv --out EST.csv [options]`: the H∞ identifier
+//! (§3.1) over a flight log, and the fault decision rule of
+//! `rotor_ftc::isolation::monitor` on its output when the log has commanded speeds.
+//!
+//! EST.csv has one row per log row, `t,tau_x,tau_y,tau_z,thrust,fault_rotor,alpha`:
+//! the wrench estimate after that row (empty for a skipped row), the last declared
+//! rotor (1-based, `0` while none) and its running fault factor (empty while none).
+//! Rows are written as they are computed, so when a later row turns out to be bad
+//! (exit 2) every row before it is already in EST.csv.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::{CliError, CliResult};
+use rotor_ftc::airframe::Airframe;
+use rotor_ftc::identification::log::{LogReader, Row};
+use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
+use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
+use rotor_ftc::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError};
+
+/// Arguments of `rotor-ftc identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// A preset name or an airframe file (.toml or PX4 parameters); it must give the
+    /// mass and the inertia.
+    pub airframe: String,
+    /// The flight log (CSV: t, wx..wz, vx..vz, r11..r33, optionally cmd1..cmdn).
+    pub log: String,
+    /// Where to write the estimates (CSV).
+    #[arg(long, value_name = "EST.csv")]
+    pub out: PathBuf,
+    /// Attenuation level γ of eq. (9); the paper's weight reaches γ* = 1.
+    #[arg(long, default_value_t = 1.0)]
+    pub gamma: f64,
+    /// Q₀ = q0 · I₄: weight of the initial wrench error (eq. 9).
+    #[arg(long, default_value_t = PAPER_Q0)]
+    pub q0: f64,
+    /// KKᵀ = kkt · I₄: how fast the wrench may change (eq. 8).
+    #[arg(long, default_value_t = PAPER_KKT)]
+    pub kkt: f64,
+    /// Use a constant weight Q = q · I₄ instead of the paper's Q = Σ₂ᵀΣ₁⁻²Σ₂.
+    #[arg(long, value_name = "q")]
+    pub constant_q: Option<f64>,
+    /// Seconds after the first row before the fault monitor starts (the identifier's
+    /// first transient is ≈ 0.1 s to 1 %).
+    #[arg(long, default_value_t = 1.0)]
+    pub isolate_after: f64,
+    /// Decision rule: a sample is evidence of a fault when α̂ is below this.
+    #[arg(long, default_value_t = MonitorConfig::default().alpha_threshold)]
+    pub alpha_threshold: f64,
+    /// Decision rule: ... and the isolator's confidence is at least this.
+    #[arg(long, default_value_t = MonitorConfig::default().min_confidence)]
+    pub min_confidence: f64,
+    /// Decision rule: seconds of consistent evidence before a fault is declared.
+    #[arg(long, default_value_t = MonitorConfig::default().hold_time)]
+    pub hold_time: f64,
+}
+
+fn riccati_params(args: &IdentifyArgs) -> Result<RiccatiParams, CliError> {
+    let eye = nalgebra::Matrix4::identity();
+    let weight = match args.constant_q {
+        None => ChiWeight::Paper,
+        Some(q) => ChiWeight::Constant(eye * q),
+    };
+    let params =
+        RiccatiParams { q0: eye * args.q0, kkt: eye * args.kkt, weight, gamma: args.gamma, ..Default::default() };
+    params.validate().map_err(|e| match e {
+        RiccatiError::Parameter { name, .. } => {
+            let (option, expected) = match name {
+                "q0" => ("--q0", "a finite number > 0"),
+                "kkt" => ("--kkt", "a finite number >= 0"),
+                "Q" => ("--constant-q", "a finite number >= 0"),
+                _ => ("--gamma", "a finite number > 0"),
+            };
+            CliError(format!("{option}: expected {expected}"))
+        }
+        other => CliError(other.to_string()),
+    })?;
+    Ok(params)
+}
+
+/// How the EST file is written.
+struct Est {
+    path: String,
+    w: BufWriter<File>,
+}
+
+impl Est {
+    fn create(path: &std::path::Path) -> Result<Est, CliError> {
+        let shown = path.display().to_string();
+        let file = File::create(path).map_err(|e| CliError(format!("{shown}: cannot create: {e}")))?;
+        let mut est = Est { path: shown, w: BufWriter::new(file) };
+        est.line(format_args!("t,tau_x,tau_y,tau_z,thrust,fault_rotor,alpha"))?;
+        Ok(est)
+    }
+
+    fn line(&mut self, args: std::fmt::Arguments<'_>) -> Result<(), CliError> {
+        writeln!(self.w, "{args}").map_err(|e| CliError(format!("{}: cannot write: {e}", self.path)))
+    }
+
+    fn flush(&mut self) -> Result<(), CliError> {
+        self.w.flush().map_err(|e| CliError(format!("{}: cannot write: {e}", self.path)))
+    }
+}
+
+/// Run `identify`: exit 0 (fault or not, reported), 2 on bad input.
+pub fn run(args: &IdentifyArgs) -> CliResult {
+    let airframe = Airframe::load(&args.airframe)?;
+    let params = riccati_params(args)?;
+    let mut identifier =
+        Identifier::from_airframe(&airframe, params).map_err(|e| CliError(format!("{}: {e}", args.airframe)))?;
+    let n = airframe.rotor_count();
+    let mut log = LogReader::open(&args.log, n)?;
+    if !(args.isolate_after.is_finite() && args.isolate_after >= 0.0) {
+        return Err(CliError("--isolate-after: expected a finite number of seconds >= 0".into()));
+    }
+    let config = MonitorConfig {
+        alpha_threshold: args.alpha_threshold,
+        min_confidence: args.min_confidence,
+        hold_time: args.hold_time,
+        ..MonitorConfig::default()
+    };
+    let mut monitor = if log.has_commands() {
+        Some(FaultMonitor::new(&airframe.allocation_matrix(), config).map_err(|e| match e {
+            MonitorError::InvalidConfig { name, value, expected } => {
+                CliError(format!("--{}: is {value}, expected {expected}", name.replace('_', "-")))
+            }
+            other => CliError(other.to_string()),
+        })?)
+    } else {
+        None
+    };
+
+    let mut est = Est::create(&args.out)?;
+    let result = process(args, &mut log, &mut identifier, monitor.as_mut(), &mut est);
+    est.flush()?;
+    let stats = result?;
+    if stats.samples < 2 {
+        return Err(CliError(format!("{}: {} usable rows; expected at least two samples", args.log, stats.samples)));
+    }
+    summary(args, &airframe, &identifier, monitor.as_ref(), &stats, log.has_commands());
+    Ok(ExitCode::SUCCESS)
+}
+
+struct Stats {
+    samples: u64,
+    skipped: u64,
+    first_skipped: Option<(u64, String)>,
+    first_time: f64,
+    last_time: f64,
+    first: Option<Declaration>,
+}
+
+fn process(
+    args: &IdentifyArgs,
+    log: &mut LogReader<File>,
+    identifier: &mut Identifier,
+    mut monitor: Option<&mut FaultMonitor>,
+    est: &mut Est,
+) -> Result<Stats, CliError> {
+    let mut stats =
+        Stats { samples: 0, skipped: 0, first_skipped: None, first_time: f64::NAN, last_time: f64::NAN, first: None };
+    let mut previous: Option<f64> = None;
+    let mut declared: Option<usize> = None;
+    while let Some(row) = log.next_row()? {
+        let fault = |monitor: &Option<&mut FaultMonitor>, declared: Option<usize>| match (monitor, declared) {
+            (Some(m), Some(r)) => (r + 1, format!("{}", m.alpha_estimates()[r])),
+            _ => (0, String::new()),
+        };
+        match row {
+            Row::Missing { t, column } => {
+                stats.skipped += 1;
+                if stats.first_skipped.is_none() {
+                    stats.first_skipped = Some((log.line(), column));
+                }
+                let (rotor, alpha) = fault(&monitor, declared);
+                est.line(format_args!("{t},,,,,{rotor},{alpha}"))?;
+            }
+            Row::Sample { t, omega, velocity, rotation } => {
+                let dt = previous.map_or(0.0, |p| t - p);
+                let wrench = *identifier.step(dt, &omega, &velocity, &rotation).map_err(|e| {
+                    let hint = match e {
+                        IdentificationError::Riccati(RiccatiError::NotPositiveDefinite { .. }) => {
+                            " (try a larger --gamma, or drop --constant-q)"
+                        }
+                        _ => "",
+                    };
+                    CliError(format!("{}: line {} (t = {t} s): {e}{hint}", args.log, log.line()))
+                })?;
+                if previous.is_none() {
+                    stats.first_time = t;
+                }
+                previous = Some(t);
+                stats.samples += 1;
+                stats.last_time = t;
+                if let Some(m) = monitor.as_deref_mut() {
+                    if t - stats.first_time >= args.isolate_after {
+                        if let Some(d) =
+                            m.update(t, &wrench, log.commanded_effect()).map_err(|e| CliError(e.to_string()))?
+                        {
+                            declared = Some(d.rotor);
+                            stats.first.get_or_insert(d);
+                        }
+                    }
+                }
+                let (rotor, alpha) = fault(&monitor, declared);
+                let [tx, ty, tz, th] = wrench;
+                est.line(format_args!("{t},{tx},{ty},{tz},{th},{rotor},{alpha}"))?;
+            }
+        }
+    }
+    if stats.samples == 0 && stats.skipped == 0 {
+        return Err(CliError(format!("{}: no data rows after the header; expected at least two samples", args.log)));
+    }
+    Ok(stats)
+}
+
+fn summary(
+    args: &IdentifyArgs,
+    airframe: &Airframe,
+    identifier: &Identifier,
+    monitor: Option<&FaultMonitor>,
+    stats: &Stats,
+    has_commands: bool,
+) {
+    println!(
+        "identify: {} on {} ({} rotors): {} rows used, {} skipped, t = {} .. {} s",
+        args.log,
+        airframe.name(),
+        airframe.rotor_count(),
+        stats.samples,
+        stats.skipped,
+        stats.first_time,
+        stats.last_time
+    );
+    if let Some((line, column)) = &stats.first_skipped {
+        println!("skipped rows: no finite value in a used column (first: line {line}, column `{column}`)");
+    }
+    let w = identifier.wrench();
+    println!("final wrench: tau = ({:.6}, {:.6}, {:.6}) N m, thrust = {:.6} N", w[0], w[1], w[2], w[3]);
+    match monitor {
+        None if !has_commands => {
+            println!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count())
+        }
+        None => {}
+        Some(m) => {
+            if let Some(d) = stats.first {
+                println!(
+                    "fault: rotor {} declared at t = {} s (evidence from t = {} s), alpha = {:.4}",
+                    d.rotor + 1,
+                    d.time,
+                    d.onset,
+                    d.alpha
+                );
+                for later in m.declarations().iter().skip(1) {
+                    println!(
+                        "fault: rotor {} declared at t = {} s, alpha = {:.4}",
+                        later.rotor + 1,
+                        later.time,
+                        later.alpha
+                    );
+                }
+                let alphas: Vec<String> = m.alpha_estimates().iter().map(|a| format!("{a:.4}")).collect();
+                println!("fault factors at the end: [{}]", alphas.join(", "));
+            } else if let (Some(reason), true) = (m.unavailable(), m.declarations().is_empty()) {
+                println!("isolation: no rotor can be named on this airframe: {reason}");
+            } else {
+                println!("fault: none declared");
+            }
+        }
+    }
+}
