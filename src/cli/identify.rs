@@ -34,16 +34,16 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "EST.csv")]
     pub out: PathBuf,
     /// Attenuation level γ of eq. (9); the paper's weight reaches γ* = 1.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub gamma: f64,
     /// Q₀ = q0 · I₄: weight of the initial wrench error (eq. 9).
-    #[arg(long, default_value_t = PAPER_Q0)]
+    #[arg(long, default_value_t = PAPER_Q0, allow_hyphen_values = true)]
     pub q0: f64,
     /// KKᵀ = kkt · I₄: how fast the wrench may change (eq. 8).
-    #[arg(long, default_value_t = PAPER_KKT)]
+    #[arg(long, default_value_t = PAPER_KKT, allow_hyphen_values = true)]
     pub kkt: f64,
     /// Use a constant weight Q = q · I₄ instead of the paper's Q = Σ₂ᵀΣ₁⁻²Σ₂.
-    #[arg(long, value_name = "q")]
+    #[arg(long, value_name = "q", allow_hyphen_values = true)]
     pub constant_q: Option<f64>,
     /// Seconds after the first row before the fault monitor starts (the identifier's
     /// first transient is ≈ 0.1 s to 1 %).
