@@ -57,22 +57,40 @@ fn bench(c: &mut Criterion) {
     });
 
     let regs: Vec<_> = rs.iter().map(|r| model.regressor(r)).collect();
-    let mut riccati = StructuredRiccati::new(RiccatiParams::default()).unwrap();
-    c.bench_function("structured Riccati step (RK4 on Pi, P, S; nalgebra)", |b| {
-        b.iter(|| {
-            k = (k + 1) % regs.len();
-            riccati.step(black_box(DT), &regs[k], &regs[(k + 1) % regs.len()]).unwrap();
-            black_box(riccati.schur()[(0, 0)])
-        })
-    });
+    for (name, mut riccati) in [
+        ("6x4 whole", StructuredRiccati::new_coupled(RiccatiParams::default()).unwrap()),
+        ("rotation 3x3 + translation 3x1", StructuredRiccati::new(RiccatiParams::default()).unwrap()),
+        (
+            "3 rotation axes + translation 3x1",
+            StructuredRiccati::for_inertia(RiccatiParams::default(), model.inertia_inverse()).unwrap(),
+        ),
+    ] {
+        c.bench_function(&format!("structured Riccati step (RK4 on Pi, P, S), {name}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % regs.len();
+                riccati.step(black_box(DT), &regs[k], &regs[(k + 1) % regs.len()]).unwrap();
+                black_box(riccati.time())
+            })
+        });
+    }
 
     let y = Vector6::new(0.1, -0.2, 0.05, 1.0, 0.5, -0.2);
     let b_vec = model.drift(&omega);
     let (x0, chi0) = (*id.state_estimate(), nalgebra::Vector4::from(*id.wrench()));
     let settled = id.riccati().clone();
-    c.bench_function("estimator step (backward Euler, block elimination)", |b| {
+    c.bench_function("estimator step (backward Euler, block elimination), axes layout", |b| {
         b.iter(|| {
             let r = implicit_step(&settled, black_box(DT), &regs[3], &b_vec, black_box(&y), &x0, &chi0).unwrap();
+            black_box(r.1[3])
+        })
+    });
+    let mut whole = StructuredRiccati::new_coupled(RiccatiParams::default()).unwrap();
+    for j in 0..999 {
+        whole.step(DT, &regs[j], &regs[j + 1]).unwrap();
+    }
+    c.bench_function("estimator step (backward Euler, block elimination), 6x4 whole", |b| {
+        b.iter(|| {
+            let r = implicit_step(&whole, black_box(DT), &regs[3], &b_vec, black_box(&y), &x0, &chi0).unwrap();
             black_box(r.1[3])
         })
     });

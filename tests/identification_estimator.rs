@@ -123,9 +123,14 @@ fn a_step_in_the_wrench_is_tracked() {
 fn block_elimination_equals_backward_euler_on_the_literal_ten_by_ten_system() {
     // (Σ(I − hF) + h HᵀH) ξ₊ = Σ(ξ + h [b; 0]) + h Hᵀ y, solved densely.
     let model = hexarotor_model();
-    for q0 in [3e-7, 0.5] {
+    for (q0, layout) in [(3e-7, 0), (3e-7, 1), (3e-7, 2), (0.5, 0), (0.5, 1), (0.5, 2)] {
         let params = RiccatiParams { q0: nalgebra::Matrix4::identity() * q0, ..RiccatiParams::default() };
-        let mut r = StructuredRiccati::new(params).unwrap();
+        let mut r = match layout {
+            0 => StructuredRiccati::new_coupled(params),
+            1 => StructuredRiccati::new(params),
+            _ => StructuredRiccati::for_inertia(params, model.inertia_inverse()),
+        }
+        .unwrap();
         let rot = |t: f64| exp_so3(&Vector3::new(0.3 * t, -0.2, 0.1 * t));
         for k in 0..700 {
             let t = k as f64 * DT;
@@ -158,7 +163,7 @@ fn block_elimination_equals_backward_euler_on_the_literal_ten_by_ten_system() {
         let tol = if q0 < 1e-3 { 1e-7 } else { 1e-12 };
         let dx = (dense.fixed_rows::<6>(0) - x1).abs().max();
         let dchi = (dense.fixed_rows::<4>(6) - chi1).abs().max();
-        assert!(dx < tol && dchi < tol * chi.abs().max(), "q0 = {q0}: |Δx| = {dx:e}, |Δχ| = {dchi:e}");
+        assert!(dx < tol && dchi < tol * chi.abs().max(), "q0 = {q0}, layout {layout}: |Δx| = {dx:e}, |Δχ| = {dchi:e}");
     }
 }
 

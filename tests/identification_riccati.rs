@@ -8,7 +8,7 @@ use identification_support::hexarotor_model;
 use nalgebra::{DMatrix, Matrix3, Matrix4, Matrix6, Vector3};
 use rotor_ftc::geometry::exp_so3;
 use rotor_ftc::identification::reference::ReferenceRiccati;
-use rotor_ftc::identification::riccati::Matrix10;
+use rotor_ftc::identification::riccati::{Layout, Matrix10};
 use rotor_ftc::identification::{ChiWeight, Regressor, RiccatiError, RiccatiParams, StructuredRiccati};
 
 /// A tumbling attitude: `a(y)` changes every step.
@@ -55,6 +55,12 @@ fn compare(params: RiccatiParams, seconds: f64) -> (f64, f64) {
 #[test]
 fn structured_integrator_matches_the_literal_faer_reference() {
     // Well-conditioned Q₀ so that the literal 10×10 integration keeps its digits.
+    // A coupled P₀ exercises the 6×4 form too.
+    let mut p0 = Matrix6::identity();
+    p0[(1, 4)] = 0.2;
+    p0[(4, 1)] = 0.2;
+    let (diff, scale) = compare(RiccatiParams { p0, q0: Matrix4::identity() * 0.5, ..RiccatiParams::default() }, 0.5);
+    assert!(diff <= 1e-9 * scale, "coupled P0: max |Σ_fast − Σ_ref| = {diff:e}, |Σ| = {scale}");
     for (weight, gamma) in [
         (ChiWeight::Paper, 1.0),
         (ChiWeight::Paper, 1.5),
@@ -68,10 +74,60 @@ fn structured_integrator_matches_the_literal_faer_reference() {
 }
 
 #[test]
+fn decoupled_channels_equal_the_coupled_integration() {
+    for params in [
+        RiccatiParams::default(),
+        RiccatiParams {
+            q0: Matrix4::identity(),
+            weight: ChiWeight::Constant(Matrix4::identity() * 1e-3),
+            gamma: 1.3,
+            ..RiccatiParams::default()
+        },
+    ] {
+        let mut split = StructuredRiccati::new(params).unwrap();
+        let mut axes = StructuredRiccati::for_inertia(params, hexarotor_model().inertia_inverse()).unwrap();
+        let mut whole = StructuredRiccati::new_coupled(params).unwrap();
+        assert!(matches!(split.layout(), Layout::Split(..)));
+        assert!(matches!(axes.layout(), Layout::Axes(..)), "the S900 inertia is diagonal");
+        assert!(matches!(whole.layout(), Layout::Whole(..)));
+        for k in 0..2000 {
+            let t = k as f64 * 1e-3;
+            split.step(1e-3, &regressor(t), &regressor(t + 1e-3)).unwrap();
+            axes.step(1e-3, &regressor(t), &regressor(t + 1e-3)).unwrap();
+            whole.step(1e-3, &regressor(t), &regressor(t + 1e-3)).unwrap();
+        }
+        let b = whole.whole();
+        // Off the channel blocks the coupled integration keeps exact zeros.
+        assert_eq!(b.pi.fixed_view::<3, 3>(0, 3).abs().max(), 0.0);
+        assert_eq!(b.p.fixed_view::<3, 1>(0, 3).abs().max(), 0.0);
+        assert_eq!(b.s.fixed_view::<3, 1>(0, 3).abs().max(), 0.0);
+        let rel = |x: f64, y: f64| x / y;
+        for a in [split.whole(), axes.whole()] {
+            assert!(rel((a.pi - b.pi).abs().max(), b.pi.abs().max()) < 1e-13);
+            assert!(rel((a.p - b.p).abs().max(), b.p.abs().max()) < 1e-13);
+            assert!(rel((a.s - b.s).abs().max(), b.s.abs().max()) < 1e-13);
+        }
+    }
+    // A coupling in P₀ keeps the 6×4 form.
+    let mut p0 = Matrix6::identity();
+    p0[(0, 3)] = 0.1;
+    p0[(3, 0)] = 0.1;
+    assert!(!StructuredRiccati::new(RiccatiParams { p0, ..RiccatiParams::default() }).unwrap().is_decoupled());
+    // A regressor whose M⁻¹ is not the diagonal one given is refused on the axis layout.
+    let mut axes =
+        StructuredRiccati::for_inertia(RiccatiParams::default(), hexarotor_model().inertia_inverse()).unwrap();
+    let mut bad = regressor(0.0);
+    bad.inertia_inverse[(0, 1)] = 0.1;
+    assert!(axes.step(1e-3, &regressor(0.0), &bad).is_err());
+}
+
+#[test]
 fn paper_weight_gives_the_closed_form_schur_complement_over_a_ten_minute_flight() {
-    // Paper's values; 600 s at 1 kHz with a(y) changing every step.
+    // Paper's values; 600 s at 1 kHz with a(y) changing every step, in the layout the
+    // identifier uses for the S900 body (three rotation axes + translation).
     let params = RiccatiParams::default();
-    let mut r = StructuredRiccati::new(params).unwrap();
+    let mut r = StructuredRiccati::for_inertia(params, hexarotor_model().inertia_inverse()).unwrap();
+    assert!(matches!(r.layout(), Layout::Axes(..)));
     let dt = 1e-3;
     let mut worst_s = 0.0f64;
     let mut worst_sym = 0.0f64;
@@ -92,7 +148,11 @@ fn paper_weight_gives_the_closed_form_schur_complement_over_a_ten_minute_flight(
             assert!(lmin >= 1.0 - 1e-12, "λ_min(Π) = {lmin} at t = {t1}");
         }
     }
-    assert!(worst_s < 1e-12, "relative error of S against the closed form: {worst_s:e}");
+    // Each exact step S₊ = (I + hSW)⁻¹S is backward stable (relative error O(ε)); over
+    // N steps the errors add at most linearly: the bound is N ε ≈ 1.3e-10.
+    let bound = 600_000.0 * f64::EPSILON;
+    eprintln!("relative error of S after 600 s: {worst_s:e} (bound {bound:e})");
+    assert!(worst_s < bound, "relative error of S against the closed form: {worst_s:e}");
     assert_eq!(worst_sym, 0.0, "Σ rebuilt from (Π, P, S) is symmetric by construction");
 }
 
@@ -109,8 +169,8 @@ fn sigma_stays_positive_definite_with_a_constant_weight_over_a_ten_minute_flight
             let sigma = r.sigma();
             assert!(sigma.cholesky().is_some(), "Σ not positive definite at t = {}", t + dt);
             assert!(r.schur().cholesky().is_some());
-            assert_eq!(r.schur(), &r.schur().transpose());
-            assert_eq!(r.sigma1_inverse(), &r.sigma1_inverse().transpose());
+            assert_eq!(r.schur(), r.schur().transpose());
+            assert_eq!(r.sigma1_inverse(), r.sigma1_inverse().transpose());
         }
     }
 }

@@ -24,10 +24,10 @@
 //! the tests compare it with backward Euler on the literal 10×10 system).
 //! `Σ` is never inverted; `(Π, P, S)` are the factors of its block `LDLᵀ` factorisation.
 
-use nalgebra::{Matrix3, Matrix4, Matrix6, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4, Vector6};
 
 use super::model::{Regressor, RigidBodyModel};
-use super::riccati::{RiccatiParams, StructuredRiccati};
+use super::riccati::{solve_small, Channel, Layout, RiccatiParams, StructuredRiccati};
 use super::IdentificationError;
 
 /// The H∞ identifier of §3.1: Riccati equation (11) and estimator (10) on one clock.
@@ -61,7 +61,7 @@ impl Identifier {
     /// An identifier for `model` with Riccati tuning `params` (use
     /// `RiccatiParams::default()` for the paper's values).
     pub fn new(model: RigidBodyModel, params: RiccatiParams) -> Result<Self, IdentificationError> {
-        let riccati = StructuredRiccati::new(params)?;
+        let riccati = StructuredRiccati::for_inertia(params, model.inertia_inverse())?;
         let chi = model.hover_wrench();
         let last_regressor = model.regressor(&Matrix3::identity());
         Ok(Identifier {
@@ -163,7 +163,8 @@ impl Identifier {
 
 /// One backward-Euler step of eq. (10) from `(x̂, χ̂)` over `h`: `Σ` (from `riccati`)
 /// and `y` at the end of the step, `a`, `b` the measured signals over the step (see the
-/// module docs). `None` if a factorisation fails.
+/// module docs). Works channel by channel when the Riccati state is split. `None` if a
+/// factorisation fails.
 pub fn implicit_step(
     riccati: &StructuredRiccati,
     h: f64,
@@ -173,15 +174,45 @@ pub fn implicit_step(
     state: &Vector6<f64>,
     chi: &Vector4<f64>,
 ) -> Option<(Vector6<f64>, Vector4<f64>)> {
-    let pi = riccati.sigma1_inverse();
-    let p = riccati.coupling();
-    let s = riccati.schur();
     let e0 = y - state - (a.apply(chi) + b) * h;
-    let d = (Matrix6::identity() + pi * h).cholesky()?;
-    let g = d.solve(p);
-    let x = (p - a.dense() * h) * h;
-    let m: Matrix4<f64> = s + g.transpose() * x;
-    let c = m.lu().solve(&(g.transpose() * e0))?;
-    let r = d.solve(&(e0 - x * c));
+    let (r, c) = match riccati.layout() {
+        Layout::Whole(whole) => channel_step(whole, h, &a.dense(), &e0)?,
+        Layout::Split(rotation, translation) => {
+            let (r1, c1) = channel_step(rotation, h, &a.inertia_inverse, &e0.fixed_rows::<3>(0).into_owned())?;
+            let (r2, c2) = channel_step(translation, h, &a.thrust_column, &e0.fixed_rows::<3>(3).into_owned())?;
+            (Vector6::new(r1.x, r1.y, r1.z, r2.x, r2.y, r2.z), Vector4::new(c1.x, c1.y, c1.z, c2.x))
+        }
+        Layout::Axes(axes, translation) => {
+            let mut r = Vector6::zeros();
+            let mut c = Vector4::zeros();
+            for (i, axis) in axes.iter().enumerate() {
+                let ai = SMatrix::<f64, 1, 1>::new(a.inertia_inverse[(i, i)]);
+                let (ri, ci) = channel_step(axis, h, &ai, &SVector::<f64, 1>::new(e0[i]))?;
+                r[i] = ri[0];
+                c[i] = ci[0];
+            }
+            let (r2, c2) = channel_step(translation, h, &a.thrust_column, &e0.fixed_rows::<3>(3).into_owned())?;
+            r.fixed_rows_mut::<3>(3).copy_from(&r2);
+            c[3] = c2[0];
+            (r, c)
+        }
+    };
     Some((y - r, chi - c * h))
+}
+
+/// The block elimination of the module docs on one channel: returns the innovation
+/// `r = y₊ − x̂₊` and `c` with `χ̂₊ = χ̂ − h c`.
+fn channel_step<const N: usize, const K: usize>(
+    ch: &Channel<N, K>,
+    h: f64,
+    a: &SMatrix<f64, N, K>,
+    e0: &SVector<f64, N>,
+) -> Option<(SVector<f64, N>, SVector<f64, K>)> {
+    let d = (SMatrix::<f64, N, N>::identity() + ch.pi * h).cholesky()?;
+    let g = d.solve(&ch.p);
+    let x = (ch.p - a * h) * h;
+    let m = ch.s + g.transpose() * x;
+    let c = solve_small(m, g.transpose() * e0)?;
+    let r = d.solve(&(e0 - x * c));
+    Some((r, c))
 }

@@ -130,6 +130,11 @@ impl RigidBodyModel {
         &self.inertia
     }
 
+    /// `M⁻¹`, 1/(kg·m²).
+    pub fn inertia_inverse(&self) -> &Matrix3<f64> {
+        &self.inertia_inverse
+    }
+
     /// `a(y)` of eq. (7) at the measured attitude `R` (body → world).
     pub fn regressor(&self, rotation: &Matrix3<f64>) -> Regressor {
         Regressor { inertia_inverse: self.inertia_inverse, thrust_column: rotation.column(2) * (-1.0 / self.mass) }

@@ -33,7 +33,7 @@
 //! (their right-hand sides are symmetric, so this only removes rounding).
 //! Everything is fixed-size nalgebra on the stack: no allocation.
 
-use nalgebra::{Matrix4, Matrix6, SMatrix};
+use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix};
 use thiserror::Error;
 
 use super::model::Regressor;
@@ -166,30 +166,155 @@ impl RiccatiParams {
     }
 }
 
-/// The structured state `(Π, P, S) = (Σ₁⁻¹, Σ₁⁻¹Σ₂, Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂)`.
+/// One channel of the structured state `(Π, P, S) = (Σ₁⁻¹, Σ₁⁻¹Σ₂, Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂)`
+/// with `N` states and `K` parameters: the whole of eq. (11) is `Channel<6, 4>`; when
+/// it decouples (see [`StructuredRiccati`]) it is a rotational `Channel<3, 3>` and a
+/// translational `Channel<3, 1>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Blocks {
-    pi: Matrix6<f64>,
-    p: Matrix6x4,
-    s: Matrix4<f64>,
+pub struct Channel<const N: usize, const K: usize> {
+    /// `Π = Σ₁⁻¹` (of this channel).
+    pub pi: SMatrix<f64, N, N>,
+    /// `P = Σ₁⁻¹Σ₂`.
+    pub p: SMatrix<f64, N, K>,
+    /// `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`.
+    pub s: SMatrix<f64, K, K>,
 }
 
-impl Blocks {
-    fn axpy(&self, h: f64, d: &Blocks) -> Blocks {
-        Blocks { pi: self.pi + d.pi * h, p: self.p + d.p * h, s: self.s + d.s * h }
+/// The constants of one channel's right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChannelConstants<const K: usize> {
+    /// `W = KKᵀ` (this channel's block).
+    w: SMatrix<f64, K, K>,
+    /// `γ⁻² Q` for a constant `Q` (zero for the paper's).
+    scaled_q: SMatrix<f64, K, K>,
+    /// Coefficient of `PᵀP` in `Ṡ`: `1 − γ⁻²` (paper's `Q`) or `1` (constant `Q`).
+    ptp: f64,
+    /// Paper's `Q` with `γ = 1`: `Ṡ = −S W S`, stepped exactly.
+    exact_s: bool,
+}
+
+impl<const N: usize, const K: usize> Channel<N, K> {
+    fn axpy(&self, h: f64, d: &Self) -> Self {
+        Channel { pi: self.pi + d.pi * h, p: self.p + d.p * h, s: self.s + d.s * h }
+    }
+
+    /// `Π̇ = I − Π² + PWPᵀ`, `Ṗ = −a − ΠP − PWS`, `Ṡ = c PᵀP − γ⁻²Q − SWS`.
+    fn rhs(&self, k: &ChannelConstants<K>, a: &SMatrix<f64, N, K>) -> Self {
+        let pw = self.p * k.w;
+        let pi = SMatrix::<f64, N, N>::identity() - self.pi * self.pi + pw * self.p.transpose();
+        let p = -a - self.pi * self.p - pw * self.s;
+        let mut s = -(self.s * k.w * self.s);
+        if k.ptp != 0.0 {
+            s += self.p.transpose() * self.p * k.ptp;
+        }
+        s -= k.scaled_q;
+        Channel { pi, p, s }
+    }
+
+    /// One RK4 step with `a` at the start, middle and end of the step.
+    fn rk4(
+        &self,
+        k: &ChannelConstants<K>,
+        dt: f64,
+        a0: &SMatrix<f64, N, K>,
+        am: &SMatrix<f64, N, K>,
+        a1: &SMatrix<f64, N, K>,
+    ) -> Self {
+        let k1 = self.rhs(k, a0);
+        let k2 = self.axpy(0.5 * dt, &k1).rhs(k, am);
+        let k3 = self.axpy(0.5 * dt, &k2).rhs(k, am);
+        let k4 = self.axpy(dt, &k3).rhs(k, a1);
+        let h6 = dt / 6.0;
+        let mut next = Channel {
+            pi: self.pi + (k1.pi + (k2.pi + k3.pi) * 2.0 + k4.pi) * h6,
+            p: self.p + (k1.p + (k2.p + k3.p) * 2.0 + k4.p) * h6,
+            s: self.s + (k1.s + (k2.s + k3.s) * 2.0 + k4.s) * h6,
+        };
+        if k.exact_s {
+            // Ṡ = −S W S ⇔ d(S⁻¹)/dt = W: S₊ = (S⁻¹ + hW)⁻¹ = (I + h S W)⁻¹ S.
+            let m = SMatrix::<f64, K, K>::identity() + self.s * k.w * dt;
+            if let Some(s) = solve_small(m, self.s) {
+                next.s = s;
+            }
+        }
+        next.pi = (next.pi + next.pi.transpose()) * 0.5;
+        next.s = (next.s + next.s.transpose()) * 0.5;
+        next
+    }
+
+    /// `None` if fine, else the block that is not (finite and) positive definite.
+    fn defect(&self) -> Option<&'static str> {
+        if !self.pi.iter().chain(self.p.iter()).chain(self.s.iter()).all(|v| v.is_finite()) {
+            return Some("Sigma (non-finite entries)");
+        }
+        if self.s.cholesky().is_none() {
+            return Some("S = Sigma3 - Sigma2' Sigma1^-1 Sigma2");
+        }
+        if self.pi.cholesky().is_none() {
+            return Some("Sigma1");
+        }
+        None
     }
 }
 
+/// `(Π, P, S)` whole, or split into independent channels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Blocks {
+    /// As `Decoupled`, with the rotation split further into three scalar channels
+    /// (diagonal `M`, and diagonal rotational blocks of `P₀`, `Q₀`, `KKᵀ`, `Q`).
+    Axes {
+        axes: [Channel<1, 1>; 3],
+        axis_constants: [ChannelConstants<1>; 3],
+        translation: Channel<3, 1>,
+        translation_constants: ChannelConstants<1>,
+    },
+    /// The general case: `Channel<6, 4>`.
+    Coupled(Channel<6, 4>, ChannelConstants<4>),
+    /// Rotation (`ω`, `τ`; `a = M⁻¹`) and translation (`v`, `T`; `a = −R e₃/m`).
+    Decoupled {
+        rotation: Channel<3, 3>,
+        rotation_constants: ChannelConstants<3>,
+        translation: Channel<3, 1>,
+        translation_constants: ChannelConstants<1>,
+    },
+}
+
+/// A view of the structured state, channel by channel.
+#[derive(Debug, Clone, Copy)]
+pub enum Layout<'a> {
+    /// One 6×4 channel.
+    Whole(&'a Channel<6, 4>),
+    /// Rotation (3×3) and translation (3×1).
+    Split(&'a Channel<3, 3>, &'a Channel<3, 1>),
+    /// Three scalar rotational axes and the translation.
+    Axes(&'a [Channel<1, 1>; 3], &'a Channel<3, 1>),
+}
+
+/// Whether a matrix is zero off its two diagonal blocks (split after row `r`, column `c`).
+fn block_diagonal<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, r: usize, c: usize) -> bool {
+    (0..R).all(|i| (0..C).all(|j| (i < r) == (j < c) || m[(i, j)] == 0.0))
+}
+
+fn sub<const R: usize, const C: usize, const RR: usize, const CC: usize>(
+    m: &SMatrix<f64, RR, CC>,
+    r: usize,
+    c: usize,
+) -> SMatrix<f64, R, C> {
+    m.fixed_view::<R, C>(r, c).into_owned()
+}
+
 /// Eq. (11) integrated as `(Π, P, S)`; see the module docs.
+///
+/// When `P₀` has no (ω, v) coupling and `Q₀`, `KKᵀ` and a constant `Q` none between
+/// `τ` and `T`, every block stays so for all time, because `a(y)` is block diagonal
+/// (`proofs/identification_channel_decoupling.md`): the state is then held as two
+/// channels, rotational 3×3/3×3 and translational 3×3/3×1, about three times
+/// cheaper than the 6×4 whole. The paper's values decouple. Otherwise the 6×4 form
+/// is integrated; the tests check that both agree where both apply.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StructuredRiccati {
     params: RiccatiParams,
-    /// Coefficient of `PᵀP` in `Ṡ`: `1 − γ⁻²` for the paper's `Q`, `1` for a constant `Q`.
-    ptp_coefficient: f64,
-    /// `γ⁻² Q` for a constant `Q` (zero for the paper's).
-    scaled_q: Matrix4<f64>,
-    /// Paper's `Q` with `γ = 1`: `Ṡ = −S W S`, stepped exactly.
-    exact_s: bool,
+    initial: Blocks,
     state: Blocks,
     time: f64,
 }
@@ -197,34 +322,89 @@ pub struct StructuredRiccati {
 impl StructuredRiccati {
     /// Start at `Σ(0) = diag(P₀, Q₀)`: `Π = P₀⁻¹`, `P = 0`, `S = Q₀`.
     pub fn new(params: RiccatiParams) -> Result<Self, RiccatiError> {
-        params.validate()?;
-        let g2 = params.gamma.powi(-2);
-        let (ptp_coefficient, scaled_q) = match params.weight {
-            ChiWeight::Paper => (1.0 - g2, Matrix4::zeros()),
-            ChiWeight::Constant(q) => (1.0, q * g2),
-        };
-        let exact_s = ptp_coefficient == 0.0 && scaled_q == Matrix4::zeros();
-        let mut r =
-            StructuredRiccati { params, ptp_coefficient, scaled_q, exact_s, state: Self::initial(&params)?, time: 0.0 };
-        r.reset();
+        Self::with_layout(params, true)
+    }
+
+    /// As [`new`](Self::new), but never split into channels (for tests and benches).
+    pub fn new_coupled(params: RiccatiParams) -> Result<Self, RiccatiError> {
+        Self::with_layout(params, false)
+    }
+
+    /// As [`new`](Self::new) for a body whose `M⁻¹` is known: when `M` is diagonal
+    /// (principal axes) and the rotational blocks of the parameters are diagonal too,
+    /// the rotation splits into three scalar channels. Every regressor given to
+    /// [`step`](Self::step) must then have this diagonal `M⁻¹` (checked).
+    pub fn for_inertia(params: RiccatiParams, inertia_inverse: &Matrix3<f64>) -> Result<Self, RiccatiError> {
+        let mut r = Self::with_layout(params, true)?;
+        let diagonal3 = |m: &Matrix3<f64>| (0..3).all(|i| (0..3).all(|j| i == j || m[(i, j)] == 0.0));
+        if let Blocks::Decoupled { rotation, rotation_constants: k, translation, translation_constants } = r.initial {
+            if diagonal3(inertia_inverse)
+                && diagonal3(&rotation.pi)
+                && diagonal3(&rotation.s)
+                && diagonal3(&k.w)
+                && diagonal3(&k.scaled_q)
+            {
+                let axis = |i: usize| Channel {
+                    pi: SMatrix::<f64, 1, 1>::new(rotation.pi[(i, i)]),
+                    p: SMatrix::<f64, 1, 1>::zeros(),
+                    s: SMatrix::<f64, 1, 1>::new(rotation.s[(i, i)]),
+                };
+                let constants = |i: usize| ChannelConstants {
+                    w: SMatrix::<f64, 1, 1>::new(k.w[(i, i)]),
+                    scaled_q: SMatrix::<f64, 1, 1>::new(k.scaled_q[(i, i)]),
+                    ptp: k.ptp,
+                    exact_s: k.exact_s,
+                };
+                r.initial = Blocks::Axes {
+                    axes: [axis(0), axis(1), axis(2)],
+                    axis_constants: [constants(0), constants(1), constants(2)],
+                    translation,
+                    translation_constants,
+                };
+                r.state = r.initial;
+            }
+        }
         Ok(r)
     }
 
-    fn initial(params: &RiccatiParams) -> Result<Blocks, RiccatiError> {
+    fn with_layout(params: RiccatiParams, allow_split: bool) -> Result<Self, RiccatiError> {
+        params.validate()?;
+        let g2 = params.gamma.powi(-2);
+        let (ptp, scaled_q) = match params.weight {
+            ChiWeight::Paper => (1.0 - g2, Matrix4::zeros()),
+            ChiWeight::Constant(q) => (1.0, q * g2),
+        };
+        let exact_s = ptp == 0.0 && scaled_q == Matrix4::zeros();
         let pi = params
             .p0
             .cholesky()
             .map(|c| c.inverse())
             .ok_or(RiccatiError::Parameter { name: "p0", expected: "a finite symmetric positive definite matrix" })?;
-        Ok(Blocks { pi: (pi + pi.transpose()) * 0.5, p: Matrix6x4::zeros(), s: params.q0 })
+        let pi = (pi + pi.transpose()) * 0.5;
+        let split = allow_split
+            && block_diagonal(&params.p0, 3, 3)
+            && block_diagonal(&params.q0, 3, 3)
+            && block_diagonal(&params.kkt, 3, 3)
+            && block_diagonal(&scaled_q, 3, 3);
+        let initial = if split {
+            let k3 = ChannelConstants { w: sub(&params.kkt, 0, 0), scaled_q: sub(&scaled_q, 0, 0), ptp, exact_s };
+            let k1 = ChannelConstants { w: sub(&params.kkt, 3, 3), scaled_q: sub(&scaled_q, 3, 3), ptp, exact_s };
+            Blocks::Decoupled {
+                rotation: Channel { pi: sub(&pi, 0, 0), p: SMatrix::zeros(), s: sub(&params.q0, 0, 0) },
+                rotation_constants: k3,
+                translation: Channel { pi: sub(&pi, 3, 3), p: SMatrix::zeros(), s: sub(&params.q0, 3, 3) },
+                translation_constants: k1,
+            }
+        } else {
+            let whole = Channel { pi, p: Matrix6x4::zeros(), s: params.q0 };
+            Blocks::Coupled(whole, ChannelConstants { w: params.kkt, scaled_q, ptp, exact_s })
+        };
+        Ok(StructuredRiccati { params, initial, state: initial, time: 0.0 })
     }
 
     /// Back to `Σ(0)` and `t = 0`.
     pub fn reset(&mut self) {
-        // Invariant: `new` validated `p0`, so `initial` cannot fail here.
-        if let Ok(b) = Self::initial(&self.params) {
-            self.state = b;
-        }
+        self.state = self.initial;
         self.time = 0.0;
     }
 
@@ -233,30 +413,76 @@ impl StructuredRiccati {
         &self.params
     }
 
+    /// Whether the state is held as independent channels (see the type's docs).
+    pub fn is_decoupled(&self) -> bool {
+        !matches!(self.state, Blocks::Coupled(..))
+    }
+
     /// Time integrated so far, s.
     pub fn time(&self) -> f64 {
         self.time
     }
 
+    /// The whole state as one `Channel<6, 4>` (assembled from the channels if split).
+    pub fn whole(&self) -> Channel<6, 4> {
+        match &self.state {
+            Blocks::Coupled(c, _) => *c,
+            Blocks::Axes { axes, translation, .. } => {
+                let mut c = Channel { pi: Matrix6::zeros(), p: Matrix6x4::zeros(), s: Matrix4::zeros() };
+                for (i, a) in axes.iter().enumerate() {
+                    c.pi[(i, i)] = a.pi[(0, 0)];
+                    c.p[(i, i)] = a.p[(0, 0)];
+                    c.s[(i, i)] = a.s[(0, 0)];
+                }
+                c.pi.fixed_view_mut::<3, 3>(3, 3).copy_from(&translation.pi);
+                c.p.fixed_view_mut::<3, 1>(3, 3).copy_from(&translation.p);
+                c.s.fixed_view_mut::<1, 1>(3, 3).copy_from(&translation.s);
+                c
+            }
+            Blocks::Decoupled { rotation, translation, .. } => {
+                let mut c = Channel { pi: Matrix6::zeros(), p: Matrix6x4::zeros(), s: Matrix4::zeros() };
+                c.pi.fixed_view_mut::<3, 3>(0, 0).copy_from(&rotation.pi);
+                c.pi.fixed_view_mut::<3, 3>(3, 3).copy_from(&translation.pi);
+                c.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&rotation.p);
+                c.p.fixed_view_mut::<3, 1>(3, 3).copy_from(&translation.p);
+                c.s.fixed_view_mut::<3, 3>(0, 0).copy_from(&rotation.s);
+                c.s.fixed_view_mut::<1, 1>(3, 3).copy_from(&translation.s);
+                c
+            }
+        }
+    }
+
+    /// The channels, as held.
+    pub fn layout(&self) -> Layout<'_> {
+        match &self.state {
+            Blocks::Coupled(c, _) => Layout::Whole(c),
+            Blocks::Decoupled { rotation, translation, .. } => Layout::Split(rotation, translation),
+            Blocks::Axes { axes, translation, .. } => Layout::Axes(axes, translation),
+        }
+    }
+
     /// `Π = Σ₁⁻¹` (6×6, symmetric positive definite).
-    pub fn sigma1_inverse(&self) -> &Matrix6<f64> {
-        &self.state.pi
+    pub fn sigma1_inverse(&self) -> Matrix6<f64> {
+        self.whole().pi
     }
 
     /// `P = Σ₁⁻¹Σ₂` (6×4). The paper's weight is `Q = PᵀP`.
-    pub fn coupling(&self) -> &Matrix6x4 {
-        &self.state.p
+    pub fn coupling(&self) -> Matrix6x4 {
+        self.whole().p
     }
 
     /// The Schur complement `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂` (4×4, symmetric positive definite).
-    pub fn schur(&self) -> &Matrix4<f64> {
-        &self.state.s
+    pub fn schur(&self) -> Matrix4<f64> {
+        self.whole().s
     }
 
     /// The weight `Q` of eq. (9) at the current time.
     pub fn chi_weight(&self) -> Matrix4<f64> {
         match self.params.weight {
-            ChiWeight::Paper => self.state.p.transpose() * self.state.p,
+            ChiWeight::Paper => {
+                let p = self.coupling();
+                p.transpose() * p
+            }
             ChiWeight::Constant(q) => q,
         }
     }
@@ -264,7 +490,7 @@ impl StructuredRiccati {
     /// Rebuild the full `Σ` (eq. 12 partition): `Σ₁ = Π⁻¹`, `Σ₂ = Σ₁P`, `Σ₃ = S + PᵀΣ₁P`.
     /// For tests and inspection; the identifier itself never forms `Σ`.
     pub fn sigma(&self) -> Matrix10 {
-        let Blocks { pi, p, s } = self.state;
+        let Channel { pi, p, s } = self.whole();
         // Invariant: Π is checked positive definite after every step (and at start).
         let s1 = pi.cholesky().map(|c| c.inverse()).unwrap_or_else(|| Matrix6::from_element(f64::NAN));
         let s1 = (s1 + s1.transpose()) * 0.5;
@@ -278,65 +504,110 @@ impl StructuredRiccati {
         m
     }
 
-    /// The right-hand sides of `(Π, P, S)` at the regressor `a` (dense 6×4).
-    fn rhs(&self, x: &Blocks, a: &Matrix6x4) -> Blocks {
-        let w = &self.params.kkt;
-        let pw = x.p * w;
-        let pi = Matrix6::identity() - x.pi * x.pi + pw * x.p.transpose();
-        let p = -a - x.pi * x.p - pw * x.s;
-        let mut s = -(x.s * w * x.s);
-        if self.ptp_coefficient != 0.0 {
-            s += x.p.transpose() * x.p * self.ptp_coefficient;
-        }
-        s -= self.scaled_q;
-        Blocks { pi, p, s }
-    }
-
     /// Advance by `dt` with the regressor going linearly from `a_start` (at `t`) to
     /// `a_end` (at `t + dt`). On error the state is left unchanged.
     pub fn step(&mut self, dt: f64, a_start: &Regressor, a_end: &Regressor) -> Result<(), RiccatiError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(RiccatiError::Step { dt });
         }
-        let a0 = a_start.dense();
-        let a1 = a_end.dense();
-        if !a0.iter().chain(a1.iter()).all(|v| v.is_finite()) {
+        let finite = |r: &Regressor| r.inertia_inverse.iter().chain(r.thrust_column.iter()).all(|v| v.is_finite());
+        if !(finite(a_start) && finite(a_end)) {
             return Err(RiccatiError::NonFinite { time: self.time });
         }
-        let am = (a0 + a1) * 0.5;
-        let x = &self.state;
-        let k1 = self.rhs(x, &a0);
-        let k2 = self.rhs(&x.axpy(0.5 * dt, &k1), &am);
-        let k3 = self.rhs(&x.axpy(0.5 * dt, &k2), &am);
-        let k4 = self.rhs(&x.axpy(dt, &k3), &a1);
-        let h6 = dt / 6.0;
-        let mut next = Blocks {
-            pi: x.pi + (k1.pi + (k2.pi + k3.pi) * 2.0 + k4.pi) * h6,
-            p: x.p + (k1.p + (k2.p + k3.p) * 2.0 + k4.p) * h6,
-            s: x.s + (k1.s + (k2.s + k3.s) * 2.0 + k4.s) * h6,
-        };
-        if self.exact_s {
-            // Ṡ = −S W S ⇔ d(S⁻¹)/dt = W: S₊ = (S⁻¹ + hW)⁻¹ = (I + h S W)⁻¹ S.
-            let m = Matrix4::identity() + x.s * self.params.kkt * dt;
-            if let Some(s) = m.lu().solve(&x.s) {
-                next.s = s;
+        let a_mid = a_start.lerp(a_end, 0.5);
+        let (next, defect) = match &self.state {
+            Blocks::Coupled(c, k) => {
+                let n = c.rk4(k, dt, &a_start.dense(), &a_mid.dense(), &a_end.dense());
+                (Blocks::Coupled(n, *k), n.defect())
             }
-        }
-        next.pi = (next.pi + next.pi.transpose()) * 0.5;
-        next.s = (next.s + next.s.transpose()) * 0.5;
+            Blocks::Axes { axes, axis_constants, translation, translation_constants } => {
+                let m = &a_end.inertia_inverse;
+                if !(0..3).all(|i| (0..3).all(|j| i == j || m[(i, j)] == 0.0 && a_start.inertia_inverse[(i, j)] == 0.0))
+                {
+                    return Err(RiccatiError::Parameter {
+                        name: "inertia",
+                        expected: "the diagonal inverse inertia given to StructuredRiccati::for_inertia",
+                    });
+                }
+                let mut next = [axes[0]; 3];
+                let mut defect = None;
+                for i in 0..3 {
+                    let a = |r: &Regressor| SMatrix::<f64, 1, 1>::new(r.inertia_inverse[(i, i)]);
+                    next[i] = axes[i].rk4(&axis_constants[i], dt, &a(a_start), &a(&a_mid), &a(a_end));
+                    defect = defect.or(next[i].defect());
+                }
+                let (a0, am, a1) = (&a_start.thrust_column, &a_mid.thrust_column, &a_end.thrust_column);
+                let t = translation.rk4(translation_constants, dt, a0, am, a1);
+                let defect = defect.or(t.defect());
+                let next = Blocks::Axes {
+                    axes: next,
+                    axis_constants: *axis_constants,
+                    translation: t,
+                    translation_constants: *translation_constants,
+                };
+                (next, defect)
+            }
+            Blocks::Decoupled { rotation, rotation_constants, translation, translation_constants } => {
+                let (a0, am, a1) = (&a_start.inertia_inverse, &a_mid.inertia_inverse, &a_end.inertia_inverse);
+                let r = rotation.rk4(rotation_constants, dt, a0, am, a1);
+                let (a0, am, a1) = (&a_start.thrust_column, &a_mid.thrust_column, &a_end.thrust_column);
+                let t = translation.rk4(translation_constants, dt, a0, am, a1);
+                let defect = r.defect().or(t.defect());
+                let next = Blocks::Decoupled {
+                    rotation: r,
+                    rotation_constants: *rotation_constants,
+                    translation: t,
+                    translation_constants: *translation_constants,
+                };
+                (next, defect)
+            }
+        };
         let time = self.time + dt;
-        let fail = |block| RiccatiError::NotPositiveDefinite { time, block, gamma: self.params.gamma };
-        if !next.pi.iter().chain(next.p.iter()).chain(next.s.iter()).all(|v| v.is_finite()) {
-            return Err(fail("Sigma (non-finite entries)"));
-        }
-        if next.s.cholesky().is_none() {
-            return Err(fail("S = Sigma3 - Sigma2' Sigma1^-1 Sigma2"));
-        }
-        if next.pi.cholesky().is_none() {
-            return Err(fail("Sigma1"));
+        if let Some(block) = defect {
+            return Err(RiccatiError::NotPositiveDefinite { time, block, gamma: self.params.gamma });
         }
         self.state = next;
         self.time = time;
         Ok(())
     }
+}
+
+/// Solve `A X = B` for a small square `A` by Gaussian elimination with partial
+/// pivoting (generic in the sizes, allocation-free). `None` when a pivot is zero or
+/// the result is not finite.
+pub(crate) fn solve_small<const K: usize, const M: usize>(
+    mut a: SMatrix<f64, K, K>,
+    mut b: SMatrix<f64, K, M>,
+) -> Option<SMatrix<f64, K, M>> {
+    for col in 0..K {
+        let pivot = (col..K).max_by(|&i, &j| a[(i, col)].abs().total_cmp(&a[(j, col)].abs()))?;
+        if a[(pivot, col)] == 0.0 {
+            return None;
+        }
+        a.swap_rows(col, pivot);
+        b.swap_rows(col, pivot);
+        let inv = 1.0 / a[(col, col)];
+        for row in col + 1..K {
+            let f = a[(row, col)] * inv;
+            if f != 0.0 {
+                for k in col..K {
+                    a[(row, k)] -= f * a[(col, k)];
+                }
+                for k in 0..M {
+                    b[(row, k)] -= f * b[(col, k)];
+                }
+            }
+        }
+    }
+    for col in (0..K).rev() {
+        let inv = 1.0 / a[(col, col)];
+        for k in 0..M {
+            let mut v = b[(col, k)];
+            for j in col + 1..K {
+                v -= a[(col, j)] * b[(j, k)];
+            }
+            b[(col, k)] = v * inv;
+        }
+    }
+    b.iter().all(|v| v.is_finite()).then_some(b)
 }
