@@ -13,6 +13,7 @@
 //! | [`isolation`] | Algorithm 1: which rotor lost effectiveness and by how much | eqs. (19)–(34) |
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
 //! | [`simulation`] | plant (1), motors, sensors, controller, trajectories, scenarios | eq. (1), §4 |
+//! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
 //!
 //! Conventions: world frame z down (gravity `+z`), body frame front-right-down,
 //! SI units, actuator effect `W_i` = squared rotor speed (rad²/s²).
@@ -20,6 +21,7 @@
 
 pub mod airframe;
 pub mod allocation;
+pub mod ftc;
 pub mod geometry;
 pub mod identification;
 pub mod isolation;

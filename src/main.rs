@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, identify, isolate, simulate, CliResult};
+use rotor_ftc_cli::{check, identify, isolate, paper, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -30,6 +30,9 @@ enum Command {
     /// Identify thrust and torque from a flight log (H∞ identifier, §3.1) and, when the
     /// log has commanded speeds, declare faults; exit 0, 2 bad input.
     Identify(identify::IdentifyArgs),
+    /// Reproduce the paper's two cases with and without the fault-tolerant loop and
+    /// write `report.md`, `report.json` and every run's outputs (default `out/paper`).
+    Paper(paper::PaperArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
         Command::Isolate(a) => isolate::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Identify(a) => identify::run(a),
+        Command::Paper(a) => paper::run(a),
     };
     match result {
         Ok(code) => code,

@@ -6,6 +6,7 @@
 pub mod check;
 pub mod identify;
 pub mod isolate;
+pub mod paper;
 pub mod simulate;
 
 use std::process::ExitCode;

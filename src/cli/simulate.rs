@@ -2,8 +2,8 @@
 //! and write `timeseries.csv`, `flight_log.csv`, `summary.json` and the SVG plots.
 //!
 //! Exit status 0 when the run completes, 1 when it diverged (the files are still
-//! written, up to where it stopped), 2 for bad input. The fault-tolerance loop is not
-//! wired in yet: a scenario with `[ftc] enabled = true` needs `--no-ftc`.
+//! written, up to where it stopped), 2 for bad input. A scenario with `[ftc] enabled =
+//! true` runs the fault-tolerant loop of Figure 1 ([`rotor_ftc::ftc`]) unless `--no-ftc`.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -13,18 +13,20 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use super::{CliError, CliResult};
+use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::output;
+use rotor_ftc::simulation::record::Record;
 use rotor_ftc::simulation::record::{self, RecordOptions};
-use rotor_ftc::simulation::runner::NoFaultTolerance;
-use rotor_ftc::simulation::scenario::{Scenario, BUILT_IN};
+use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance, Simulation};
+use rotor_ftc::simulation::scenario::Scenario;
+use rotor_ftc::simulation::trajectory::Trajectory;
 
 /// Arguments of `rotor-ftc simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// A built-in scenario (paper-case1, paper-case2) or a path to a scenario file (.toml).
     pub scenario: String,
-    /// Run the baseline controller alone (the only mode until the fault-tolerance loop
-    /// is wired in).
+    /// Run the baseline controller alone (without the fault-tolerant loop).
     #[arg(long)]
     pub no_ftc: bool,
     /// Output directory (default `out/<scenario name>`).
@@ -35,37 +37,14 @@ pub struct SimulateArgs {
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
     let scenario = Scenario::load(&args.scenario)?;
-    if scenario.ftc.enabled && !args.no_ftc {
-        return Err(CliError(format!(
-            "{}: `ftc.enabled`: the fault-tolerance loop is not implemented yet, only --no-ftc runs exist; \
-             pass --no-ftc or set `enabled = false` in [ftc] (built-in scenarios: {})",
-            scenario.origin,
-            BUILT_IN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-        )));
-    }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let mut sim = scenario.build(NoFaultTolerance)?;
-    let options = RecordOptions {
-        duration: scenario.duration,
-        output_rate: scenario.output_rate,
-        flight_log: true,
-        alpha_window: 5.0,
+    let record = if scenario.ftc.enabled && !args.no_ftc {
+        let mut sim = scenario.build(FaultTolerantLoop::for_scenario(&scenario)?)?;
+        run_recorded(&scenario, &mut sim, true)?
+    } else {
+        let mut sim = scenario.build(NoFaultTolerance)?;
+        run_recorded(&scenario, &mut sim, false)?
     };
-    let started = Instant::now();
-    let mut last_print: Option<Instant> = None;
-    let mut progress = |t: f64| {
-        let now = Instant::now();
-        if now - started < Duration::from_secs(1) || last_print.is_some_and(|l| now - l < Duration::from_millis(200)) {
-            return;
-        }
-        last_print = Some(now);
-        eprint!("\rsimulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration);
-        let _ = std::io::stderr().flush();
-    };
-    let record = record::run(&mut sim, &options, (&scenario.name, false, scenario.seed), &mut progress)?;
-    if last_print.is_some() {
-        eprintln!();
-    }
     let written = output::write_record(&out, &record)?;
     let written_plots = output::write_plots(&out, &record, &scenario)?;
     let s = &record.summary;
@@ -90,4 +69,35 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Run `sim` for the scenario's duration, recording, with a progress line on stderr for
+/// runs longer than a second.
+fn run_recorded<F: FaultTolerance>(
+    scenario: &Scenario,
+    sim: &mut Simulation<Trajectory, F>,
+    ftc: bool,
+) -> Result<Record, CliError> {
+    let options = RecordOptions {
+        duration: scenario.duration,
+        output_rate: scenario.output_rate,
+        flight_log: true,
+        alpha_window: 5.0,
+    };
+    let started = Instant::now();
+    let mut last_print: Option<Instant> = None;
+    let mut progress = |t: f64| {
+        let now = Instant::now();
+        if now - started < Duration::from_secs(1) || last_print.is_some_and(|l| now - l < Duration::from_millis(200)) {
+            return;
+        }
+        last_print = Some(now);
+        eprint!("\rsimulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration);
+        let _ = std::io::stderr().flush();
+    };
+    let record = record::run(sim, &options, (&scenario.name, ftc, scenario.seed), &mut progress)?;
+    if last_print.is_some() {
+        eprintln!();
+    }
+    Ok(record)
 }

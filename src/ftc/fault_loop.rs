@@ -1,0 +1,542 @@
+//! The loop of Figure 1 as a [`FaultTolerance`] hook of the simulator:
+//!
+//! ```text
+//! measured (ω, v, R) ──► identifier (§3.1, eqs. 10–11) ──► χ̂ ──┐
+//!   (delayed, noisy)      on the controller's model (0.8×)        ├─► FaultMonitor: isolator (Alg. 1)
+//! commanded W̄ (after ──► motor model ──► delay line ─────────────┘     + decision rule
+//!   saturation)                                                           │ declaration (rotor i, α̂)
+//!                                                                         ▼
+//!                                  controller ◄── AllocationUpdate: Â = A_model Λ̂ (eq. 34)
+//! ```
+//!
+//! ## Timing alignment
+//! The identifier sees the vehicle late: `ω` and `R` are `d_ω = d_R = 0.02 s` old, `v` is
+//! `d_v = 0.1 s` old (§4), and the motors follow their commands through a second-order
+//! lag (`ω_n = 30 rad/s`, `2ζ = 1.414`: group delay `2ζ/ω_n ≈ 47 ms`). Comparing the
+//! identified wrench with the effect commanded *now* compares two different instants. With
+//! [`Alignment::Matched`] (the default) the hook lines them up, all with preallocated
+//! ring buffers:
+//!
+//! 1. the identifier's translational channel uses `a(y) = −R e₃/m` with `v`: `R` is
+//!    delayed by a further `d_v − d_R` so both are read at `t − d_v` (the rotational
+//!    channel does not use `R`);
+//! 2. the identified torque (at `t − d_ω`) is delayed by `d_v − d_ω`, so the whole
+//!    wrench `χ̂` refers to `t − d` with `d = max(d_ω, d_v)`;
+//! 3. the commanded effect goes through a copy of the nominal motor model (the same
+//!    exact discretisation as the simulator's [`Motors`], speeds `√W̄`, saturated), and
+//!    that modelled effect through a delay line of `d`.
+//!
+//! The monitor then compares `χ̂(t − d)` with `W(t − d)`. [`Alignment::Raw`] feeds the
+//! monitor `χ̂` and `W̄` as they come (the ablation: `proofs/ftc_timing_alignment.md`
+//! and the README give the measured bias of `α̂` both ways).
+//!
+//! ## Decisions
+//! The identifier runs from the first sample (so that it has converged); the monitor is fed
+//! only from the scenario's FTC start time on. Its rule (hold time, thresholds, `α̂`
+//! outside `[0, 1]` not acted on, sequential faults relative to `Â`) is
+//! [`crate::isolation::monitor`]'s; the thresholds tuned on the closed loop are
+//! [`tuned_monitor_config`]. At a declaration the hook hands the controller
+//! `Â = A_model Λ̂` (eq. 34, `A_model` the controller's 0.8× allocation, which is
+//! consistent with the identifier on the 0.8× model: `proofs/ftc_mismatch_consistency.md`).
+//!
+//! Per step nothing is allocated; a declaration allocates once (the new model, its
+//! isolator and the [`AllocationUpdate`]).
+
+use nalgebra::{Matrix3, Vector3};
+use thiserror::Error;
+
+use crate::airframe::Airframe;
+use crate::identification::{IdentificationError, Identifier, RiccatiParams};
+use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError, SampleClass};
+use crate::isolation::Outcome;
+use crate::simulation::motors::{MotorError, Motors};
+use crate::simulation::runner::{AllocationUpdate, FaultTolerance};
+use crate::simulation::scenario::Scenario;
+use crate::simulation::sensors::{delay_steps, Delays, Measurement};
+
+/// How the identified wrench and the commanded effect are lined up in time before the
+/// monitor compares them (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Alignment {
+    /// `χ̂` and `W̄` as they come (no compensation of sensor delays or motor lag).
+    Raw,
+    /// `R` delayed to match `v`, torque delayed to match thrust, `W̄` through the motor
+    /// model and the sensor delay (the default).
+    Matched,
+}
+
+/// What the loop needs to know about the vehicle's timing: the step, the sensor delays
+/// and the nominal motor model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Fixed step, s.
+    pub step: f64,
+    /// Sensor delays, s.
+    pub delays: Delays,
+    /// Motor model `2ζ`.
+    pub motor_two_zeta: f64,
+    /// Motor model `ω_n`, rad/s.
+    pub motor_natural_frequency: f64,
+}
+
+/// Settings of the loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopSettings {
+    /// From when decisions are taken, s (the identifier runs from the start).
+    pub start_time: f64,
+    /// The decision rule's thresholds.
+    pub monitor: MonitorConfig,
+    /// The identifier's tuning (default: the paper's `P₀ = I`, `Q₀ = 3·10⁻⁷ I`, `KKᵀ = 10 I`).
+    pub riccati: RiccatiParams,
+    /// Timing alignment.
+    pub alignment: Alignment,
+    /// After a declaration the monitor is not fed for this long, s: the new allocation
+    /// changes `W̄` at once while the identifier's thrust estimate follows with its own
+    /// lag (time constant of a few tenths of a second), so for a while the two do not
+    /// describe the same vehicle (README: without it, the reallocation transient of case 1
+    /// reads as a total loss of the same rotor). Default 1 s.
+    pub settle_time: f64,
+    /// The identifier's own response times `(torque, thrust)`, s, used by
+    /// [`Alignment::Matched`]: the modelled effect is low-passed with the thrust time
+    /// constant and the torque estimate passed through the lead-lag
+    /// `(1 + τ_τ s)/(1 + τ_T s)`, so that both sides of the comparison have been through
+    /// the same (slow) response. Default `(0.24, 0.87)`: the 63 % rise times of the
+    /// identifier on the paper's hexarotor (0.8× model) after a step in torque and in thrust
+    /// (`tests/ftc_timing.rs` measures them).
+    pub identifier_lag: (f64, f64),
+}
+
+impl LoopSettings {
+    /// The tuned thresholds ([`tuned_monitor_config`]), matched alignment, the paper's
+    /// identifier tuning, decisions from `start_time`.
+    pub fn tuned(start_time: f64) -> Self {
+        LoopSettings {
+            start_time,
+            monitor: tuned_monitor_config(),
+            riccati: RiccatiParams::default(),
+            alignment: Alignment::Matched,
+            settle_time: 1.0,
+            identifier_lag: (0.24, 0.87),
+        }
+    }
+}
+
+/// The decision thresholds tuned on the closed loop of both paper cases (README, "The
+/// fault-tolerant loop"): `α̂ < 0.85` with confidence `≥ 0.2` held for `0.3 s`, running
+/// estimate time constant `1 s`.
+pub fn tuned_monitor_config() -> MonitorConfig {
+    MonitorConfig { alpha_threshold: 0.85, min_confidence: 0.2, hold_time: 0.3, ..MonitorConfig::default() }
+}
+
+/// Why the loop could not be built.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum FtcError {
+    /// The model airframe has no usable mass or inertia, or the identifier tuning is bad.
+    #[error("fault-tolerant loop: identifier: {0}")]
+    Identification(#[from] IdentificationError),
+    /// The monitor refused its configuration or the model.
+    #[error("fault-tolerant loop: monitor: {0}")]
+    Monitor(#[from] MonitorError),
+    /// The motor model is invalid.
+    #[error("fault-tolerant loop: motor model: {0}")]
+    Motor(#[from] MotorError),
+    /// A setting is out of range.
+    #[error("fault-tolerant loop: `{name}` is {value}, expected {expected}")]
+    Setting {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        expected: &'static str,
+    },
+}
+
+/// Why a running loop stopped deciding (reported, never a panic).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum LoopFailure {
+    /// The identifier refused a measurement or lost positive definiteness.
+    #[error("t = {time} s: identifier: {source}")]
+    Identification {
+        /// When.
+        time: f64,
+        /// Why.
+        source: IdentificationError,
+    },
+    /// The monitor failed.
+    #[error("t = {time} s: monitor: {source}")]
+    Monitor {
+        /// When.
+        time: f64,
+        /// Why.
+        source: MonitorError,
+    },
+}
+
+/// A fixed-length delay line over vectors of `width` numbers, preallocated: `push(x)`
+/// returns the vector pushed `delay` pushes ago (the first vector pushed fills it).
+#[derive(Debug, Clone)]
+pub struct VectorDelay {
+    width: usize,
+    slots: usize,
+    buffer: Vec<f64>,
+    head: usize,
+    filled: bool,
+}
+
+impl VectorDelay {
+    /// A delay of `delay` steps over vectors of `width`.
+    pub fn new(width: usize, delay: usize) -> Self {
+        VectorDelay { width, slots: delay + 1, buffer: vec![0.0; width * (delay + 1)], head: 0, filled: false }
+    }
+
+    /// The delay in steps.
+    pub fn delay(&self) -> usize {
+        self.slots - 1
+    }
+
+    /// Push `x` (length `width`) and return the vector from `delay` pushes ago.
+    pub fn push(&mut self, x: &[f64]) -> &[f64] {
+        let w = self.width;
+        if !self.filled {
+            for slot in self.buffer.chunks_exact_mut(w) {
+                slot.copy_from_slice(x);
+            }
+            self.filled = true;
+        }
+        self.buffer[self.head * w..(self.head + 1) * w].copy_from_slice(x);
+        // The oldest entry sits just after the head.
+        self.head = (self.head + 1) % self.slots;
+        &self.buffer[self.head * w..(self.head + 1) * w]
+    }
+}
+
+/// Statistics of the isolator's per-sample factors `α̂_i` (relative to the healthy
+/// model) from a chosen time on, accumulated without allocation.
+#[derive(Debug, Clone)]
+pub struct SampleStatistics {
+    from: f64,
+    count: Vec<u64>,
+    sum: Vec<f64>,
+    sum_sq: Vec<f64>,
+}
+
+impl SampleStatistics {
+    fn new(n: usize) -> Self {
+        SampleStatistics { from: f64::INFINITY, count: vec![0; n], sum: vec![0.0; n], sum_sq: vec![0.0; n] }
+    }
+
+    fn add(&mut self, rotor: usize, x: f64) {
+        self.count[rotor] += 1;
+        self.sum[rotor] += x;
+        self.sum_sq[rotor] += x * x;
+    }
+
+    /// Mean and standard deviation of rotor `rotor`'s samples in `[0, 1]` (those the rule
+    /// acts on), and how many there were; `None` without samples.
+    pub fn mean_sd(&self, rotor: usize) -> Option<(f64, f64, u64)> {
+        let c = *self.count.get(rotor)?;
+        if c == 0 {
+            return None;
+        }
+        let mean = self.sum[rotor] / c as f64;
+        let var = (self.sum_sq[rotor] / c as f64 - mean * mean).max(0.0);
+        Some((mean, var.sqrt(), c))
+    }
+}
+
+/// The fault-tolerant loop of Figure 1 (module docs).
+#[derive(Debug, Clone)]
+pub struct FaultTolerantLoop {
+    settings: LoopSettings,
+    identifier: Identifier,
+    monitor: FaultMonitor,
+    attitude_delay: VectorDelay,
+    torque_delay: VectorDelay,
+    thrust_delay: VectorDelay,
+    effect_delay: VectorDelay,
+    motors: Motors,
+    speed_command: Vec<f64>,
+    modelled_effect: Vec<f64>,
+    aligned_effect: Vec<f64>,
+    aligned_wrench: [f64; 4],
+    last_time: Option<f64>,
+    failure: Option<LoopFailure>,
+    evidence: Option<(usize, f64)>,
+    longest_evidence: f64,
+    statistics: SampleStatistics,
+    lagged_effect: Vec<f64>,
+    lagged_torque: [f64; 3],
+    lag_started: bool,
+}
+
+impl FaultTolerantLoop {
+    /// The loop for a vehicle whose controller believes `model` (the mismatched airframe:
+    /// its mass, inertia and allocation `A_model`), with `timing` and `settings`.
+    pub fn new(model: &Airframe, timing: Timing, settings: LoopSettings) -> Result<Self, FtcError> {
+        if !(timing.step.is_finite() && timing.step > 0.0) {
+            return Err(FtcError::Setting { name: "step", value: timing.step, expected: "a finite number > 0" });
+        }
+        if !(settings.settle_time.is_finite() && settings.settle_time >= 0.0) {
+            return Err(FtcError::Setting {
+                name: "settle_time",
+                value: settings.settle_time,
+                expected: "a finite number of seconds >= 0",
+            });
+        }
+        let (lag_tau, lag_thrust) = settings.identifier_lag;
+        if !(lag_tau.is_finite() && lag_thrust.is_finite() && lag_tau >= 0.0 && lag_thrust >= lag_tau) {
+            return Err(FtcError::Setting {
+                name: "identifier_lag",
+                value: lag_thrust,
+                expected: "finite times 0 <= torque <= thrust, s",
+            });
+        }
+        if !settings.start_time.is_finite() {
+            return Err(FtcError::Setting {
+                name: "start_time",
+                value: settings.start_time,
+                expected: "a finite time",
+            });
+        }
+        let n = model.rotor_count();
+        let identifier = Identifier::from_airframe(model, settings.riccati)?;
+        let monitor = FaultMonitor::new(&model.allocation_matrix(), settings.monitor)?;
+        let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
+        let max: Vec<f64> = model.rotors().iter().map(|r| r.max_speed).collect();
+        let motors =
+            Motors::new(min, max, timing.step, timing.motor_two_zeta, timing.motor_natural_frequency, Vec::new())?;
+        let h = timing.step;
+        let d = &timing.delays;
+        let (k_w, k_r, k_v) =
+            (delay_steps(d.angular_velocity, h), delay_steps(d.attitude, h), delay_steps(d.velocity, h));
+        let matched = settings.alignment == Alignment::Matched;
+        // Rotational channel at t − k_w; translational at t − max(k_v, k_r) once R waits for v.
+        let k_trans = k_v.max(k_r);
+        let k_ref = k_w.max(k_trans);
+        let pick = |k: usize| if matched { k } else { 0 };
+        Ok(FaultTolerantLoop {
+            settings,
+            identifier,
+            monitor,
+            attitude_delay: VectorDelay::new(9, pick(k_v.saturating_sub(k_r))),
+            torque_delay: VectorDelay::new(3, pick(k_ref - k_w)),
+            thrust_delay: VectorDelay::new(1, pick(k_ref - k_trans)),
+            effect_delay: VectorDelay::new(n, pick(k_ref)),
+            motors,
+            speed_command: vec![0.0; n],
+            modelled_effect: vec![0.0; n],
+            aligned_effect: vec![0.0; n],
+            aligned_wrench: [0.0; 4],
+            last_time: None,
+            failure: None,
+            evidence: None,
+            longest_evidence: 0.0,
+            statistics: SampleStatistics::new(n),
+            lagged_effect: vec![0.0; n],
+            lagged_torque: [0.0; 3],
+            lag_started: false,
+        })
+    }
+
+    /// The loop for `scenario`: its model airframe (`airframe.scaled(mismatch)`), step,
+    /// delays, motor model and FTC start time, with the tuned thresholds.
+    pub fn for_scenario(scenario: &Scenario) -> Result<Self, FtcError> {
+        Self::for_scenario_with(scenario, LoopSettings::tuned(scenario.ftc.start_time))
+    }
+
+    /// The loop for `scenario` with explicit settings.
+    pub fn for_scenario_with(scenario: &Scenario, settings: LoopSettings) -> Result<Self, FtcError> {
+        let timing = Timing {
+            step: scenario.step,
+            delays: scenario.delays,
+            motor_two_zeta: scenario.motor_two_zeta,
+            motor_natural_frequency: scenario.motor_natural_frequency,
+        };
+        Self::new(&scenario.model_airframe(), timing, settings)
+    }
+
+    /// Accumulate [`SampleStatistics`] from time `from` on (e.g. the last 5 s of a run).
+    pub fn collect_statistics_from(&mut self, from: f64) {
+        self.statistics.from = from;
+    }
+
+    /// The per-sample `α̂` statistics collected so far.
+    pub fn statistics(&self) -> &SampleStatistics {
+        &self.statistics
+    }
+
+    /// The monitor (declarations, model `Â`, last isolation).
+    pub fn monitor(&self) -> &FaultMonitor {
+        &self.monitor
+    }
+
+    /// The identifier.
+    pub fn identifier(&self) -> &Identifier {
+        &self.identifier
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &LoopSettings {
+        &self.settings
+    }
+
+    /// The wrench `χ̂` as handed to the monitor (after alignment).
+    pub fn aligned_wrench(&self) -> &[f64; 4] {
+        &self.aligned_wrench
+    }
+
+    /// The effect as handed to the monitor (after the motor model and the delay line).
+    pub fn aligned_effect(&self) -> &[f64] {
+        &self.aligned_effect
+    }
+
+    /// The faults declared, in order.
+    pub fn declarations(&self) -> &[Declaration] {
+        self.monitor.declarations()
+    }
+
+    /// Why the loop stopped, if it did.
+    pub fn failure(&self) -> Option<&LoopFailure> {
+        self.failure.as_ref()
+    }
+
+    /// The longest run of consistent evidence (candidates for one rotor, omitted samples
+    /// in between) seen before the first declaration, s: a false alarm needs
+    /// `hold_time`, so `hold_time − longest` is the margin in a fault-free flight.
+    pub fn longest_evidence_run(&self) -> f64 {
+        self.longest_evidence
+    }
+
+    fn track_evidence(&mut self, t: f64) {
+        if !self.monitor.declarations().is_empty() {
+            return;
+        }
+        match self.monitor.last_class() {
+            SampleClass::Candidate { rotor, .. } => match self.evidence {
+                Some((r, _)) if r == rotor => {}
+                _ => self.evidence = Some((rotor, t)),
+            },
+            SampleClass::Omitted => {}
+            SampleClass::Clear | SampleClass::Unavailable => self.evidence = None,
+        }
+        if let Some((_, start)) = self.evidence {
+            self.longest_evidence = self.longest_evidence.max(t - start);
+        }
+    }
+
+    fn track_statistics(&mut self, t: f64) {
+        if t < self.statistics.from {
+            return;
+        }
+        let iso = self.monitor.last_isolation();
+        if let Outcome::Isolated { .. } | Outcome::Healthy = iso.outcome {
+            let factors = self.monitor.model().factors();
+            for (k, (&a, &f)) in iso.alphas.iter().zip(factors).enumerate() {
+                if (0.0..=1.0).contains(&a) {
+                    self.statistics.add(k, f * a);
+                }
+            }
+        }
+    }
+
+    fn step(&mut self, t: f64, m: &Measurement, commanded: &[f64]) -> Result<Option<AllocationUpdate>, LoopFailure> {
+        let dt = self.last_time.map_or(0.0, |p| t - p);
+        self.last_time = Some(t);
+        // 1. R read at the same instant as v (translational channel).
+        let r = m.attitude;
+        let r_flat =
+            [r[(0, 0)], r[(0, 1)], r[(0, 2)], r[(1, 0)], r[(1, 1)], r[(1, 2)], r[(2, 0)], r[(2, 1)], r[(2, 2)]];
+        let rd = self.attitude_delay.push(&r_flat);
+        let r_aligned = Matrix3::new(rd[0], rd[1], rd[2], rd[3], rd[4], rd[5], rd[6], rd[7], rd[8]);
+        let omega: Vector3<f64> = m.angular_velocity;
+        let chi = *self
+            .identifier
+            .step(dt, &omega, &m.velocity, &r_aligned)
+            .map_err(|source| LoopFailure::Identification { time: t, source })?;
+        // 2. The torque waits for the thrust.
+        let tau = self.torque_delay.push(&chi[..3]);
+        self.aligned_wrench[..3].copy_from_slice(tau);
+        self.aligned_wrench[3] = self.thrust_delay.push(&chi[3..])[0];
+        // 3. The commanded effect through the motor model and the delay line.
+        if self.settings.alignment == Alignment::Matched {
+            for (s, w) in self.speed_command.iter_mut().zip(commanded) {
+                *s = w.max(0.0).sqrt();
+            }
+            if dt == 0.0 {
+                self.motors.set_steady(&self.speed_command);
+            } else {
+                self.motors.step(&self.speed_command, t);
+            }
+            self.motors.effect(&mut self.modelled_effect);
+            let w = self.effect_delay.push(&self.modelled_effect);
+            // 4. Both sides through the identifier's response (module docs).
+            let (lag_tau, lag_thrust) = self.settings.identifier_lag;
+            if !self.lag_started {
+                self.lagged_effect.copy_from_slice(w);
+                self.lagged_torque.copy_from_slice(&self.aligned_wrench[..3]);
+                self.lag_started = true;
+            }
+            let gain = if lag_thrust > 0.0 { (dt / lag_thrust).min(1.0) } else { 1.0 };
+            for (l, x) in self.lagged_effect.iter_mut().zip(w) {
+                *l += gain * (x - *l);
+            }
+            self.aligned_effect.copy_from_slice(&self.lagged_effect);
+            let lead = if lag_thrust > 0.0 { lag_tau / lag_thrust } else { 1.0 };
+            for k in 0..3 {
+                let x = self.aligned_wrench[k];
+                self.lagged_torque[k] += gain * (x - self.lagged_torque[k]);
+                self.aligned_wrench[k] = lead * x + (1.0 - lead) * self.lagged_torque[k];
+            }
+        } else {
+            self.aligned_effect.copy_from_slice(commanded);
+        }
+        let settling = self.monitor.declarations().last().is_some_and(|d| t - d.time < self.settings.settle_time);
+        if t < self.settings.start_time || settling {
+            return Ok(None);
+        }
+        let declared = self
+            .monitor
+            .update(t, &self.aligned_wrench, &self.aligned_effect)
+            .map_err(|source| LoopFailure::Monitor { time: t, source })?;
+        self.track_evidence(t);
+        self.track_statistics(t);
+        Ok(declared.map(|_| AllocationUpdate { allocation: self.monitor.model().matrix().clone() }))
+    }
+}
+
+impl FaultTolerance for FaultTolerantLoop {
+    /// One pass through Figure 1 (module docs). After a failure (a non-finite
+    /// measurement when the vehicle has diverged, `Σ` no longer positive definite) the
+    /// loop stops acting and [`FaultTolerantLoop::failure`] says why.
+    fn update(&mut self, t: f64, measured: &Measurement, commanded_effect: &[f64]) -> Option<AllocationUpdate> {
+        if self.failure.is_some() || commanded_effect.len() != self.aligned_effect.len() {
+            return None;
+        }
+        match self.step(t, measured, commanded_effect) {
+            Ok(update) => update,
+            Err(failure) => {
+                self.failure = Some(failure);
+                None
+            }
+        }
+    }
+
+    fn identified_wrench(&self) -> Option<[f64; 4]> {
+        Some(*self.identifier.wrench())
+    }
+
+    fn fault_factors(&self) -> Option<&[f64]> {
+        Some(self.monitor.alpha_estimates())
+    }
+
+    fn isolated_rotor(&self) -> Option<usize> {
+        self.monitor.declarations().first().map(|d| d.rotor)
+    }
+
+    fn detection_time(&self) -> Option<f64> {
+        self.monitor.declarations().first().map(|d| d.time)
+    }
+}

@@ -1,0 +1,11 @@
+//! The fault-tolerant control loop of Figure 1 and the paper's two cases (§4).
+//!
+//! | file | what | paper |
+//! |---|---|---|
+//! | [`fault_loop`] | identifier → fault decision → isolator → `Â = A Λ̂` → controller, as the simulator's [`FaultTolerance`](crate::simulation::runner::FaultTolerance) hook | Figure 1, Remarks 4–5 |
+//! | [`paper`] | cases 1 and 2 with and without the loop, their metrics and the report | §4.1, §4.2, Figures 3–11 |
+
+pub mod fault_loop;
+pub mod paper;
+
+pub use fault_loop::{tuned_monitor_config, Alignment, FaultTolerantLoop, FtcError, LoopFailure, LoopSettings, Timing};

@@ -1,0 +1,683 @@
+//! The paper's two cases (§4), each with and without the fault-tolerant loop, their
+//! metrics beside the paper's claims, and the report (`rotor-ftc paper`).
+//!
+//! Metrics (all from the recorded time series at the scenario's output rate, 100 Hz for
+//! the presets, except where noted):
+//!
+//! - **isolated rotor**, **detection latency** (first declaration − fault time);
+//! - **`α̂`**: mean ± sd over the last 5 s of the loop's running estimate of the isolated
+//!   rotor (what the controller uses), and of the isolator's per-sample factor (the
+//!   noisy signal of the paper's Figures 6 and 10, samples in `[0, 1]`, every step);
+//! - **position RMSE** of `|p − p_d|` before the fault (`[0, t_f)`) and after it
+//!   (`[t_f, end]`), **maximum deviation** after it, RMSE over the last 5 s;
+//! - **rotor-speed change at the fault** (Figure 11): for each rotor, the mean speed over
+//!   `[t_f + 1, t_f + 3)` minus that over `[t_f − 2, t_f)` (the second after the fault is
+//!   left out: it holds the detection transient); reported as the largest absolute change
+//!   of a healthy rotor and the faulty rotor's change;
+//! - **stable**: the run completed without divergence (position error ≤ 50 m, finite
+//!   state) and the position error over its last 5 s stayed below
+//!   [`STABLE_FINAL_ERROR_M`].
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use serde::Serialize;
+use thiserror::Error;
+
+use super::fault_loop::{FaultTolerantLoop, FtcError};
+use crate::isolation::monitor::Declaration;
+use crate::simulation::output::{self, OutputError};
+use crate::simulation::plots::{self, PlotError, Series};
+use crate::simulation::record::{self, Record, RecordOptions};
+use crate::simulation::runner::{NoFaultTolerance, SimulationError};
+use crate::simulation::scenario::{Scenario, ScenarioError};
+
+/// Window at the end of a run for the `α̂` statistics and the final error, s.
+pub const FINAL_WINDOW_S: f64 = 5.0;
+
+/// A run counts as stable when its position error over the last [`FINAL_WINDOW_S`]
+/// seconds stays below this, m (and it did not diverge).
+pub const STABLE_FINAL_ERROR_M: f64 = 1.0;
+
+/// Why a case could not be run or reported.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum PaperError {
+    /// The scenario could not be loaded or built.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The loop could not be built.
+    #[error(transparent)]
+    Ftc(#[from] FtcError),
+    /// The simulation refused an allocation.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// A report file could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Write {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+}
+
+/// One of the paper's cases.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperCase {
+    /// Short key (`case1`), used for folder names.
+    pub key: &'static str,
+    /// The built-in scenario.
+    pub scenario: &'static str,
+    /// Title for the report.
+    pub title: &'static str,
+    /// The paper's claim on stability without the loop.
+    pub baseline_stable_claim: bool,
+    /// Where the paper states it.
+    pub reference: &'static str,
+}
+
+/// Case 1 (§4.1) and case 2 (§4.2).
+pub const CASES: [PaperCase; 2] = [
+    PaperCase {
+        key: "case1",
+        scenario: "paper-case1",
+        title: "Case 1: hexarotor, minimum snap, rotor 1 → α = 0.3 at 10 s (§4.1, Figures 3–6)",
+        baseline_stable_claim: false,
+        reference: "§4.1: \"the vehicle cannot be stabilized when the fault occurs in the case no fault-tolerant control scheme is used\"",
+    },
+    PaperCase {
+        key: "case2",
+        scenario: "paper-case2",
+        title: "Case 2: X8 octorotor (corrected eq. 36), circle, rotor 1 → α = 0.4 at 14 s (§4.2, Figures 7–11)",
+        baseline_stable_claim: true,
+        reference: "§4.2: \"the baseline controller itself can stabilize the vehicle when the fault occurs\"",
+    },
+];
+
+/// One recorded run.
+#[derive(Debug, Clone)]
+pub struct CaseRun {
+    /// With the loop.
+    pub ftc: bool,
+    /// The recording.
+    pub record: Record,
+    /// The loop's declarations (empty without the loop).
+    pub declarations: Vec<Declaration>,
+    /// The longest evidence run before the first declaration, s (with the loop).
+    pub longest_evidence_s: Option<f64>,
+    /// Per rotor: mean, sd and count of the isolator's per-sample `α̂` (relative to the
+    /// healthy model) over the last [`FINAL_WINDOW_S`] seconds.
+    pub sample_alpha: Vec<Option<(f64, f64, u64)>>,
+    /// Why the loop stopped deciding, if it did.
+    pub loop_failure: Option<String>,
+}
+
+/// Run `scenario` with (`ftc`) or without the loop; `progress(t)` gets the simulated time.
+pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64)) -> Result<CaseRun, PaperError> {
+    let options = RecordOptions {
+        duration: scenario.duration,
+        output_rate: scenario.output_rate,
+        flight_log: false,
+        alpha_window: FINAL_WINDOW_S,
+    };
+    let labels = (scenario.name.as_str(), ftc, scenario.seed);
+    if ftc {
+        let mut fl = FaultTolerantLoop::for_scenario(scenario)?;
+        fl.collect_statistics_from(scenario.duration - FINAL_WINDOW_S);
+        let mut sim = scenario.build(fl)?;
+        let record = record::run(&mut sim, &options, labels, progress)?;
+        let fl = sim.into_fault_tolerance();
+        let n = scenario.airframe.rotor_count();
+        Ok(CaseRun {
+            ftc,
+            record,
+            declarations: fl.declarations().to_vec(),
+            longest_evidence_s: Some(fl.longest_evidence_run()),
+            sample_alpha: (0..n).map(|k| fl.statistics().mean_sd(k)).collect(),
+            loop_failure: fl.failure().map(|f| f.to_string()),
+        })
+    } else {
+        let mut sim = scenario.build(NoFaultTolerance)?;
+        let record = record::run(&mut sim, &options, labels, progress)?;
+        Ok(CaseRun {
+            ftc,
+            record,
+            declarations: Vec::new(),
+            longest_evidence_s: None,
+            sample_alpha: Vec::new(),
+            loop_failure: None,
+        })
+    }
+}
+
+/// The metrics of one run (module docs). Rotor numbers 1-based.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunMetrics {
+    /// With the loop.
+    pub ftc: bool,
+    /// First rotor declared faulty.
+    pub isolated_rotor: Option<usize>,
+    /// Every declaration: (rotor, time s, relative α̂, cumulative factor).
+    pub declarations: Vec<(usize, f64, f64, f64)>,
+    /// First declaration − fault time, s.
+    pub detection_latency_s: Option<f64>,
+    /// Declarations before the fault (false alarms).
+    pub false_alarms_before_fault: usize,
+    /// Running estimate of the faulty rotor's factor over the last 5 s: mean, sd.
+    pub alpha_hat_running: Option<(f64, f64)>,
+    /// Per-sample isolator factor of the faulty rotor over the last 5 s: mean, sd.
+    pub alpha_hat_samples: Option<(f64, f64)>,
+    /// RMS position error before the fault, m.
+    pub rmse_before_fault_m: f64,
+    /// RMS position error from the fault on, m.
+    pub rmse_after_fault_m: Option<f64>,
+    /// Largest position error from the fault on, m.
+    pub max_deviation_after_fault_m: Option<f64>,
+    /// RMS position error over the last 5 s, m.
+    pub rmse_final_m: f64,
+    /// Largest position error over the last 5 s, m.
+    pub max_final_m: f64,
+    /// Largest |Δ mean speed| of a healthy rotor at the fault, rad/s.
+    pub healthy_speed_change_rad_s: Option<f64>,
+    /// The faulty rotor's Δ mean speed at the fault, rad/s.
+    pub faulty_speed_change_rad_s: Option<f64>,
+    /// Per rotor Δ mean speed at the fault, rad/s.
+    pub speed_changes_rad_s: Vec<f64>,
+    /// Diverged (position error above 50 m or a non-finite state).
+    pub diverged: bool,
+    /// Completed without divergence and final error below [`STABLE_FINAL_ERROR_M`].
+    pub stable: bool,
+    /// The longest spurious evidence run before the first declaration, s.
+    pub longest_evidence_s: Option<f64>,
+    /// Steps simulated and wall time of the loop (with recording), s.
+    pub steps: u64,
+    /// Wall time, s.
+    pub wall_time_s: f64,
+}
+
+fn mean_sd(values: &[f64]) -> Option<(f64, f64)> {
+    if values.is_empty() {
+        return None;
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    Some((mean, var.sqrt()))
+}
+
+/// The metrics of `run` of `scenario` (module docs).
+pub fn metrics(scenario: &Scenario, run: &CaseRun) -> RunMetrics {
+    let rec = &run.record;
+    let col = |name: &str| rec.timeseries_column(name).unwrap_or_default();
+    let t = col("t");
+    let err = col("pos_err");
+    let n = scenario.airframe.rotor_count();
+    let fault = scenario.faults.first().copied();
+    let t_f = fault.map_or(f64::INFINITY, |f| f.time);
+    let t_end = t.last().copied().unwrap_or(0.0);
+    let select = |lo: f64, hi: f64, v: &[f64]| -> Vec<f64> {
+        t.iter().zip(v).filter(|(ti, _)| **ti >= lo && **ti < hi).map(|(_, x)| *x).collect()
+    };
+    let rms =
+        |v: &[f64]| if v.is_empty() { 0.0 } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
+    let max = |v: &[f64]| v.iter().copied().fold(0.0f64, f64::max);
+    let before = select(f64::NEG_INFINITY, t_f, &err);
+    let after = select(t_f, f64::INFINITY, &err);
+    let fin = select(t_end - FINAL_WINDOW_S, f64::INFINITY, &err);
+    let faulty = fault.map(|f| f.rotor);
+    let alpha_hat_running = faulty.and_then(|k| {
+        let a = col(&format!("alpha_hat_{}", k + 1));
+        let v: Vec<f64> =
+            select(t_end - FINAL_WINDOW_S, f64::INFINITY, &a).into_iter().filter(|x| x.is_finite()).collect();
+        if run.ftc {
+            mean_sd(&v)
+        } else {
+            None
+        }
+    });
+    let alpha_hat_samples = faulty.and_then(|k| run.sample_alpha.get(k).copied().flatten()).map(|(m, s, _)| (m, s));
+    let speed_changes: Vec<f64> = if fault.is_some() && t_end >= t_f + 3.0 {
+        (1..=n)
+            .map(|i| {
+                let s = col(&format!("speed_{i}"));
+                let b = mean_sd(&select(t_f - 2.0, t_f, &s)).map_or(f64::NAN, |x| x.0);
+                let a = mean_sd(&select(t_f + 1.0, t_f + 3.0, &s)).map_or(f64::NAN, |x| x.0);
+                a - b
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let healthy_speed_change = faulty.filter(|_| !speed_changes.is_empty()).map(|k| {
+        speed_changes.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, d)| d.abs()).fold(0.0f64, f64::max)
+    });
+    let faulty_speed_change = faulty.and_then(|k| speed_changes.get(k).copied());
+    let diverged = rec.summary.diverged;
+    let max_final = max(&fin);
+    RunMetrics {
+        ftc: run.ftc,
+        isolated_rotor: run.declarations.first().map(|d| d.rotor + 1),
+        declarations: run.declarations.iter().map(|d| (d.rotor + 1, d.time, d.alpha, d.factor)).collect(),
+        detection_latency_s: run.declarations.first().filter(|_| fault.is_some()).map(|d| d.time - t_f),
+        false_alarms_before_fault: run.declarations.iter().filter(|d| d.time < t_f).count(),
+        alpha_hat_running,
+        alpha_hat_samples,
+        rmse_before_fault_m: rms(&before),
+        rmse_after_fault_m: (!after.is_empty()).then(|| rms(&after)),
+        max_deviation_after_fault_m: (!after.is_empty()).then(|| max(&after)),
+        rmse_final_m: rms(&fin),
+        max_final_m: max_final,
+        healthy_speed_change_rad_s: healthy_speed_change,
+        faulty_speed_change_rad_s: faulty_speed_change,
+        speed_changes_rad_s: speed_changes,
+        diverged,
+        stable: !diverged && max_final < STABLE_FINAL_ERROR_M,
+        longest_evidence_s: run.longest_evidence_s,
+        steps: rec.summary.steps,
+        wall_time_s: rec.summary.wall_time_s,
+    }
+}
+
+/// A row of a case's claims table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Claim {
+    /// What is compared.
+    pub quantity: String,
+    /// What the paper says.
+    pub paper: String,
+    /// Measured with the loop.
+    pub with_ftc: String,
+    /// Measured without it.
+    pub without_ftc: String,
+    /// Whether the measurement agrees with the paper (null where the paper gives no number).
+    pub agrees: Option<bool>,
+}
+
+/// One case of the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseReport {
+    /// `case1` or `case2`.
+    pub case: String,
+    /// The scenario.
+    pub scenario: String,
+    /// Injected fault: rotor (1-based), α, time s.
+    pub fault: Option<(usize, f64, f64)>,
+    /// FTC start, s.
+    pub ftc_start_s: f64,
+    /// With the loop.
+    pub with_ftc: RunMetrics,
+    /// Without.
+    pub without_ftc: RunMetrics,
+    /// The claims table.
+    pub claims: Vec<Claim>,
+    /// Where the model here disagrees with the paper.
+    pub disagreements: Vec<String>,
+}
+
+fn f3(x: Option<f64>) -> String {
+    x.map_or("—".into(), |v| format!("{v:.3}"))
+}
+
+fn pm(x: Option<(f64, f64)>) -> String {
+    x.map_or("—".into(), |(m, s)| format!("{m:.3} ± {s:.3}"))
+}
+
+fn rotor(x: Option<usize>) -> String {
+    x.map_or("none".into(), |r| format!("rotor {r}"))
+}
+
+fn stable(m: &RunMetrics) -> String {
+    if m.diverged {
+        "no (diverged)".into()
+    } else if m.stable {
+        format!("yes (final-5 s max error {:.2} m)", m.max_final_m)
+    } else {
+        format!("bounded but off the path (final-5 s max error {:.2} m)", m.max_final_m)
+    }
+}
+
+/// The claims table and disagreements of one case.
+pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, without: RunMetrics) -> CaseReport {
+    let fault = scenario.faults.first().copied();
+    let truth = fault.map(|f| f.alpha);
+    let mut claims = Vec::new();
+    let mut disagreements = Vec::new();
+    let fault_rotor = fault.map(|f| f.rotor + 1);
+    claims.push(Claim {
+        quantity: "isolated rotor".into(),
+        paper: rotor(fault_rotor),
+        with_ftc: rotor(with.isolated_rotor),
+        without_ftc: "— (no loop)".into(),
+        agrees: Some(with.isolated_rotor == fault_rotor),
+    });
+    let alpha_ok = with.alpha_hat_running.zip(truth).map(|((m, _), a)| (m - a).abs() <= 0.05);
+    claims.push(Claim {
+        quantity: "α̂ of the faulty rotor, last 5 s: running estimate (mean ± sd)".into(),
+        paper: format!("{} (\"in line with the injected fault\", with estimation error)", f3(truth)),
+        with_ftc: pm(with.alpha_hat_running),
+        without_ftc: "—".into(),
+        agrees: alpha_ok,
+    });
+    claims.push(Claim {
+        quantity: "α̂ of the faulty rotor, last 5 s: isolator per sample (mean ± sd)".into(),
+        paper: "noisy (Figures 6, 10)".into(),
+        with_ftc: pm(with.alpha_hat_samples),
+        without_ftc: "—".into(),
+        agrees: None,
+    });
+    claims.push(Claim {
+        quantity: "detection latency (s)".into(),
+        paper: "not stated".into(),
+        with_ftc: f3(with.detection_latency_s),
+        without_ftc: "—".into(),
+        agrees: None,
+    });
+    claims.push(Claim {
+        quantity: "false alarms before the fault".into(),
+        paper: "none shown".into(),
+        with_ftc: with.false_alarms_before_fault.to_string(),
+        without_ftc: "—".into(),
+        agrees: Some(with.false_alarms_before_fault == 0),
+    });
+    claims.push(Claim {
+        quantity: "position RMSE before the fault (m)".into(),
+        paper: "not stated".into(),
+        with_ftc: format!("{:.3}", with.rmse_before_fault_m),
+        without_ftc: format!("{:.3}", without.rmse_before_fault_m),
+        agrees: None,
+    });
+    let rmse_claim = if case.baseline_stable_claim {
+        "bigger deviation without the loop (Figures 8–9)"
+    } else {
+        "small with the loop, converging; unbounded without (Figures 4–5)"
+    };
+    let rmse_ok = match (with.rmse_after_fault_m, without.rmse_after_fault_m) {
+        (Some(a), Some(b)) => Some(a < b || without.diverged),
+        _ => None,
+    };
+    claims.push(Claim {
+        quantity: "position RMSE after the fault (m)".into(),
+        paper: rmse_claim.into(),
+        with_ftc: f3(with.rmse_after_fault_m),
+        without_ftc: f3(without.rmse_after_fault_m),
+        agrees: rmse_ok,
+    });
+    let max_ok = match (with.max_deviation_after_fault_m, without.max_deviation_after_fault_m) {
+        (Some(a), Some(b)) => Some(a < b || without.diverged),
+        _ => None,
+    };
+    claims.push(Claim {
+        quantity: "maximum deviation after the fault (m)".into(),
+        paper: "\"deviates a little\" with the loop; larger without".into(),
+        with_ftc: f3(with.max_deviation_after_fault_m),
+        without_ftc: f3(without.max_deviation_after_fault_m),
+        agrees: max_ok,
+    });
+    let speed_ok = match (with.healthy_speed_change_rad_s, without.healthy_speed_change_rad_s) {
+        (Some(a), Some(b)) => Some(a < b),
+        _ => None,
+    };
+    claims.push(Claim {
+        quantity: "largest change of a healthy rotor's mean speed, 2 s before vs [t_f+1, t_f+3) (rad/s)".into(),
+        paper: "Figure 11: \"does not vary greatly\" with the loop, \"varies obviously\" without".into(),
+        with_ftc: f3(with.healthy_speed_change_rad_s),
+        without_ftc: f3(without.healthy_speed_change_rad_s),
+        agrees: speed_ok,
+    });
+    claims.push(Claim {
+        quantity: "change of the faulty rotor's mean speed (rad/s)".into(),
+        paper: "not stated".into(),
+        with_ftc: f3(with.faulty_speed_change_rad_s),
+        without_ftc: f3(without.faulty_speed_change_rad_s),
+        agrees: None,
+    });
+    let stable_ok = with.stable && without.stable == case.baseline_stable_claim;
+    claims.push(Claim {
+        quantity: "stays stable".into(),
+        paper: format!("with the loop: yes; without: {}", if case.baseline_stable_claim { "yes" } else { "no" }),
+        with_ftc: stable(&with),
+        without_ftc: stable(&without),
+        agrees: Some(stable_ok),
+    });
+    if with.isolated_rotor != fault_rotor {
+        disagreements.push(format!(
+            "The loop isolated {} where the paper isolates {}.",
+            rotor(with.isolated_rotor),
+            rotor(fault_rotor)
+        ));
+    }
+    if alpha_ok == Some(false) {
+        disagreements.push(format!(
+            "The running α̂ ({}) is more than 0.05 from the injected α = {}.",
+            pm(with.alpha_hat_running),
+            f3(truth)
+        ));
+    }
+    if !with.stable {
+        disagreements.push(format!("With the loop the vehicle does not stay on its path: {}.", stable(&with)));
+    }
+    if without.stable != case.baseline_stable_claim {
+        if case.baseline_stable_claim {
+            disagreements.push(format!(
+                "The paper says the baseline alone stays stable; here it does not: {}.",
+                stable(&without)
+            ));
+        } else {
+            disagreements.push(format!(
+                "{} Here the baseline controller alone survives the fault: it completes the flight with \
+                 final-5 s max error {:.2} m (RMSE after the fault {} m, max deviation {} m, against {} m and {} m with the loop; \
+                 see the position-error figure). The geometric controller with a bounded outer loop, on these \
+                 rotor limits, has enough authority to fly with rotor 1 at 30 %: the loss shows as a larger transient, not as divergence.",
+                case.reference,
+                without.max_final_m,
+                f3(without.rmse_after_fault_m),
+                f3(without.max_deviation_after_fault_m),
+                f3(with.rmse_after_fault_m),
+                f3(with.max_deviation_after_fault_m),
+            ));
+        }
+    }
+    if rmse_ok == Some(false) {
+        disagreements.push(format!(
+            "The position RMSE after the fault is not smaller with the loop ({} m) than without ({} m).",
+            f3(with.rmse_after_fault_m),
+            f3(without.rmse_after_fault_m)
+        ));
+    }
+    if max_ok == Some(false) {
+        disagreements.push(format!(
+            "The maximum deviation after the fault is not smaller with the loop ({} m) than without ({} m).",
+            f3(with.max_deviation_after_fault_m),
+            f3(without.max_deviation_after_fault_m)
+        ));
+    }
+    if speed_ok == Some(false) {
+        disagreements.push(format!(
+            "Figure 11's claim does not hold here: the largest healthy-rotor speed change is {} rad/s with the loop and {} rad/s without.",
+            f3(with.healthy_speed_change_rad_s),
+            f3(without.healthy_speed_change_rad_s)
+        ));
+    }
+    CaseReport {
+        case: case.key.into(),
+        scenario: scenario.name.clone(),
+        fault: fault.map(|f| (f.rotor + 1, f.alpha, f.time)),
+        ftc_start_s: scenario.ftc.start_time,
+        with_ftc: with,
+        without_ftc: without,
+        claims,
+        disagreements,
+    }
+}
+
+/// The whole report (`report.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PaperReport {
+    /// One entry per case.
+    pub cases: Vec<CaseReport>,
+}
+
+/// The folder of one run under the report directory (`case1-ftc`, `case1-no-ftc`).
+pub fn run_folder(case: &PaperCase, ftc: bool) -> String {
+    format!("{}-{}", case.key, if ftc { "ftc" } else { "no-ftc" })
+}
+
+fn write(path: &Path, text: &str) -> Result<(), PaperError> {
+    std::fs::write(path, text)
+        .map_err(|e| PaperError::Write { path: path.display().to_string(), message: e.to_string() })
+}
+
+/// Live progress of the four runs (simulated milliseconds per run), for a progress line.
+#[derive(Debug, Default)]
+pub struct Progress {
+    /// Simulated time reached per run, ms, in the order case1-ftc, case1-no-ftc, case2-ftc, case2-no-ftc.
+    pub millis: [AtomicU64; 4],
+}
+
+/// Run the four simulations on `threads` threads (rayon), write each run's outputs
+/// (`timeseries.csv`, `summary.json`, SVG plots) into `out/<case>-<ftc|no-ftc>/`, the
+/// comparison figures, `report.md` and `report.json`. `progress` is updated as they go.
+pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(PaperReport, Vec<PathBuf>), PaperError> {
+    use rayon::prelude::*;
+    let mut scenarios = Vec::new();
+    for case in &CASES {
+        scenarios.push(Scenario::load(case.scenario)?);
+    }
+    let jobs: Vec<(usize, usize, bool)> =
+        (0..CASES.len()).flat_map(|c| [(c, 2 * c, true), (c, 2 * c + 1, false)]).collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| PaperError::Write { path: out.display().to_string(), message: e.to_string() })?;
+    let runs: Vec<Result<CaseRun, PaperError>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(c, slot, ftc)| {
+                let mut report = |t: f64| progress.millis[slot].store((t * 1000.0) as u64, Ordering::Relaxed);
+                let run = run_scenario(&scenarios[c], ftc, &mut report)?;
+                let dir = out.join(run_folder(&CASES[c], ftc));
+                output::write_record(&dir, &run.record)?;
+                output::write_plots(&dir, &run.record, &scenarios[c])?;
+                progress.millis[slot].store((scenarios[c].duration * 1000.0) as u64, Ordering::Relaxed);
+                Ok(run)
+            })
+            .collect()
+    });
+    let mut runs = runs.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut cases = Vec::new();
+    let mut written = Vec::new();
+    for (c, case) in CASES.iter().enumerate().rev() {
+        let without = runs.pop().ok_or_else(|| missing(out))?;
+        let with = runs.pop().ok_or_else(|| missing(out))?;
+        let p = out.join(format!("{}_position_error.svg", case.key));
+        comparison_plot(&p, case, &with, &without)?;
+        written.push(p);
+        let (mw, mo) = (metrics(&scenarios[c], &with), metrics(&scenarios[c], &without));
+        cases.push(case_report(case, &scenarios[c], mw, mo));
+    }
+    cases.reverse();
+    let report = PaperReport { cases };
+    let md = out.join("report.md");
+    write(&md, &markdown(&report))?;
+    let js = out.join("report.json");
+    let json = serde_json::to_string_pretty(&report)
+        .map_err(|e| PaperError::Write { path: js.display().to_string(), message: e.to_string() })?;
+    write(&js, &(json + "\n"))?;
+    written.push(md);
+    written.push(js);
+    Ok((report, written))
+}
+
+fn missing(out: &Path) -> PaperError {
+    PaperError::Write { path: out.display().to_string(), message: "a run is missing".into() }
+}
+
+fn comparison_plot(path: &Path, case: &PaperCase, with: &CaseRun, without: &CaseRun) -> Result<(), PaperError> {
+    let tw = with.record.timeseries_column("t").unwrap_or_default();
+    let ew = with.record.timeseries_column("pos_err").unwrap_or_default();
+    let to = without.record.timeseries_column("t").unwrap_or_default();
+    let eo = without.record.timeseries_column("pos_err").unwrap_or_default();
+    let series = [Series { label: "with FTC", x: &tw, y: &ew }, Series { label: "without FTC", x: &to, y: &eo }];
+    plots::line_chart(path, &format!("{}: position error", case.key), "t (s)", "|p − p_d| (m)", &series)?;
+    Ok(())
+}
+
+/// `report.md`: figures (relative links), one claims table per case, disagreements.
+pub fn markdown(report: &PaperReport) -> String {
+    let mut s = String::new();
+    s.push_str("# rotor-ftc: the paper's two cases, reproduced\n\n");
+    s.push_str(
+        "Yu & Dong 2019, §4. Each case is run with the fault-tolerant loop of Figure 1 \
+         (identifier → decision → isolator → Â = A Λ̂) and with the baseline controller alone, \
+         under the paper's noise, delays and 0.8× parameter mismatch. Metrics are defined in \
+         `rotor_ftc::ftc::paper` (RMSE from the 100 Hz time series; stable = no divergence and \
+         final-5 s max error below 1 m). `report.json` holds the same numbers.\n\n",
+    );
+    for c in &report.cases {
+        let case = CASES.iter().find(|k| k.key == c.case);
+        let title = case.map_or(c.case.as_str(), |k| k.title);
+        s.push_str(&format!("## {title}\n\n"));
+        if let Some((r, a, t)) = c.fault {
+            s.push_str(&format!(
+                "Fault: rotor {r} to α = {a} at {t} s; decisions from {} s. Steps: {} with FTC ({:.3} s wall), {} without ({:.3} s wall).\n\n",
+                c.ftc_start_s, c.with_ftc.steps, c.with_ftc.wall_time_s, c.without_ftc.steps, c.without_ftc.wall_time_s
+            ));
+        }
+        s.push_str("| quantity | paper | with FTC | without FTC | agrees |\n|---|---|---|---|---|\n");
+        for cl in &c.claims {
+            let agrees = match cl.agrees {
+                Some(true) => "yes",
+                Some(false) => "**no**",
+                None => "—",
+            };
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} |\n",
+                cl.quantity, cl.paper, cl.with_ftc, cl.without_ftc, agrees
+            ));
+        }
+        s.push('\n');
+        if !c.with_ftc.declarations.is_empty() {
+            s.push_str("Declarations (rotor, time s, relative α̂, cumulative factor): ");
+            let d: Vec<String> =
+                c.with_ftc.declarations.iter().map(|(r, t, a, f)| format!("({r}, {t:.3}, {a:.3}, {f:.3})")).collect();
+            s.push_str(&d.join(", "));
+            s.push_str(".\n\n");
+        }
+        if let Some(e) = c.with_ftc.longest_evidence_s {
+            s.push_str(&format!(
+                "Longest spurious evidence run before the first declaration: {e:.3} s (hold time 0.3 s).\n\n"
+            ));
+        }
+        if c.disagreements.is_empty() {
+            s.push_str("The measurements agree with every claim the paper makes for this case.\n\n");
+        } else {
+            s.push_str("**Where the model here disagrees with the paper:**\n\n");
+            for d in &c.disagreements {
+                s.push_str(&format!("- {d}\n"));
+            }
+            s.push('\n');
+        }
+        s.push_str(&format!("![position error with and without FTC]({}_position_error.svg)\n\n", c.case));
+        for ftc in [true, false] {
+            let folder = format!("{}-{}", c.case, if ftc { "ftc" } else { "no-ftc" });
+            let label = if ftc { "with FTC" } else { "without FTC" };
+            s.push_str(&format!("### {label} (`{folder}/`)\n\n"));
+            for (f, what) in [
+                ("path_3d.svg", "3-D path"),
+                ("position.svg", "position"),
+                ("fault_factors.svg", "fault factors"),
+                ("rotor_speeds.svg", "rotor speeds"),
+            ] {
+                s.push_str(&format!("![{what}, {label}]({folder}/{f})\n"));
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
