@@ -46,6 +46,7 @@ use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
 use crate::airframe::Airframe;
+use crate::allocation::AllocationMatrix;
 use crate::identification::{IdentificationError, Identifier, RiccatiParams};
 use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError, SampleClass};
 use crate::isolation::Outcome;
@@ -104,6 +105,14 @@ pub struct LoopSettings {
     /// identifier on the paper's hexarotor (0.8× model) after a step in torque and in thrust
     /// (`tests/ftc_timing.rs` measures them).
     pub identifier_lag: (f64, f64),
+    /// After a declaration, the controller's allocation follows the monitor's running
+    /// estimates `α̂_k`: it is reinstalled (`Â = A_model diag(α̂)`) when some declared rotor's
+    /// estimate has moved more than this from the installed factor, at most once per
+    /// `settle_time`. The monitor's own model changes only at declarations (a relative
+    /// factor above its `alpha_threshold` is not declared), so without this the controller
+    /// would keep an error of up to `1 − alpha_threshold` (case 2: 0.467 installed for a
+    /// true 0.4). Default 0.02.
+    pub refine_tolerance: f64,
 }
 
 impl LoopSettings {
@@ -117,6 +126,7 @@ impl LoopSettings {
             alignment: Alignment::Matched,
             settle_time: 1.0,
             identifier_lag: (0.24, 0.87),
+            refine_tolerance: 0.02,
         }
     }
 }
@@ -270,6 +280,9 @@ pub struct FaultTolerantLoop {
     lagged_effect: Vec<f64>,
     lagged_torque: [f64; 3],
     lag_started: bool,
+    model_allocation: AllocationMatrix,
+    installed: Vec<f64>,
+    installed_at: f64,
 }
 
 impl FaultTolerantLoop {
@@ -338,6 +351,9 @@ impl FaultTolerantLoop {
             lagged_effect: vec![0.0; n],
             lagged_torque: [0.0; 3],
             lag_started: false,
+            model_allocation: model.allocation_matrix(),
+            installed: vec![1.0; n],
+            installed_at: f64::NEG_INFINITY,
         })
     }
 
@@ -376,6 +392,12 @@ impl FaultTolerantLoop {
     /// The identifier.
     pub fn identifier(&self) -> &Identifier {
         &self.identifier
+    }
+
+    /// The fault factors of the allocation handed to the controller last (`Â = A_model
+    /// diag(factors)`).
+    pub fn installed_factors(&self) -> &[f64] {
+        &self.installed
     }
 
     /// The settings in use.
@@ -503,7 +525,21 @@ impl FaultTolerantLoop {
             .map_err(|source| LoopFailure::Monitor { time: t, source })?;
         self.track_evidence(t);
         self.track_statistics(t);
-        Ok(declared.map(|_| AllocationUpdate { allocation: self.monitor.model().matrix().clone() }))
+        if declared.is_some() {
+            self.installed.copy_from_slice(self.monitor.model().factors());
+            self.installed_at = t;
+            return Ok(Some(AllocationUpdate { allocation: self.monitor.model().matrix().clone() }));
+        }
+        let estimates = self.monitor.alpha_estimates();
+        let drifted = self.installed.iter().zip(estimates).any(|(i, e)| (i - e).abs() > self.settings.refine_tolerance);
+        if drifted && t - self.installed_at >= self.settings.settle_time {
+            self.installed.copy_from_slice(estimates);
+            self.installed_at = t;
+            return Ok(Some(AllocationUpdate {
+                allocation: self.model_allocation.with_fault_factors(&self.installed),
+            }));
+        }
+        Ok(None)
     }
 }
 

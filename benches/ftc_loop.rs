@@ -1,0 +1,58 @@
+//! Closed-loop throughput with the fault-tolerant loop on (hexarotor, case 1, 1 kHz):
+//! one `Simulation::step` including the identifier, alignment, monitor and isolator, and
+//! the loop's hook alone. Goal: ≥ 600 000 steps/s on one core.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use rotor_ftc::ftc::FaultTolerantLoop;
+use rotor_ftc::simulation::runner::NoFaultTolerance;
+use rotor_ftc::simulation::scenario::Scenario;
+
+fn timed<F: rotor_ftc::simulation::runner::FaultTolerance + Clone>(
+    fresh: &rotor_ftc::simulation::runner::Simulation<rotor_ftc::simulation::trajectory::Trajectory, F>,
+    iters: u64,
+) -> Duration {
+    let mut total = Duration::ZERO;
+    let mut left = iters;
+    while left > 0 {
+        let batch = left.min(40_000);
+        let mut sim = fresh.clone();
+        let start = Instant::now();
+        for _ in 0..batch {
+            sim.step().expect("valid allocation updates");
+        }
+        total += start.elapsed();
+        black_box(sim.state());
+        left -= batch;
+    }
+    total
+}
+
+fn ftc_loop(c: &mut Criterion) {
+    let scenario = Scenario::load("paper-case1").expect("built-in");
+    let with = scenario.build(FaultTolerantLoop::for_scenario(&scenario).expect("loop")).expect("builds");
+    let without = scenario.build(NoFaultTolerance).expect("builds");
+    let mut group = c.benchmark_group("ftc_loop");
+    group.throughput(Throughput::Elements(1));
+    // Whole 40 s flights of case 1 (fault at 10 s, declarations included), fresh copies.
+    group.bench_function("step_case1_with_ftc", |b| b.iter_custom(|iters| timed(&with, iters)));
+    group.bench_function("step_case1_without_ftc", |b| b.iter_custom(|iters| timed(&without, iters)));
+    group.finish();
+    let mut whole = c.benchmark_group("ftc_case1_flight");
+    whole.sample_size(10);
+    whole.bench_function("case1_40s_with_ftc", |b| {
+        b.iter(|| {
+            let mut sim = with.clone();
+            for _ in 0..40_000 {
+                sim.step().expect("valid allocation updates");
+            }
+            black_box(sim.position_error())
+        })
+    });
+    whole.finish();
+}
+
+criterion_group!(benches, ftc_loop);
+criterion_main!(benches);

@@ -1,0 +1,50 @@
+//! The closed loop with the fault-tolerant loop on does not allocate per step (a
+//! counting global allocator); a declaration allocates (once).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rotor_ftc::ftc::FaultTolerantLoop;
+use rotor_ftc::simulation::scenario::Scenario;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steps_with_the_loop_on_do_not_allocate_until_a_declaration() {
+    let s = Scenario::load("paper-case1").unwrap();
+    let mut sim = s.build(FaultTolerantLoop::for_scenario(&s).unwrap()).unwrap();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    // From 0.1 s to 9.9 s: identifier throughout, decisions from 5 s, no fault yet.
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for _ in 100..9900 {
+        sim.step().unwrap();
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0, "allocations per step");
+    // The counter counts: the declaration after the fault at 10 s allocates.
+    for _ in 9900..12_000 {
+        sim.step().unwrap();
+    }
+    assert!(!sim.fault_tolerance().declarations().is_empty());
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) - before > 0);
+}
