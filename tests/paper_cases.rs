@@ -36,7 +36,7 @@ fn assert_isolated(m: &RunMetrics, rotor: usize, alpha: f64, t_f: f64) {
     let (sample_mean, _) = m.alpha_hat_samples.unwrap();
     assert!((sample_mean - alpha).abs() <= 0.05, "per-sample alpha_hat {sample_mean} vs {alpha}");
     assert!(!m.diverged && m.max_deviation_after_fault_m.unwrap() < 10.0, "{m:?}");
-    assert!(m.stable && m.max_final_m < 1.0, "{m:?}");
+    assert!(m.back_on_path && m.max_final_m < 1.0, "{m:?}");
 }
 
 #[test]
@@ -81,7 +81,7 @@ fn fault_free_flights_declare_nothing() {
 #[test]
 fn a_second_fault_after_the_first_is_isolated_too() {
     let m = run("paper-case2", 1, true, |s| s.faults.push(Fault { rotor: 4, alpha: 0.5, time: 24.0 }));
-    assert!(!m.diverged && m.stable, "{m:?}");
+    assert!(!m.diverged && m.back_on_path, "{m:?}");
     assert_eq!(m.declarations.first().map(|d| d.0), Some(1));
     let last5 = m.declarations.iter().filter(|d| d.0 == 5).last().expect("rotor 5 declared");
     assert!(last5.1 > 24.0, "{m:?}");

@@ -15,8 +15,8 @@
 //!   left out: it holds the detection transient); reported as the largest absolute change
 //!   of a healthy rotor and the faulty rotor's change;
 //! - **stable**: the run completed without divergence (position error ≤ 50 m, finite
-//!   state) and the position error over its last 5 s stayed below
-//!   [`STABLE_FINAL_ERROR_M`].
+//!   state); **back on the path**: moreover the position error over its last 5 s stayed
+//!   below [`STABLE_FINAL_ERROR_M`].
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -35,8 +35,8 @@ use crate::simulation::scenario::{Scenario, ScenarioError};
 /// Window at the end of a run for the `α̂` statistics and the final error, s.
 pub const FINAL_WINDOW_S: f64 = 5.0;
 
-/// A run counts as stable when its position error over the last [`FINAL_WINDOW_S`]
-/// seconds stays below this, m (and it did not diverge).
+/// A stable run is back on its path when its position error over the last
+/// [`FINAL_WINDOW_S`] seconds stays below this, m.
 pub const STABLE_FINAL_ERROR_M: f64 = 1.0;
 
 /// Why a case could not be run or reported.
@@ -192,8 +192,10 @@ pub struct RunMetrics {
     pub speed_changes_rad_s: Vec<f64>,
     /// Diverged (position error above 50 m or a non-finite state).
     pub diverged: bool,
-    /// Completed without divergence and final error below [`STABLE_FINAL_ERROR_M`].
+    /// Completed without divergence.
     pub stable: bool,
+    /// Stable and final error below [`STABLE_FINAL_ERROR_M`].
+    pub back_on_path: bool,
     /// The longest spurious evidence run before the first declaration, s.
     pub longest_evidence_s: Option<f64>,
     /// Steps simulated and wall time of the loop (with recording), s.
@@ -278,7 +280,8 @@ pub fn metrics(scenario: &Scenario, run: &CaseRun) -> RunMetrics {
         faulty_speed_change_rad_s: faulty_speed_change,
         speed_changes_rad_s: speed_changes,
         diverged,
-        stable: !diverged && max_final < STABLE_FINAL_ERROR_M,
+        stable: !diverged,
+        back_on_path: !diverged && max_final < STABLE_FINAL_ERROR_M,
         longest_evidence_s: run.longest_evidence_s,
         steps: rec.summary.steps,
         wall_time_s: rec.summary.wall_time_s,
@@ -319,6 +322,9 @@ pub struct CaseReport {
     pub claims: Vec<Claim>,
     /// Where the model here disagrees with the paper.
     pub disagreements: Vec<String>,
+    /// The same case without its fault, with the loop: declarations (false alarms) and
+    /// the longest spurious evidence run, s (a declaration needs the hold time).
+    pub fault_free: Option<(usize, f64)>,
 }
 
 fn f3(x: Option<f64>) -> String {
@@ -336,10 +342,10 @@ fn rotor(x: Option<usize>) -> String {
 fn stable(m: &RunMetrics) -> String {
     if m.diverged {
         "no (diverged)".into()
-    } else if m.stable {
-        format!("yes (final-5 s max error {:.2} m)", m.max_final_m)
+    } else if m.back_on_path {
+        format!("yes, back on the path (final-5 s max error {:.2} m)", m.max_final_m)
     } else {
-        format!("bounded but off the path (final-5 s max error {:.2} m)", m.max_final_m)
+        format!("yes, bounded but off the path (final-5 s max error {:.2} m)", m.max_final_m)
     }
 }
 
@@ -460,7 +466,7 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
             f3(truth)
         ));
     }
-    if !with.stable {
+    if !with.back_on_path {
         disagreements.push(format!("With the loop the vehicle does not stay on its path: {}.", stable(&with)));
     }
     if without.stable != case.baseline_stable_claim {
@@ -514,6 +520,7 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
         without_ftc: without,
         claims,
         disagreements,
+        fault_free: None,
     }
 }
 
@@ -556,6 +563,17 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
         .num_threads(threads.max(1))
         .build()
         .map_err(|e| PaperError::Write { path: out.display().to_string(), message: e.to_string() })?;
+    let fault_free: Vec<Result<CaseRun, PaperError>> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|s| {
+                let mut clean = s.clone();
+                clean.faults.clear();
+                run_scenario(&clean, true, &mut |_| {})
+            })
+            .collect()
+    });
+    let fault_free = fault_free.into_iter().collect::<Result<Vec<_>, _>>()?;
     let runs: Vec<Result<CaseRun, PaperError>> = pool.install(|| {
         jobs.par_iter()
             .map(|&(c, slot, ftc)| {
@@ -579,7 +597,10 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
         comparison_plot(&p, case, &with, &without)?;
         written.push(p);
         let (mw, mo) = (metrics(&scenarios[c], &with), metrics(&scenarios[c], &without));
-        cases.push(case_report(case, &scenarios[c], mw, mo));
+        let mut report = case_report(case, &scenarios[c], mw, mo);
+        let free = &fault_free[c];
+        report.fault_free = Some((free.declarations.len(), free.longest_evidence_s.unwrap_or(0.0)));
+        cases.push(report);
     }
     cases.reverse();
     let report = PaperReport { cases };
@@ -616,8 +637,8 @@ pub fn markdown(report: &PaperReport) -> String {
         "Yu & Dong 2019, §4. Each case is run with the fault-tolerant loop of Figure 1 \
          (identifier → decision → isolator → Â = A Λ̂) and with the baseline controller alone, \
          under the paper's noise, delays and 0.8× parameter mismatch. Metrics are defined in \
-         `rotor_ftc::ftc::paper` (RMSE from the 100 Hz time series; stable = no divergence and \
-         final-5 s max error below 1 m). `report.json` holds the same numbers.\n\n",
+         `rotor_ftc::ftc::paper` (RMSE from the 100 Hz time series; stable = no divergence; \
+         back on the path = final-5 s max error below 1 m). `report.json` holds the same numbers.\n\n",
     );
     for c in &report.cases {
         let case = CASES.iter().find(|k| k.key == c.case);
@@ -649,9 +670,10 @@ pub fn markdown(report: &PaperReport) -> String {
             s.push_str(&d.join(", "));
             s.push_str(".\n\n");
         }
-        if let Some(e) = c.with_ftc.longest_evidence_s {
+        if let Some((count, longest)) = c.fault_free {
             s.push_str(&format!(
-                "Longest spurious evidence run before the first declaration: {e:.3} s (hold time 0.3 s).\n\n"
+                "The same flight without its fault, with the loop: {count} declarations; longest run of \
+                 spurious evidence {longest:.3} s against the hold time of 0.3 s.\n\n"
             ));
         }
         if c.disagreements.is_empty() {
