@@ -143,3 +143,17 @@ fn malformed_scenarios_exit_2_naming_the_field() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("paper-case1, paper-case2"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `scenarios/example.toml`, the README's format with every key, runs and completes.
+#[test]
+fn example_scenario_with_every_key_runs() {
+    let dir = temp_dir("example");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/example.toml");
+    let out = bin().arg("simulate").arg(&example).arg("--out").arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let s = check_outputs(&dir, 6);
+    assert_eq!(s["scenario"], "example");
+    assert_eq!(s["steps"], 16_000);
+    assert!(s["pos_rmse_m"].as_f64().unwrap() < 1.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}

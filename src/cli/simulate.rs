@@ -69,7 +69,10 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let written = output::write_record(&out, &record)?;
     let written_plots = output::write_plots(&out, &record, &scenario)?;
     let s = &record.summary;
-    println!(
+    // Writes to stdout ignore a closed pipe (`| head`): the files are what matters.
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(
+        stdout,
         "{}: {} steps, {:.2} s simulated in {:.3} s wall ({:.0} steps/s), position RMSE {:.3} m{}",
         scenario.name,
         s.steps,
@@ -80,7 +83,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         s.pos_rmse_after_fault_m.map(|e| format!(", after the fault {e:.3} m")).unwrap_or_default()
     );
     for p in written.iter().chain(&written_plots) {
-        println!("wrote {}", p.display());
+        let _ = writeln!(stdout, "wrote {}", p.display());
     }
     if let Some(t) = s.diverged_at_s {
         eprintln!(
