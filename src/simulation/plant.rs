@@ -20,7 +20,10 @@
 //!
 //! The wrench `(τ, T)` over a step is the linear interpolation between its values at
 //! the step's two ends (the motors are advanced first, see
-//! [`super::motors::Motors`]); the disturbance is held constant over the step.
+//! [`super::motors::Motors`]); the disturbance is held constant over the step. The
+//! plant is thus fourth order for a given wrench history that is linear over each
+//! step; the motors' wrench `k_t ω(t)²` is not, so the motor-to-plant coupling is
+//! second order in `h` (the controller itself is a sampled-data law at the step rate).
 
 use nalgebra::{Matrix3, Vector3};
 
