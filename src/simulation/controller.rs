@@ -31,10 +31,9 @@
 //!
 //! **Feedforward** `Ω_d, Ω̇_d`: from the reference alone (differential flatness,
 //! feedback terms' derivatives neglected; the yaw rate of the reference taken as 0):
-//! the reference attitude `R_r(s)` is built as in step 2 from `g e₃ − a_r(s)` with
-//! `a_r(t ± δ) = a + j δ ± … + s δ²/2` (Taylor in jerk `j` and snap `s`), and with
-//! `f(±δ) = log(R_r(t)ᵀ R_r(t ± δ))^∨`, `Ω_d = (f(δ) − f(−δ)) / 2δ`,
-//! `Ω̇_d = (f(δ) + f(−δ)) / δ²` (both `O(δ²)`, `δ = 0.01` s).
+//! the exact first and second derivatives of the reference attitude `R_r(t)` built as in
+//! step 2 from `g e₃ − a_r(t)`, using the reference's jerk and snap
+//! ([`feedforward_rates`]; checked against differences of the construction itself).
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -42,9 +41,6 @@ use super::plant::GRAVITY;
 use super::sensors::Measurement;
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::geometry::vee;
-
-/// Step of the flatness differences of the feedforward, s.
-const FEEDFORWARD_STEP: f64 = 0.01;
 
 /// What the controller tracks at one instant: the reference and its derivatives up to
 /// snap (world frame, z down) and the yaw angle.
@@ -148,31 +144,51 @@ fn saturate(u: Vector3<f64>, a: f64) -> Vector3<f64> {
     }
 }
 
-/// `log(R)^∨` for a rotation `R` of angle below π/2 (used on small increments).
-fn log_small(r: &Matrix3<f64>) -> Vector3<f64> {
-    let s = vee(r); // sin θ · axis for a rotation (vee takes the skew part).
-    let sin_t = s.norm();
-    if sin_t < 1e-8 {
-        return s;
-    }
-    s * (sin_t.clamp(-1.0, 1.0).asin() / sin_t)
+/// A unit vector `x = w/|w|` and its first two time derivatives from those of `w`:
+/// `ẋ = P ẇ / |w|`, `ẍ = (P ẅ − x (ẋ·ẇ)) / |w| − 2 ẋ (x·ẇ) / |w|`, `P = I − x xᵀ`.
+fn normalized_with_derivatives(
+    w: &Vector3<f64>,
+    w_dot: &Vector3<f64>,
+    w_ddot: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let n = w.norm();
+    let x = w / n;
+    let project = |v: &Vector3<f64>| v - x * x.dot(v);
+    let x_dot = project(w_dot) / n;
+    let x_ddot = (project(w_ddot) - x * x_dot.dot(w_dot)) / n - x_dot * (2.0 * x.dot(w_dot) / n);
+    (x, x_dot, x_ddot)
 }
 
-/// Flatness feedforward `(Ω_d, Ω̇_d)` of a target (module docs).
+/// Flatness feedforward `(Ω_d, Ω̇_d)` of a target (module docs): the exact first and
+/// second derivatives of the reference attitude `R_r(t) = [b₁ b₂ b₃]` built as in
+/// [`attitude_from_thrust_direction`] from `f = g e₃ − a_r` with `ḟ = −j`, `f̈ = −s`
+/// and a constant yaw, then `Ω = (b₃·ḃ₂, b₁·ḃ₃, b₂·ḃ₁)` (the entries of `R_rᵀṘ_r`) and
+/// `Ω̇ = (ḃ₃·ḃ₂ + b₃·b̈₂, ḃ₁·ḃ₃ + b₁·b̈₃, ḃ₂·ḃ₁ + b₂·b̈₁)`.
 pub fn feedforward_rates(target: &Target) -> (Vector3<f64>, Vector3<f64>) {
-    if target.jerk == Vector3::zeros() && target.snap == Vector3::zeros() {
-        // The three attitudes below coincide: both rates are exactly zero.
+    let f = Vector3::new(0.0, 0.0, GRAVITY) - target.acceleration;
+    if (target.jerk == Vector3::zeros() && target.snap == Vector3::zeros()) || f.norm() <= 1e-9 {
+        // A constant thrust direction (or none: free fall, where the attitude of step 2
+        // is the fixed e₃ one) gives a constant reference attitude.
         return (Vector3::zeros(), Vector3::zeros());
     }
-    let d = FEEDFORWARD_STEP;
-    let g = Vector3::new(0.0, 0.0, GRAVITY);
-    let f_at = |s: f64| g - (target.acceleration + target.jerk * s + target.snap * (0.5 * s * s));
-    let r0 = attitude_from_thrust_direction(&f_at(0.0), target.yaw);
-    let rp = attitude_from_thrust_direction(&f_at(d), target.yaw);
-    let rm = attitude_from_thrust_direction(&f_at(-d), target.yaw);
-    let fp = log_small(&(r0.transpose() * rp));
-    let fm = log_small(&(r0.transpose() * rm));
-    ((fp - fm) / (2.0 * d), (fp + fm) / (d * d))
+    let (b3, b3_dot, b3_ddot) = normalized_with_derivatives(&f, &-target.jerk, &-target.snap);
+    let (s, c) = target.yaw.sin_cos();
+    let mut heading = Vector3::new(c, s, 0.0);
+    if b3.cross(&heading).norm() < 1e-9 {
+        heading = Vector3::new(-s, c, 0.0);
+    }
+    let (b2, b2_dot, b2_ddot) =
+        normalized_with_derivatives(&b3.cross(&heading), &b3_dot.cross(&heading), &b3_ddot.cross(&heading));
+    let b1 = b2.cross(&b3);
+    let b1_dot = b2_dot.cross(&b3) + b2.cross(&b3_dot);
+    let b1_ddot = b2_ddot.cross(&b3) + b2_dot.cross(&b3_dot) * 2.0 + b2.cross(&b3_ddot);
+    let omega = Vector3::new(b3.dot(&b2_dot), b1.dot(&b3_dot), b2.dot(&b1_dot));
+    let omega_dot = Vector3::new(
+        b3_dot.dot(&b2_dot) + b3.dot(&b2_ddot),
+        b1_dot.dot(&b3_dot) + b1.dot(&b3_ddot),
+        b2_dot.dot(&b1_dot) + b2.dot(&b1_ddot),
+    );
+    (omega, omega_dot)
 }
 
 impl Controller {
@@ -298,6 +314,62 @@ impl Controller {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// `log(R)^∨` for a rotation `R` of angle below π/2 (used on small increments).
+    fn log_small(r: &Matrix3<f64>) -> Vector3<f64> {
+        let s = vee(r); // sin θ · axis for a rotation (vee takes the skew part).
+        let sin_t = s.norm();
+        if sin_t < 1e-8 {
+            return s;
+        }
+        s * (sin_t.clamp(-1.0, 1.0).asin() / sin_t)
+    }
+
+    /// The reference method: symmetric differences of the reference attitude built at
+    /// `t ± δ` from the Taylor polynomial of the acceleration (O(δ²),
+    /// `proofs/simulation_feedforward.md`).
+    fn feedforward_by_differences(target: &Target) -> (Vector3<f64>, Vector3<f64>) {
+        let d = 1e-3;
+        let g = Vector3::new(0.0, 0.0, GRAVITY);
+        let f_at = |s: f64| g - (target.acceleration + target.jerk * s + target.snap * (0.5 * s * s));
+        let r0 = attitude_from_thrust_direction(&f_at(0.0), target.yaw);
+        let fp = log_small(&(r0.transpose() * attitude_from_thrust_direction(&f_at(d), target.yaw)));
+        let fm = log_small(&(r0.transpose() * attitude_from_thrust_direction(&f_at(-d), target.yaw)));
+        ((fp - fm) / (2.0 * d), (fp + fm) / (d * d))
+    }
+
+    /// The analytic feedforward equals the differences of the literal attitude
+    /// construction on the case 1 path (every 0.37 s) and for tilted random targets.
+    #[test]
+    fn analytic_feedforward_matches_differences_of_the_construction() {
+        let path = crate::simulation::trajectory::paper_case1();
+        let mut targets: Vec<Target> = (0..108)
+            .map(|k| {
+                let r = path.sample(k as f64 * 0.37);
+                Target {
+                    position: r.position,
+                    velocity: r.velocity,
+                    acceleration: r.acceleration,
+                    jerk: r.jerk,
+                    snap: r.snap,
+                    yaw: 0.3,
+                }
+            })
+            .collect();
+        targets.push(Target {
+            acceleration: Vector3::new(3.0, -2.0, 1.0),
+            jerk: Vector3::new(1.5, 2.0, -1.0),
+            snap: Vector3::new(-3.0, 1.0, 2.0),
+            yaw: -2.0,
+            ..Target::default()
+        });
+        for t in &targets {
+            let (om, om_dot) = feedforward_rates(t);
+            let (om_ref, om_dot_ref) = feedforward_by_differences(t);
+            assert_relative_eq!(om, om_ref, epsilon = 1e-7);
+            assert_relative_eq!(om_dot, om_dot_ref, epsilon = 1e-5);
+        }
+    }
 
     #[test]
     fn attitude_from_thrust_direction_is_a_rotation_with_b3_along_f() {
