@@ -6,7 +6,7 @@
 //! wired in yet: a scenario with `[ftc] enabled = true` needs `--no-ftc`.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -14,8 +14,8 @@ use clap::Args;
 
 use super::{CliError, CliResult};
 use rotor_ftc::simulation::output;
-use rotor_ftc::simulation::record::{self, RecordOptions};
-use rotor_ftc::simulation::runner::NoFaultTolerance;
+use rotor_ftc::simulation::record::{self, RecordOptions, Summary};
+use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance};
 use rotor_ftc::simulation::scenario::{Scenario, BUILT_IN};
 
 /// Arguments of `rotor-ftc simulate`.
@@ -44,7 +44,22 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         )));
     }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let mut sim = scenario.build(NoFaultTolerance)?;
+    let summary = run_scenario(&scenario, NoFaultTolerance, false, &out)?;
+    Ok(exit_status(&scenario, &summary))
+}
+
+/// Run `scenario` in closed loop with the fault-tolerance hook `ftc` (`ftc_on` labels the
+/// summary), write every output file into `out`, and print a one-line report and the
+/// paths. The place where the fault-tolerance loop of issue 6 plugs in: pass its
+/// [`rotor_ftc::simulation::runner::FaultTolerance`] implementation instead of
+/// `NoFaultTolerance`.
+pub fn run_scenario<F: FaultTolerance>(
+    scenario: &Scenario,
+    ftc: F,
+    ftc_on: bool,
+    out: &Path,
+) -> Result<Summary, CliError> {
+    let mut sim = scenario.build(ftc)?;
     let options = RecordOptions {
         duration: scenario.duration,
         output_rate: scenario.output_rate,
@@ -62,12 +77,12 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         eprint!("\rsimulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration);
         let _ = std::io::stderr().flush();
     };
-    let record = record::run(&mut sim, &options, (&scenario.name, false, scenario.seed), &mut progress)?;
+    let record = record::run(&mut sim, &options, (&scenario.name, ftc_on, scenario.seed), &mut progress)?;
     if last_print.is_some() {
         eprintln!();
     }
-    let written = output::write_record(&out, &record)?;
-    let written_plots = output::write_plots(&out, &record, &scenario)?;
+    let written = output::write_record(out, &record)?;
+    let written_plots = output::write_plots(out, &record, scenario)?;
     let s = &record.summary;
     // Writes to stdout ignore a closed pipe (`| head`): the files are what matters.
     let mut stdout = std::io::stdout().lock();
@@ -85,12 +100,17 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     for p in written.iter().chain(&written_plots) {
         let _ = writeln!(stdout, "wrote {}", p.display());
     }
+    Ok(record.summary)
+}
+
+/// Exit status 1 (with a message) for a diverged run, 0 otherwise.
+pub fn exit_status(scenario: &Scenario, s: &Summary) -> ExitCode {
     if let Some(t) = s.diverged_at_s {
         eprintln!(
             "{}: diverged at t = {t:.3} s (position error above 50 m or a non-finite state); the run stopped there",
             scenario.name
         );
-        return Ok(ExitCode::from(1));
+        return ExitCode::from(1);
     }
-    Ok(ExitCode::SUCCESS)
+    ExitCode::SUCCESS
 }
