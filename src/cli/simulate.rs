@@ -6,20 +6,18 @@
 //! true` runs the fault-tolerant loop of Figure 1 ([`rotor_ftc::ftc`]) unless `--no-ftc`.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Args;
 
 use super::{CliError, CliResult};
-use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::output;
-use rotor_ftc::simulation::record::Record;
-use rotor_ftc::simulation::record::{self, RecordOptions};
-use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance, Simulation};
+use rotor_ftc::simulation::record::{self, RecordOptions, Summary};
+use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance};
+use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::trajectory::Trajectory;
 
 /// Arguments of `rotor-ftc simulate`.
 #[derive(Debug, Args)]
@@ -38,46 +36,26 @@ pub struct SimulateArgs {
 pub fn run(args: &SimulateArgs) -> CliResult {
     let scenario = Scenario::load(&args.scenario)?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let record = if scenario.ftc.enabled && !args.no_ftc {
-        let mut sim = scenario.build(FaultTolerantLoop::for_scenario(&scenario)?)?;
-        run_recorded(&scenario, &mut sim, true)?
+    let summary = if scenario.ftc.enabled && !args.no_ftc {
+        run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &out)?
     } else {
-        let mut sim = scenario.build(NoFaultTolerance)?;
-        run_recorded(&scenario, &mut sim, false)?
+        run_scenario(&scenario, NoFaultTolerance, false, &out)?
     };
-    let written = output::write_record(&out, &record)?;
-    let written_plots = output::write_plots(&out, &record, &scenario)?;
-    let s = &record.summary;
-    println!(
-        "{}: {} steps, {:.2} s simulated in {:.3} s wall ({:.0} steps/s), position RMSE {:.3} m{}",
-        scenario.name,
-        s.steps,
-        s.sim_time_s,
-        s.wall_time_s,
-        s.steps as f64 / s.wall_time_s.max(1e-12),
-        s.pos_rmse_m,
-        s.pos_rmse_after_fault_m.map(|e| format!(", after the fault {e:.3} m")).unwrap_or_default()
-    );
-    for p in written.iter().chain(&written_plots) {
-        println!("wrote {}", p.display());
-    }
-    if let Some(t) = s.diverged_at_s {
-        eprintln!(
-            "{}: diverged at t = {t:.3} s (position error above 50 m or a non-finite state); the run stopped there",
-            scenario.name
-        );
-        return Ok(ExitCode::from(1));
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(exit_status(&scenario, &summary))
 }
 
-/// Run `sim` for the scenario's duration, recording, with a progress line on stderr for
-/// runs longer than a second.
-fn run_recorded<F: FaultTolerance>(
+/// Run `scenario` in closed loop with the fault-tolerance hook `ftc` (`ftc_on` labels the
+/// summary), write every output file into `out`, and print a one-line report and the
+/// paths. The place where the fault-tolerance loop of issue 6 plugs in: pass its
+/// [`rotor_ftc::simulation::runner::FaultTolerance`] implementation instead of
+/// `NoFaultTolerance`.
+pub fn run_scenario<F: FaultTolerance>(
     scenario: &Scenario,
-    sim: &mut Simulation<Trajectory, F>,
-    ftc: bool,
-) -> Result<Record, CliError> {
+    ftc: F,
+    ftc_on: bool,
+    out: &Path,
+) -> Result<Summary, CliError> {
+    let mut sim = scenario.build(ftc)?;
     let options = RecordOptions {
         duration: scenario.duration,
         output_rate: scenario.output_rate,
@@ -95,9 +73,40 @@ fn run_recorded<F: FaultTolerance>(
         eprint!("\rsimulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration);
         let _ = std::io::stderr().flush();
     };
-    let record = record::run(sim, &options, (&scenario.name, ftc, scenario.seed), &mut progress)?;
+    let record = record::run(&mut sim, &options, (&scenario.name, ftc_on, scenario.seed), &mut progress)?;
     if last_print.is_some() {
         eprintln!();
     }
-    Ok(record)
+    let written = output::write_record(out, &record)?;
+    let written_plots = output::write_plots(out, &record, scenario)?;
+    let s = &record.summary;
+    // Writes to stdout ignore a closed pipe (`| head`): the files are what matters.
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(
+        stdout,
+        "{}: {} steps, {:.2} s simulated in {:.3} s wall ({:.0} steps/s), position RMSE {:.3} m{}",
+        scenario.name,
+        s.steps,
+        s.sim_time_s,
+        s.wall_time_s,
+        s.steps as f64 / s.wall_time_s.max(1e-12),
+        s.pos_rmse_m,
+        s.pos_rmse_after_fault_m.map(|e| format!(", after the fault {e:.3} m")).unwrap_or_default()
+    );
+    for p in written.iter().chain(&written_plots) {
+        let _ = writeln!(stdout, "wrote {}", p.display());
+    }
+    Ok(record.summary)
+}
+
+/// Exit status 1 (with a message) for a diverged run, 0 otherwise.
+pub fn exit_status(scenario: &Scenario, s: &Summary) -> ExitCode {
+    if let Some(t) = s.diverged_at_s {
+        eprintln!(
+            "{}: diverged at t = {t:.3} s (position error above 50 m or a non-finite state); the run stopped there",
+            scenario.name
+        );
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
 }
