@@ -160,6 +160,22 @@ fn committed_hexarotor_log_recovers_the_injected_fault() {
     assert!(text.contains("fault: rotor 2 declared at t = "), "{text}");
 }
 
+#[test]
+fn skipped_rows_leave_the_estimate_as_if_they_were_not_in_the_log() {
+    // The committed log with its NaN rows, and the same log with those rows deleted:
+    // every other EST row is identical.
+    let text = std::fs::read_to_string(COMMITTED).unwrap();
+    let without: String = text.lines().filter(|l| !l.contains("NaN")).map(|l| l.to_string() + "\n").collect();
+    assert_eq!(text.lines().count() - without.lines().count(), 3);
+    let log = scratch("without_nan.csv");
+    std::fs::write(&log, without).unwrap();
+    let (a, b) = (scratch("with_est.csv"), scratch("without_est.csv"));
+    assert!(identify("paper-hexarotor", Path::new(COMMITTED), &a, &[]).status.success());
+    assert!(identify("paper-hexarotor", &log, &b, &[]).status.success());
+    let kept: Vec<Vec<String>> = read_est(&a).into_iter().filter(|r| !r[1].is_empty()).collect();
+    assert_eq!(kept, read_est(&b));
+}
+
 fn quad_toml() -> String {
     let mut s = String::from(
         "name = \"test quadrotor\"\nmass = 1.5\ninertia = [0.02, 0.02, 0.04]\nthrust_coefficient = 6.5e-6\n\

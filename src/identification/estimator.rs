@@ -123,15 +123,17 @@ impl Identifier {
             self.started = true;
             return Ok(&self.wrench);
         }
-        let mut riccati = self.riccati.clone();
-        riccati.step(dt, &self.last_regressor, &a)?;
+        let saved = self.riccati.save();
+        self.riccati.step(dt, &self.last_regressor, &a)?;
         // The measured signals a(y), b(y) over the step: the mean of the two samples
         // (second-order accurate; the end values alone leave an O(h) bias).
         let a_mean = self.last_regressor.lerp(&a, 0.5);
         let b_mean = (self.last_drift + b) * 0.5;
-        let (state, chi) = implicit_step(&riccati, dt, &a_mean, &b_mean, &y, &self.state, &self.chi)
-            .ok_or(IdentificationError::SingularStep { time: riccati.time() })?;
-        self.riccati = riccati;
+        let Some((state, chi)) = implicit_step(&self.riccati, dt, &a_mean, &b_mean, &y, &self.state, &self.chi) else {
+            let time = self.riccati.time();
+            self.riccati.restore(saved);
+            return Err(IdentificationError::SingularStep { time });
+        };
         self.state = state;
         self.chi = chi;
         self.last_regressor = a;

@@ -31,7 +31,12 @@
 //! Classical Runge–Kutta (RK4) on `(Π, P, S)` with `a` interpolated linearly between
 //! the two samples that bound the step; `Π` and `S` are symmetrised after each step
 //! (their right-hand sides are symmetric, so this only removes rounding).
-//! Everything is fixed-size nalgebra on the stack: no allocation.
+//! Everything is fixed-size nalgebra on the stack: no allocation. When the parameters
+//! are block diagonal (the paper's are), the equations split into independent
+//! channels, rotation and translation, and the rotation further into its three axes
+//! when `M` is diagonal ([`StructuredRiccati`], `proofs/identification_channel_decoupling.md`);
+//! nalgebra rather than faer because faer's overhead on 3×3 to 6×6 products is larger
+//! than the work (measured in `benches/identification.rs`).
 
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix};
 use thiserror::Error;
@@ -182,7 +187,7 @@ pub struct Channel<const N: usize, const K: usize> {
 
 /// The constants of one channel's right-hand side.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct ChannelConstants<const K: usize> {
+pub(crate) struct ChannelConstants<const K: usize> {
     /// `W = KKᵀ` (this channel's block).
     w: SMatrix<f64, K, K>,
     /// `γ⁻² Q` for a constant `Q` (zero for the paper's).
@@ -259,7 +264,7 @@ impl<const N: usize, const K: usize> Channel<N, K> {
 
 /// `(Π, P, S)` whole, or split into independent channels.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Blocks {
+pub(crate) enum Blocks {
     /// As `Decoupled`, with the rotation split further into three scalar channels
     /// (diagonal `M`, and diagonal rotational blocks of `P₀`, `Q₀`, `KKᵀ`, `Q`).
     Axes {
@@ -400,6 +405,16 @@ impl StructuredRiccati {
             Blocks::Coupled(whole, ChannelConstants { w: params.kkt, scaled_q, ptp, exact_s })
         };
         Ok(StructuredRiccati { params, initial, state: initial, time: 0.0 })
+    }
+
+    /// The state and time, to [`restore`](Self::restore) after a failed estimator step.
+    pub(crate) fn save(&self) -> (Blocks, f64) {
+        (self.state, self.time)
+    }
+
+    /// Undo steps back to a [`save`](Self::save)d point.
+    pub(crate) fn restore(&mut self, saved: (Blocks, f64)) {
+        (self.state, self.time) = saved;
     }
 
     /// Back to `Σ(0)` and `t = 0`.
