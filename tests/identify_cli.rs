@@ -138,26 +138,30 @@ fn read_est(path: &Path) -> Vec<Vec<String>> {
 
 #[test]
 fn committed_hexarotor_log_recovers_the_injected_fault() {
-    let out = scratch("hex_est.csv");
-    let o = identify("paper-hexarotor", Path::new(COMMITTED), &out, &[]);
-    let text = stdout(&o);
-    eprintln!("{text}{}", stderr(&o));
-    assert!(o.status.success());
-    assert!(text.contains("598 rows used, 3 skipped"), "{text}");
-    let est = read_est(&out);
-    assert_eq!(est.len(), 601, "one EST row per log row");
-    // Skipped rows carry no estimate.
-    assert_eq!(est[100][1], "");
-    // No declaration before the fault; rotor 2 afterwards, with α̂ near 0.5.
-    let first = est.iter().find(|r| r[5] != "0").expect("a fault is declared");
-    let t_detect: f64 = first[0].parse().unwrap();
-    assert_eq!(first[5], "2", "rotor 2 is the faulty one");
-    assert!(t_detect > 2.5 && t_detect < 4.0, "declared at {t_detect} s");
-    let last = est.last().unwrap();
-    assert_eq!(last[5], "2");
-    let alpha: f64 = last[6].parse().unwrap();
-    assert!((alpha - 0.5).abs() < 0.05, "final alpha {alpha}");
-    assert!(text.contains("fault: rotor 2 declared at t = "), "{text}");
+    // With the default smoothing of the monitor's inputs (0.1 s) and without it.
+    for smooth in [None, Some("0")] {
+        let out = scratch("hex_est.csv");
+        let extra: Vec<&str> = smooth.map(|s| vec!["--smooth", s]).unwrap_or_default();
+        let o = identify("paper-hexarotor", Path::new(COMMITTED), &out, &extra);
+        let text = stdout(&o);
+        eprintln!("{text}{}", stderr(&o));
+        assert!(o.status.success());
+        assert!(text.contains("598 rows used, 3 skipped"), "{text}");
+        let est = read_est(&out);
+        assert_eq!(est.len(), 601, "one EST row per log row");
+        // Skipped rows carry no estimate.
+        assert_eq!(est[100][1], "");
+        // No declaration before the fault; rotor 2 afterwards, with α̂ near 0.5.
+        let first = est.iter().find(|r| r[5] != "0").expect("a fault is declared");
+        let t_detect: f64 = first[0].parse().unwrap();
+        assert_eq!(first[5], "2", "rotor 2 is the faulty one");
+        assert!(t_detect > 2.5 && t_detect < 4.0, "declared at {t_detect} s");
+        let last = est.last().unwrap();
+        assert_eq!(last[5], "2");
+        let alpha: f64 = last[6].parse().unwrap();
+        assert!((alpha - 0.5).abs() < 0.05, "final alpha {alpha}");
+        assert!(text.contains("fault: rotor 2 declared at t = "), "{text}");
+    }
 }
 
 #[test]
@@ -288,6 +292,9 @@ fn bad_logs_exit_2_naming_file_place_and_expectation() {
         "paper-hexarotor",
         &["line 11, column `vx`: expected a number, got `fast`"],
     );
+    let o = identify("paper-hexarotor", Path::new(COMMITTED), &scratch("s.csv"), &["--smooth", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--smooth: expected a finite time constant"), "{}", stderr(&o));
     let o = identify("paper-hexarotor", Path::new(COMMITTED), &scratch("g.csv"), &["--gamma", "-1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--gamma: expected a finite number > 0"), "{}", stderr(&o));

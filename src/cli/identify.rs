@@ -49,6 +49,12 @@ pub struct IdentifyArgs {
     /// first transient is ≈ 0.1 s to 1 %).
     #[arg(long, default_value_t = 1.0)]
     pub isolate_after: f64,
+    /// Time constant (s) of a first-order low-pass applied to both the wrench estimate and
+    /// the commanded effect before they reach the fault monitor (0: off). The EST
+    /// wrench columns are never smoothed. The default 0.1 s lets the monitor's runs
+    /// survive sensor noise at 1 kHz (see the README).
+    #[arg(long, default_value_t = 0.1)]
+    pub smooth: f64,
     /// Decision rule: a sample is evidence of a fault when α̂ is below this.
     #[arg(long, default_value_t = MonitorConfig::default().alpha_threshold)]
     pub alpha_threshold: f64,
@@ -118,6 +124,9 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
     if !(args.isolate_after.is_finite() && args.isolate_after >= 0.0) {
         return Err(CliError("--isolate-after: expected a finite number of seconds >= 0".into()));
     }
+    if !(args.smooth.is_finite() && args.smooth >= 0.0) {
+        return Err(CliError("--smooth: expected a finite time constant in seconds >= 0".into()));
+    }
     let config = MonitorConfig {
         alpha_threshold: args.alpha_threshold,
         min_confidence: args.min_confidence,
@@ -166,6 +175,8 @@ fn process(
         Stats { samples: 0, skipped: 0, first_skipped: None, first_time: f64::NAN, last_time: f64::NAN, first: None };
     let mut previous: Option<f64> = None;
     let mut declared: Option<usize> = None;
+    // Low-passed (wrench, commanded effect) for the monitor, started at its first sample.
+    let mut smoothed: Option<([f64; 4], Vec<f64>)> = None;
     while let Some(row) = log.next_row()? {
         let fault = |monitor: &Option<&mut FaultMonitor>, declared: Option<usize>| match (monitor, declared) {
             (Some(m), Some(r)) => (r + 1, format!("{}", m.alpha_estimates()[r])),
@@ -198,10 +209,16 @@ fn process(
                 stats.samples += 1;
                 stats.last_time = t;
                 if let Some(m) = monitor.as_deref_mut() {
+                    let gain = if args.smooth > 0.0 { (dt / args.smooth).min(1.0) } else { 1.0 };
+                    let (w_s, c_s) = smoothed.get_or_insert_with(|| (wrench, log.commanded_effect().to_vec()));
+                    for (s, x) in w_s.iter_mut().zip(&wrench) {
+                        *s += gain * (x - *s);
+                    }
+                    for (s, x) in c_s.iter_mut().zip(log.commanded_effect()) {
+                        *s += gain * (x - *s);
+                    }
                     if t - stats.first_time >= args.isolate_after {
-                        if let Some(d) =
-                            m.update(t, &wrench, log.commanded_effect()).map_err(|e| CliError(e.to_string()))?
-                        {
+                        if let Some(d) = m.update(t, w_s, c_s).map_err(|e| CliError(e.to_string()))? {
                             declared = Some(d.rotor);
                             stats.first.get_or_insert(d);
                         }
