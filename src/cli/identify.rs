@@ -47,22 +47,22 @@ pub struct IdentifyArgs {
     pub constant_q: Option<f64>,
     /// Seconds after the first row before the fault monitor starts (the identifier's
     /// first transient is ≈ 0.1 s to 1 %).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub isolate_after: f64,
     /// Time constant (s) of a first-order low-pass applied to both the wrench estimate and
     /// the commanded effect before they reach the fault monitor (0: off). The EST
     /// wrench columns are never smoothed. The default 0.1 s lets the monitor's runs
     /// survive sensor noise at 1 kHz (see the README).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub smooth: f64,
     /// Decision rule: a sample is evidence of a fault when α̂ is below this.
-    #[arg(long, default_value_t = MonitorConfig::default().alpha_threshold)]
+    #[arg(long, default_value_t = MonitorConfig::default().alpha_threshold, allow_hyphen_values = true)]
     pub alpha_threshold: f64,
     /// Decision rule: ... and the isolator's confidence is at least this.
-    #[arg(long, default_value_t = MonitorConfig::default().min_confidence)]
+    #[arg(long, default_value_t = MonitorConfig::default().min_confidence, allow_hyphen_values = true)]
     pub min_confidence: f64,
     /// Decision rule: seconds of consistent evidence before a fault is declared.
-    #[arg(long, default_value_t = MonitorConfig::default().hold_time)]
+    #[arg(long, default_value_t = MonitorConfig::default().hold_time, allow_hyphen_values = true)]
     pub hold_time: f64,
 }
 
