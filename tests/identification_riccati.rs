@@ -338,3 +338,33 @@ fn bad_parameters_are_rejected() {
     let nan = Regressor { thrust_column: Vector3::new(f64::NAN, 0.0, 0.0), ..a };
     assert!(matches!(r.step(1e-3, &a, &nan), Err(RiccatiError::NonFinite { .. })));
 }
+
+#[test]
+fn literal_integration_keeps_the_schur_complement_to_about_four_digits_at_1khz() {
+    // The paper's values, 5 s at 1 kHz. Σ₃ grows to O(0.3) while S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂
+    // stays near 3e-7: the literal integrator carries S as that small difference and
+    // its RK4 truncation error on O(20) terms lands in it. The structured one has S in
+    // closed form. Measured here: literal ≈ 1.3e-4 relative, structured ≈ 4e-14.
+    let params = RiccatiParams::default();
+    let mut slow = ReferenceRiccati::new(params).unwrap();
+    let mut fast = StructuredRiccati::new(params).unwrap();
+    let dt = 1e-3;
+    for k in 0..5000 {
+        let t = k as f64 * dt;
+        slow.step(dt, &regressor(t), &regressor(t + dt)).unwrap();
+        fast.step(dt, &regressor(t), &regressor(t + dt)).unwrap();
+    }
+    let s = reference_as_nalgebra(&slow);
+    let s1 = s.view((0, 0), (6, 6)).into_owned();
+    let s2 = s.view((0, 6), (6, 4)).into_owned();
+    let s3 = s.view((6, 6), (4, 4)).into_owned();
+    let literal = &s3 - s2.transpose() * s1.try_inverse().unwrap() * &s2;
+    let exact = 1.0 / (1.0 / 3e-7 + 10.0 * 5.0);
+    let err_literal = literal.diagonal().map(|x| ((x - exact) / exact).abs()).max();
+    let err_fast = fast.schur().diagonal().map(|x| ((x - exact) / exact).abs()).max();
+    eprintln!("S after 5 s at 1 kHz: literal relative error {err_literal:e}, structured {err_fast:e}");
+    eprintln!("Sigma3 diagonal (literal): {:?}", s3.diagonal().as_slice());
+    assert!(s3.diagonal().max() > 1e5 * exact, "Σ₃ is not small: S is a small difference");
+    assert!(err_fast < 1e-12);
+    assert!(err_literal > 1e-6, "the literal integrator keeps S to {err_literal:e}");
+}

@@ -4,9 +4,10 @@
 //! Classical RK4 on
 //! `Σ̇ = −ΣF − FᵀΣ + diag(I, −γ⁻²Q) − Σ diag(I, KKᵀ) Σ`, with the paper's
 //! `Q = Σ₂ᵀΣ₁⁻²Σ₂` evaluated from the stage's own `Σ` (Cholesky solve with `Σ₁`).
-//! Only usable with small steps, short horizons and a well-conditioned `Q₀`: with
-//! the paper's `Q₀ = 3·10⁻⁷ I` the `Σ₃` block drowns in the rounding of `O(20)` terms
-//! that cancel (see [`super::riccati`]). It allocates; it is not for the 1 kHz loop.
+//! An oracle for small steps, short horizons and a well-conditioned `Q₀`: with the
+//! paper's `Q₀ = 3·10⁻⁷ I` it keeps the Schur complement `S` only to about 1e-4
+//! relative at 1 kHz, `S` being a small difference of `O(0.3)` entries of `Σ` (see
+//! [`super::riccati`]). It allocates (about 33 µs a step); it is not for the 1 kHz loop.
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};

@@ -2,16 +2,19 @@
 //!
 //! Eq. (11) is the information form of an H∞ filter for `ξ = (x, χ)`:
 //!
-//! $$ \dot\Sigma = -\Sigma F - F^\top\Sigma + \begin{bmatrix} I & 0 \\ 0 & -\gamma^{-2} Q\end{bmatrix}
-//!    - \Sigma \begin{bmatrix} I & 0 \\ 0 & KK^\top\end{bmatrix}\Sigma, \qquad
+//! $$ \dot\Sigma = -\Sigma F - F^\top\Sigma + \begin{bmatrix} I & 0 \\ 0 & -\gamma^{-2} Q\end{bmatrix} -
+//!    \Sigma \begin{bmatrix} I & 0 \\ 0 & KK^\top\end{bmatrix}\Sigma, \qquad
 //!    F = \begin{bmatrix} 0 & a(y) \\ 0 & 0\end{bmatrix},\ \Sigma(0) = \mathrm{diag}(P_0, Q_0). $$
 //!
 //! ## Why not integrate the 10×10 `Σ` directly
-//! With the paper's `Q₀ = 3·10⁻⁷ I` and `Q = Σ₂ᵀΣ₁⁻²Σ₂`, the block `Σ₃` stays near
-//! `3·10⁻⁷` while the terms of `Σ̇₃` are of order 20 and cancel to rounding: any
-//! integrator of the full `Σ` loses all digits of `Σ₃` in the first step (the literal
-//! integrator in [`super::reference`] shows it). The cancellation is exact algebra, so
-//! it is done once, on paper (`proofs/identification_structured_riccati.md`):
+//! With the paper's `Q₀ = 3·10⁻⁷ I` and `Q = Σ₂ᵀΣ₁⁻²Σ₂`, `Σ₃` grows to `O(0.3)` while
+//! the Schur complement `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`, which sets the wrench gain `S⁻¹`, stays
+//! near `3·10⁻⁷`: integrating `Σ` carries `S` as a difference of numbers a million
+//! times larger, and the truncation error on the `O(20)` terms of `Σ̇` lands in it
+//! (the literal RK4 of [`super::reference`] keeps `S` to about 1e-4 relative at
+//! 1 kHz, measured in `tests/identification_riccati.rs`; at 33 µs a step it is also far
+//! too slow). The cancellation is exact algebra, so it is done once, on paper
+//! (`proofs/identification_structured_riccati.md`):
 //! with `Π = Σ₁⁻¹`, `P = Σ₁⁻¹Σ₂` and the Schur complement `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`,
 //!
 //! $$ \dot\Pi = I - \Pi^2 + P W P^\top,\qquad \dot P = -a - \Pi P - P W S,\qquad
@@ -263,6 +266,9 @@ impl<const N: usize, const K: usize> Channel<N, K> {
 }
 
 /// `(Π, P, S)` whole, or split into independent channels.
+// The variants differ in size (the 6×4 whole is the largest): kept inline, on the
+// stack, because boxing would allocate.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Blocks {
     /// As `Decoupled`, with the rotation split further into three scalar channels
