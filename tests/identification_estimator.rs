@@ -183,3 +183,74 @@ fn bad_measurements_are_errors_and_reset_starts_over() {
     let second: Vec<[f64; 4]> = (0..50).map(|_| *id.step(DT, &w, &v, &r).unwrap()).collect();
     assert_eq!(first, second);
 }
+
+#[test]
+fn discrete_identifier_converges_to_the_literal_continuous_equations_at_first_order() {
+    // Reference: eqs. (10) and (11) as one ODE in (Σ, ξ̂), RK4 with h = 10 µs, the gain
+    // Σ⁻¹[I; 0] by an LU solve of the full Σ, on smooth signals y(t), R(t) (the filter
+    // does not need them consistent). Well-conditioned Q₀ so the literal form is not
+    // stiff. The identifier at h = 2 ms and 1 ms must approach it at first order.
+    use rotor_ftc::identification::reference::ReferenceRiccati;
+    let model = hexarotor_model();
+    let params = RiccatiParams { q0: nalgebra::Matrix4::identity() * 0.5, ..RiccatiParams::default() };
+    let omega = |t: f64| Vector3::new(0.3 * (2.0 * t).sin(), -0.2 + 0.1 * t, 0.1 * (3.0 * t).cos());
+    let vel = |t: f64| Vector3::new(t.sin(), 0.5 * t, -0.3 * t * t);
+    let rot = |t: f64| exp_so3(&Vector3::new(0.2 * t, -0.1, 0.3 * (t).sin()));
+    let horizon: f64 = 0.4;
+
+    let reference = {
+        let h: f64 = 1e-5;
+        let mut ric = ReferenceRiccati::new(params).unwrap();
+        let y0 = Vector6::new(omega(0.0).x, omega(0.0).y, omega(0.0).z, vel(0.0).x, vel(0.0).y, vel(0.0).z);
+        let mut xi = SVector::<f64, 10>::zeros();
+        xi.fixed_rows_mut::<6>(0).copy_from(&y0);
+        xi.fixed_rows_mut::<4>(6).copy_from(&model.hover_wrench());
+        let rhs = |t: f64, sigma: &SMatrix<f64, 10, 10>, xi: &SVector<f64, 10>| {
+            let a = model.regressor(&rot(t));
+            let y = Vector6::new(omega(t).x, omega(t).y, omega(t).z, vel(t).x, vel(t).y, vel(t).z);
+            let mut d = SVector::<f64, 10>::zeros();
+            let chi = xi.fixed_rows::<4>(6).into_owned();
+            d.fixed_rows_mut::<6>(0).copy_from(&(a.dense() * chi + model.drift(&omega(t))));
+            let mut rhs = SVector::<f64, 10>::zeros();
+            rhs.fixed_rows_mut::<6>(0).copy_from(&(y - xi.fixed_rows::<6>(0)));
+            d + sigma.lu().solve(&rhs).unwrap()
+        };
+        let to_na = |r: &ReferenceRiccati| SMatrix::<f64, 10, 10>::from_fn(|i, j| r.sigma()[(i, j)]);
+        let steps = (horizon / h).round() as usize;
+        for k in 0..steps {
+            let t = k as f64 * h;
+            // Σ at the stage times, from the reference integrator's own RK4 stages.
+            let s0 = to_na(&ric);
+            let a0 = model.regressor(&rot(t));
+            let am = model.regressor(&rot(t + h / 2.0));
+            let a1 = model.regressor(&rot(t + h));
+            let mut half = ric.clone();
+            half.step(h / 2.0, &a0, &am).unwrap();
+            let sm = to_na(&half);
+            ric.step(h, &a0, &a1).unwrap();
+            let s1 = to_na(&ric);
+            let k1 = rhs(t, &s0, &xi);
+            let k2 = rhs(t + h / 2.0, &sm, &(xi + k1 * (h / 2.0)));
+            let k3 = rhs(t + h / 2.0, &sm, &(xi + k2 * (h / 2.0)));
+            let k4 = rhs(t + h, &s1, &(xi + k3 * h));
+            xi += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        }
+        xi.fixed_rows::<4>(6).into_owned()
+    };
+
+    let discrete = |h: f64| {
+        let mut id = Identifier::new(model.clone(), params).unwrap();
+        let steps = (horizon / h).round() as usize;
+        id.step(h, &omega(0.0), &vel(0.0), &rot(0.0)).unwrap();
+        for k in 1..=steps {
+            let t = k as f64 * h;
+            id.step(h, &omega(t), &vel(t), &rot(t)).unwrap();
+        }
+        Vector4::from(*id.wrench())
+    };
+    let e2 = (discrete(2e-3) - reference).norm();
+    let e1 = (discrete(1e-3) - reference).norm();
+    eprintln!("|χ̂(h) − χ̂_ref| at t = {horizon} s: h = 2 ms {e2:e}, h = 1 ms {e1:e}, ratio {}", e2 / e1);
+    assert!(e1 < 1e-2 * reference.norm(), "1 ms: {e1}");
+    assert!((e2 / e1 - 2.0).abs() < 0.3, "first order: error ratio {}", e2 / e1);
+}
