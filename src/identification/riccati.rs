@@ -2,16 +2,19 @@
 //!
 //! Eq. (11) is the information form of an H∞ filter for `ξ = (x, χ)`:
 //!
-//! $$ \dot\Sigma = -\Sigma F - F^\top\Sigma + \begin{bmatrix} I & 0 \\ 0 & -\gamma^{-2} Q\end{bmatrix}
-//!    - \Sigma \begin{bmatrix} I & 0 \\ 0 & KK^\top\end{bmatrix}\Sigma, \qquad
+//! $$ \dot\Sigma = -\Sigma F - F^\top\Sigma + \begin{bmatrix} I & 0 \\ 0 & -\gamma^{-2} Q\end{bmatrix} -
+//!    \Sigma \begin{bmatrix} I & 0 \\ 0 & KK^\top\end{bmatrix}\Sigma, \qquad
 //!    F = \begin{bmatrix} 0 & a(y) \\ 0 & 0\end{bmatrix},\ \Sigma(0) = \mathrm{diag}(P_0, Q_0). $$
 //!
 //! ## Why not integrate the 10×10 `Σ` directly
-//! With the paper's `Q₀ = 3·10⁻⁷ I` and `Q = Σ₂ᵀΣ₁⁻²Σ₂`, the block `Σ₃` stays near
-//! `3·10⁻⁷` while the terms of `Σ̇₃` are of order 20 and cancel to rounding: any
-//! integrator of the full `Σ` loses all digits of `Σ₃` in the first step (the literal
-//! integrator in [`super::reference`] shows it). The cancellation is exact algebra, so
-//! it is done once, on paper (`proofs/identification_structured_riccati.md`):
+//! With the paper's `Q₀ = 3·10⁻⁷ I` and `Q = Σ₂ᵀΣ₁⁻²Σ₂`, `Σ₃` grows to `O(0.3)` while
+//! the Schur complement `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`, which sets the wrench gain `S⁻¹`, stays
+//! near `3·10⁻⁷`: integrating `Σ` carries `S` as a difference of numbers a million
+//! times larger, and the truncation error on the `O(20)` terms of `Σ̇` lands in it
+//! (the literal RK4 of [`super::reference`] keeps `S` to about 1e-4 relative at
+//! 1 kHz, measured in `tests/identification_riccati.rs`; at 33 µs a step it is also far
+//! too slow). The cancellation is exact algebra, so it is done once, on paper
+//! (`proofs/identification_structured_riccati.md`):
 //! with `Π = Σ₁⁻¹`, `P = Σ₁⁻¹Σ₂` and the Schur complement `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`,
 //!
 //! $$ \dot\Pi = I - \Pi^2 + P W P^\top,\qquad \dot P = -a - \Pi P - P W S,\qquad
@@ -31,7 +34,12 @@
 //! Classical Runge–Kutta (RK4) on `(Π, P, S)` with `a` interpolated linearly between
 //! the two samples that bound the step; `Π` and `S` are symmetrised after each step
 //! (their right-hand sides are symmetric, so this only removes rounding).
-//! Everything is fixed-size nalgebra on the stack: no allocation.
+//! Everything is fixed-size nalgebra on the stack: no allocation. When the parameters
+//! are block diagonal (the paper's are), the equations split into independent
+//! channels, rotation and translation, and the rotation further into its three axes
+//! when `M` is diagonal ([`StructuredRiccati`], `proofs/identification_channel_decoupling.md`);
+//! nalgebra rather than faer because faer's overhead on 3×3 to 6×6 products is larger
+//! than the work (measured in `benches/identification.rs`).
 
 use nalgebra::{Matrix3, Matrix4, Matrix6, SMatrix};
 use thiserror::Error;
@@ -182,7 +190,7 @@ pub struct Channel<const N: usize, const K: usize> {
 
 /// The constants of one channel's right-hand side.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct ChannelConstants<const K: usize> {
+pub(crate) struct ChannelConstants<const K: usize> {
     /// `W = KKᵀ` (this channel's block).
     w: SMatrix<f64, K, K>,
     /// `γ⁻² Q` for a constant `Q` (zero for the paper's).
@@ -258,8 +266,11 @@ impl<const N: usize, const K: usize> Channel<N, K> {
 }
 
 /// `(Π, P, S)` whole, or split into independent channels.
+// The variants differ in size (the 6×4 whole is the largest): kept inline, on the
+// stack, because boxing would allocate.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Blocks {
+pub(crate) enum Blocks {
     /// As `Decoupled`, with the rotation split further into three scalar channels
     /// (diagonal `M`, and diagonal rotational blocks of `P₀`, `Q₀`, `KKᵀ`, `Q`).
     Axes {
@@ -400,6 +411,16 @@ impl StructuredRiccati {
             Blocks::Coupled(whole, ChannelConstants { w: params.kkt, scaled_q, ptp, exact_s })
         };
         Ok(StructuredRiccati { params, initial, state: initial, time: 0.0 })
+    }
+
+    /// The state and time, to [`restore`](Self::restore) after a failed estimator step.
+    pub(crate) fn save(&self) -> (Blocks, f64) {
+        (self.state, self.time)
+    }
+
+    /// Undo steps back to a [`save`](Self::save)d point.
+    pub(crate) fn restore(&mut self, saved: (Blocks, f64)) {
+        (self.state, self.time) = saved;
     }
 
     /// Back to `Σ(0)` and `t = 0`.
