@@ -92,14 +92,19 @@ fn paper_case2_no_ftc_writes_all_files() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// With `[ftc] enabled = true` and no `--no-ftc`, the command refuses (exit 2) and says
-/// that only --no-ftc runs exist.
+/// With `[ftc] enabled = true` and no `--no-ftc`, the fault-tolerant loop runs: case 1
+/// completes (exit 0) and the summary names rotor 1 and a detection time after the fault.
 #[test]
-fn ftc_enabled_without_an_implementation_is_refused() {
-    let out = bin().args(["simulate", "paper-case1"]).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("ftc.enabled") && stderr.contains("only --no-ftc runs exist"), "{stderr}");
+fn ftc_enabled_runs_the_fault_tolerant_loop() {
+    let dir = std::env::temp_dir().join(format!("rotor-ftc-sim-ftc-{}", std::process::id()));
+    let out = bin().args(["simulate", "paper-case1", "--out"]).arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["ftc"], true);
+    assert_eq!(s["isolated_rotor"], 1);
+    assert!(s["detection_time_s"].as_f64().unwrap() > 10.0);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 const GOOD: &str =

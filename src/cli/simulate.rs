@@ -13,10 +13,10 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use super::{CliError, CliResult};
+use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::output;
 use rotor_ftc::simulation::record::{self, RecordOptions, Summary};
 use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance};
-use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::scenario::Scenario;
 
 /// Arguments of `rotor-ftc simulate`.
