@@ -210,16 +210,25 @@ impl VectorDelay {
     /// Push `x` (length `width`) and return the vector from `delay` pushes ago.
     pub fn push(&mut self, x: &[f64]) -> &[f64] {
         let w = self.width;
+        if self.slots == 1 {
+            self.buffer.copy_from_slice(x);
+            return &self.buffer;
+        }
         if !self.filled {
             for slot in self.buffer.chunks_exact_mut(w) {
                 slot.copy_from_slice(x);
             }
             self.filled = true;
         }
-        self.buffer[self.head * w..(self.head + 1) * w].copy_from_slice(x);
+        let at = self.head * w;
+        self.buffer[at..at + w].copy_from_slice(x);
         // The oldest entry sits just after the head.
-        self.head = (self.head + 1) % self.slots;
-        &self.buffer[self.head * w..(self.head + 1) * w]
+        self.head += 1;
+        if self.head == self.slots {
+            self.head = 0;
+        }
+        let at = self.head * w;
+        &self.buffer[at..at + w]
     }
 }
 
@@ -574,5 +583,75 @@ impl FaultTolerance for FaultTolerantLoop {
 
     fn detection_time(&self) -> Option<f64> {
         self.monitor.declarations().first().map(|d| d.time)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_delay_line_returns_what_was_pushed_delay_steps_ago() {
+        let mut d = VectorDelay::new(2, 3);
+        let out: Vec<f64> = (1..=8).map(|k| d.push(&[k as f64, -(k as f64)])[0]).collect();
+        assert_eq!(out, vec![1.0, 1.0, 1.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
+        let mut none = VectorDelay::new(1, 0);
+        assert_eq!(none.push(&[7.0]), &[7.0]);
+        assert_eq!(none.push(&[8.0]), &[8.0]);
+        assert_eq!(d.delay(), 3);
+    }
+
+    #[test]
+    fn bad_settings_are_refused() {
+        let model = crate::airframe::presets::paper_hexarotor().scaled(0.8);
+        let timing = Timing {
+            step: 1e-3,
+            delays: Delays { angular_velocity: 0.02, attitude: 0.02, velocity: 0.1, position: 0.1 },
+            motor_two_zeta: 1.414,
+            motor_natural_frequency: 30.0,
+        };
+        let mut s = LoopSettings::tuned(5.0);
+        s.settle_time = -1.0;
+        assert!(matches!(
+            FaultTolerantLoop::new(&model, timing, s),
+            Err(FtcError::Setting { name: "settle_time", .. })
+        ));
+        let mut s = LoopSettings::tuned(f64::NAN);
+        s.identifier_lag = (0.1, 0.2);
+        assert!(matches!(FaultTolerantLoop::new(&model, timing, s), Err(FtcError::Setting { name: "start_time", .. })));
+        let s = LoopSettings { identifier_lag: (1.0, 0.5), ..LoopSettings::tuned(5.0) };
+        assert!(matches!(
+            FaultTolerantLoop::new(&model, timing, s),
+            Err(FtcError::Setting { name: "identifier_lag", .. })
+        ));
+        let t = Timing { step: 0.0, ..timing };
+        assert!(matches!(
+            FaultTolerantLoop::new(&model, t, LoopSettings::tuned(5.0)),
+            Err(FtcError::Setting { name: "step", .. })
+        ));
+        assert!(FaultTolerantLoop::new(&model, timing, LoopSettings::tuned(5.0)).is_ok());
+    }
+
+    #[test]
+    fn a_non_finite_measurement_stops_the_loop_without_panicking() {
+        let model = crate::airframe::presets::paper_hexarotor().scaled(0.8);
+        let timing = Timing { step: 1e-3, delays: Delays::PAPER, motor_two_zeta: 1.414, motor_natural_frequency: 30.0 };
+        let mut fl = FaultTolerantLoop::new(&model, timing, LoopSettings::tuned(0.0)).unwrap();
+        let hover = vec![1.5e5; 6];
+        let mut m = Measurement {
+            time: 0.0,
+            angular_velocity: Vector3::zeros(),
+            attitude: Matrix3::identity(),
+            velocity: Vector3::zeros(),
+            position: Vector3::zeros(),
+        };
+        assert!(fl.update(0.0, &m, &hover).is_none());
+        m.velocity.x = f64::NAN;
+        assert!(fl.update(0.001, &m, &hover).is_none());
+        assert!(matches!(fl.failure(), Some(LoopFailure::Identification { .. })));
+        // Later samples are ignored, not acted on.
+        m.velocity.x = 0.0;
+        assert!(fl.update(0.002, &m, &hover).is_none());
+        assert!(fl.declarations().is_empty());
     }
 }
