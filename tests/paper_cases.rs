@@ -90,3 +90,29 @@ fn a_second_fault_after_the_first_is_isolated_too() {
     assert!((mean1 - 0.4).abs() <= 0.05, "rotor 1 running factor {mean1} vs 0.4");
     assert!(m.declarations.iter().all(|d| d.0 == 1 || d.0 == 5), "{m:?}");
 }
+
+/// The report's explanation of case 1's latency: rotor 4's torque column is exactly the
+/// negative of rotor 1's, so only the thrust row separates the two hypotheses.
+#[test]
+fn hexarotor_rotor_4_torque_column_is_minus_rotor_1s() {
+    let a = rotor_ftc::airframe::presets::paper_hexarotor().allocation_matrix();
+    let (c1, c4) = (a.column(0), a.column(3));
+    for r in 0..3 {
+        assert!((c1[r] + c4[r]).abs() <= 1e-12 * c1[r].abs().max(1e-6), "row {r}: {} vs {}", c1[r], c4[r]);
+    }
+    assert!((c1[3] - c4[3]).abs() <= 1e-12 * c1[3].abs(), "same thrust");
+}
+
+/// The oracle (exact reconstruction at the fault instant) keeps case 1 within 1 m: the
+/// loop's larger deviation is the cost of its detection latency, not of the fault.
+#[test]
+fn an_exact_reconstruction_at_the_fault_keeps_case_1_within_a_metre() {
+    use rotor_ftc::ftc::paper::OracleReconstruction;
+    use rotor_ftc::simulation::record::{self, RecordOptions};
+    let s = Scenario::load("paper-case1").unwrap();
+    let mut sim = s.build(OracleReconstruction::for_scenario(&s)).unwrap();
+    let options = RecordOptions { duration: s.duration, output_rate: 100.0, flight_log: false, alpha_window: 5.0 };
+    let rec = record::run(&mut sim, &options, ("oracle", true, 1), &mut |_| {}).unwrap();
+    assert!(!rec.summary.diverged);
+    assert!(rec.summary.max_pos_err_after_fault_m.unwrap() < 1.0, "{:?}", rec.summary);
+}

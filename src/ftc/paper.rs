@@ -25,12 +25,14 @@ use serde::Serialize;
 use thiserror::Error;
 
 use super::fault_loop::{FaultTolerantLoop, FtcError};
+use crate::allocation::AllocationMatrix;
 use crate::isolation::monitor::Declaration;
 use crate::simulation::output::{self, OutputError};
 use crate::simulation::plots::{self, PlotError, Series};
 use crate::simulation::record::{self, Record, RecordOptions};
-use crate::simulation::runner::{NoFaultTolerance, SimulationError};
+use crate::simulation::runner::{AllocationUpdate, FaultTolerance, NoFaultTolerance, SimulationError};
 use crate::simulation::scenario::{Scenario, ScenarioError};
+use crate::simulation::sensors::Measurement;
 
 /// Window at the end of a run for the `α̂` statistics and the final error, s.
 pub const FINAL_WINDOW_S: f64 = 5.0;
@@ -81,6 +83,8 @@ pub struct PaperCase {
     pub baseline_stable_claim: bool,
     /// Where the paper states it.
     pub reference: &'static str,
+    /// Why the first declaration has to wait (for the report).
+    pub latency_reason: &'static str,
 }
 
 /// Case 1 (§4.1) and case 2 (§4.2).
@@ -91,6 +95,8 @@ pub const CASES: [PaperCase; 2] = [
         title: "Case 1: hexarotor, minimum snap, rotor 1 → α = 0.3 at 10 s (§4.1, Figures 3–6)",
         baseline_stable_claim: false,
         reference: "§4.1: \"the vehicle cannot be stabilized when the fault occurs in the case no fault-tolerant control scheme is used\"",
+        latency_reason: "rotor 4, diametrically opposite rotor 1 and spinning the other way, has a torque column exactly the negative of \
+                         rotor 1's, so only the thrust component of the deficit tells \"rotor 1 lost effect\" from \"rotor 4 gained it\"",
     },
     PaperCase {
         key: "case2",
@@ -98,8 +104,51 @@ pub const CASES: [PaperCase; 2] = [
         title: "Case 2: X8 octorotor (corrected eq. 36), circle, rotor 1 → α = 0.4 at 14 s (§4.2, Figures 7–11)",
         baseline_stable_claim: true,
         reference: "§4.2: \"the baseline controller itself can stabilize the vehicle when the fault occurs\"",
+        latency_reason: "the hypotheses separate with a confidence above the threshold only once the thrust component of the \
+                         deficit has come through",
     },
 ];
+
+/// A reference hook that knows the injected faults: at each fault time it installs the
+/// exact reconstruction `A_model Λ` (eq. 34 with the true factors). Not a fault-tolerant
+/// scheme (it reads the fault schedule), but the best any isolator could do: the report
+/// uses it to separate the cost of detection latency from that of the fault itself.
+#[derive(Debug, Clone)]
+pub struct OracleReconstruction {
+    schedule: Vec<(f64, AllocationMatrix)>,
+    next: usize,
+}
+
+impl OracleReconstruction {
+    /// The oracle for `scenario`'s faults, on its model allocation.
+    pub fn for_scenario(scenario: &Scenario) -> Self {
+        let model = scenario.model_airframe().allocation_matrix();
+        let n = model.rotor_count();
+        let mut factors = vec![1.0; n];
+        let mut faults = scenario.faults.clone();
+        faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+        let schedule = faults
+            .iter()
+            .filter(|f| f.rotor < n)
+            .map(|f| {
+                factors[f.rotor] = f.alpha;
+                (f.time, model.with_fault_factors(&factors))
+            })
+            .collect();
+        OracleReconstruction { schedule, next: 0 }
+    }
+}
+
+impl FaultTolerance for OracleReconstruction {
+    fn update(&mut self, t: f64, _measured: &Measurement, _commanded: &[f64]) -> Option<AllocationUpdate> {
+        let (time, a) = self.schedule.get(self.next)?;
+        if t >= *time {
+            self.next += 1;
+            return Some(AllocationUpdate { allocation: a.clone() });
+        }
+        None
+    }
+}
 
 /// One recorded run.
 #[derive(Debug, Clone)]
@@ -325,6 +374,9 @@ pub struct CaseReport {
     /// The same case without its fault, with the loop: declarations (false alarms) and
     /// the longest spurious evidence run, s (a declaration needs the hold time).
     pub fault_free: Option<(usize, f64)>,
+    /// With [`OracleReconstruction`] (exact `Â` at the fault instant): RMSE and maximum
+    /// deviation after the fault, m — the floor that detection latency is measured against.
+    pub oracle_after_fault_m: Option<(f64, f64)>,
 }
 
 fn f3(x: Option<f64>) -> String {
@@ -506,9 +558,15 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
     }
     if speed_ok == Some(false) {
         disagreements.push(format!(
-            "Figure 11's claim does not hold here: the largest healthy-rotor speed change is {} rad/s with the loop and {} rad/s without.",
+            "Figure 11's claim does not hold here: the largest healthy-rotor speed change is {} rad/s with the loop and {} rad/s \
+             without (faulty rotor: {} and {} rad/s). The reconstructed allocation Â⁺ = (A Λ̂)⁺ is minimum-norm in W̄, so the \
+             weakened rotor, whose W̄ buys α times less wrench, is given a smaller share and the healthy rotors take up the rest; \
+             the baseline instead raises the faulty rotor's speed through its attitude feedback, leaving the others closer to \
+             where they were. See the rotor-speed figures.",
             f3(with.healthy_speed_change_rad_s),
-            f3(without.healthy_speed_change_rad_s)
+            f3(without.healthy_speed_change_rad_s),
+            f3(with.faulty_speed_change_rad_s),
+            f3(without.faulty_speed_change_rad_s)
         ));
     }
     CaseReport {
@@ -521,6 +579,7 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
         claims,
         disagreements,
         fault_free: None,
+        oracle_after_fault_m: None,
     }
 }
 
@@ -574,6 +633,31 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
             .collect()
     });
     let fault_free = fault_free.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let oracle: Vec<Result<RunMetrics, PaperError>> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|s| {
+                let mut sim = s.build(OracleReconstruction::for_scenario(s))?;
+                let options = RecordOptions {
+                    duration: s.duration,
+                    output_rate: s.output_rate,
+                    flight_log: false,
+                    alpha_window: FINAL_WINDOW_S,
+                };
+                let record = record::run(&mut sim, &options, (s.name.as_str(), true, s.seed), &mut |_| {})?;
+                let run = CaseRun {
+                    ftc: true,
+                    record,
+                    declarations: Vec::new(),
+                    longest_evidence_s: None,
+                    sample_alpha: Vec::new(),
+                    loop_failure: None,
+                };
+                Ok(metrics(s, &run))
+            })
+            .collect()
+    });
+    let oracle = oracle.into_iter().collect::<Result<Vec<_>, _>>()?;
     let runs: Vec<Result<CaseRun, PaperError>> = pool.install(|| {
         jobs.par_iter()
             .map(|&(c, slot, ftc)| {
@@ -600,6 +684,8 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
         let mut report = case_report(case, &scenarios[c], mw, mo);
         let free = &fault_free[c];
         report.fault_free = Some((free.declarations.len(), free.longest_evidence_s.unwrap_or(0.0)));
+        let o = &oracle[c];
+        report.oracle_after_fault_m = o.rmse_after_fault_m.zip(o.max_deviation_after_fault_m);
         cases.push(report);
     }
     cases.reverse();
@@ -674,6 +760,17 @@ pub fn markdown(report: &PaperReport) -> String {
             s.push_str(&format!(
                 "The same flight without its fault, with the loop: {count} declarations; longest run of \
                  spurious evidence {longest:.3} s against the hold time of 0.3 s.\n\n"
+            ));
+        }
+        if let (Some((rmse, max)), Some(latency)) = (c.oracle_after_fault_m, c.with_ftc.detection_latency_s) {
+            s.push_str(&format!(
+                "For scale: the exact reconstruction Â = A_model Λ installed at the fault instant (an oracle that reads the \
+                 fault schedule) gives an RMSE after the fault of {rmse:.3} m and a maximum deviation of {max:.3} m; the loop, \
+                 which has to wait {latency:.3} s for its first declaration, gives {} m and {} m. The wait: {}, and the \
+                 identifier's thrust channel responds with a time constant of about 0.87 s (0.24 s for torque).\n\n",
+                f3(c.with_ftc.rmse_after_fault_m),
+                f3(c.with_ftc.max_deviation_after_fault_m),
+                case.map_or("", |k| k.latency_reason)
             ));
         }
         if c.disagreements.is_empty() {
