@@ -612,6 +612,8 @@ pub struct Progress {
 /// comparison figures, `report.md` and `report.json`. `progress` is updated as they go.
 pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(PaperReport, Vec<PathBuf>), PaperError> {
     use rayon::prelude::*;
+    std::fs::create_dir_all(out)
+        .map_err(|e| PaperError::Write { path: out.display().to_string(), message: e.to_string() })?;
     let mut scenarios = Vec::new();
     for case in &CASES {
         scenarios.push(Scenario::load(case.scenario)?);
