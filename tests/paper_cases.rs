@@ -83,7 +83,7 @@ fn a_second_fault_after_the_first_is_isolated_too() {
     let m = run("paper-case2", 1, true, |s| s.faults.push(Fault { rotor: 4, alpha: 0.5, time: 24.0 }));
     assert!(!m.diverged && m.back_on_path, "{m:?}");
     assert_eq!(m.declarations.first().map(|d| d.0), Some(1));
-    let last5 = m.declarations.iter().filter(|d| d.0 == 5).last().expect("rotor 5 declared");
+    let last5 = m.declarations.iter().rfind(|d| d.0 == 5).expect("rotor 5 declared");
     assert!(last5.1 > 24.0, "{m:?}");
     assert!((last5.3 - 0.5).abs() <= 0.05, "rotor 5 factor {} vs 0.5: {m:?}", last5.3);
     let (mean1, _) = m.alpha_hat_running.unwrap();

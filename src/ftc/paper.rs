@@ -166,6 +166,8 @@ pub struct CaseRun {
     pub sample_alpha: Vec<Option<(f64, f64, u64)>>,
     /// Why the loop stopped deciding, if it did.
     pub loop_failure: Option<String>,
+    /// The factors of the controller's allocation at the end (with the loop).
+    pub installed_factors: Vec<f64>,
 }
 
 /// Run `scenario` with (`ftc`) or without the loop; `progress(t)` gets the simulated time.
@@ -191,6 +193,7 @@ pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64
             longest_evidence_s: Some(fl.longest_evidence_run()),
             sample_alpha: (0..n).map(|k| fl.statistics().mean_sd(k)).collect(),
             loop_failure: fl.failure().map(|f| f.to_string()),
+            installed_factors: fl.installed_factors().to_vec(),
         })
     } else {
         let mut sim = scenario.build(NoFaultTolerance)?;
@@ -202,6 +205,7 @@ pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64
             longest_evidence_s: None,
             sample_alpha: Vec::new(),
             loop_failure: None,
+            installed_factors: Vec::new(),
         })
     }
 }
@@ -215,6 +219,8 @@ pub struct RunMetrics {
     pub isolated_rotor: Option<usize>,
     /// Every declaration: (rotor, time s, relative α̂, cumulative factor).
     pub declarations: Vec<(usize, f64, f64, f64)>,
+    /// The faulty rotor's factor in the controller's allocation at the end.
+    pub installed_factor: Option<f64>,
     /// First declaration − fault time, s.
     pub detection_latency_s: Option<f64>,
     /// Declarations before the fault (false alarms).
@@ -316,6 +322,7 @@ pub fn metrics(scenario: &Scenario, run: &CaseRun) -> RunMetrics {
         ftc: run.ftc,
         isolated_rotor: run.declarations.first().map(|d| d.rotor + 1),
         declarations: run.declarations.iter().map(|d| (d.rotor + 1, d.time, d.alpha, d.factor)).collect(),
+        installed_factor: faulty.and_then(|k| run.installed_factors.get(k).copied()),
         detection_latency_s: run.declarations.first().filter(|_| fault.is_some()).map(|d| d.time - t_f),
         false_alarms_before_fault: run.declarations.iter().filter(|d| d.time < t_f).count(),
         alpha_hat_running,
@@ -429,6 +436,13 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
         with_ftc: pm(with.alpha_hat_samples),
         without_ftc: "—".into(),
         agrees: None,
+    });
+    claims.push(Claim {
+        quantity: "faulty rotor's factor in the controller's allocation Â at the end".into(),
+        paper: f3(truth),
+        with_ftc: f3(with.installed_factor),
+        without_ftc: "1 (never changed)".into(),
+        agrees: with.installed_factor.zip(truth).map(|(f, a)| (f - a).abs() <= 0.05),
     });
     claims.push(Claim {
         quantity: "detection latency (s)".into(),
@@ -654,6 +668,7 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
                     longest_evidence_s: None,
                     sample_alpha: Vec::new(),
                     loop_failure: None,
+                    installed_factors: Vec::new(),
                 };
                 Ok(metrics(s, &run))
             })
