@@ -45,7 +45,10 @@ fn every_test_named_in_the_proofs_index_exists() {
         assert!(!tests.is_empty(), "{file}: the index names no test");
         for t in tests {
             let needle = format!("fn {t}(");
-            assert!(sources.iter().any(|s| s.contains(&needle)), "{file}: test `{t}` named in proofs/README.md does not exist");
+            assert!(
+                sources.iter().any(|s| s.contains(&needle)),
+                "{file}: test `{t}` named in proofs/README.md does not exist"
+            );
         }
     }
 }

@@ -267,6 +267,24 @@ pub struct Isolation {
 }
 
 impl Isolation {
+    /// Buffers for `n` rotors, before any call: `Healthy`, residuals 0, factors 1.
+    pub(crate) fn empty(n: usize) -> Isolation {
+        Isolation {
+            outcome: Outcome::Healthy,
+            best: 0,
+            runner_up: 0,
+            residuals: vec![0.0; n],
+            alphas: vec![1.0; n],
+            effect: vec![0.0; n],
+            factors: vec![1.0; n],
+            confidence: 0.0,
+            deficit_norm: 0.0,
+            deficit: vec![0.0; n],
+        }
+    }
+}
+
+impl Isolation {
     /// The isolated rotor and `α̂` when the outcome is [`Outcome::Isolated`].
     pub fn isolated(&self) -> Option<(usize, f64)> {
         match self.outcome {
@@ -385,19 +403,7 @@ impl Isolator {
 
     /// Output buffers sized for this isolator, to pass to [`Isolator::isolate`].
     pub fn new_result(&self) -> Isolation {
-        let n = self.rotor_count();
-        Isolation {
-            outcome: Outcome::Healthy,
-            best: 0,
-            runner_up: 0,
-            residuals: vec![0.0; n],
-            alphas: vec![1.0; n],
-            effect: vec![0.0; n],
-            factors: vec![1.0; n],
-            confidence: 0.0,
-            deficit_norm: 0.0,
-            deficit: vec![0.0; n],
-        }
+        Isolation::empty(self.rotor_count())
     }
 
     /// Algorithm 1 (eqs. 16, 29–33) in closed form: `commanded` is `W̄` (after

@@ -190,7 +190,7 @@ impl FaultMonitor {
         };
         let result = match &isolator {
             Some(iso) => iso.new_result(),
-            None => empty_result(n),
+            None => Isolation::empty(n),
         };
         Ok(FaultMonitor {
             config,
@@ -337,20 +337,5 @@ impl FaultMonitor {
     /// Why no (further) fault can be isolated, when that is so (Remark 5).
     pub fn unavailable(&self) -> Option<&str> {
         self.unavailable.as_deref()
-    }
-}
-
-fn empty_result(n: usize) -> Isolation {
-    Isolation {
-        outcome: Outcome::Healthy,
-        best: 0,
-        runner_up: 0,
-        residuals: vec![0.0; n],
-        alphas: vec![1.0; n],
-        effect: vec![0.0; n],
-        factors: vec![1.0; n],
-        confidence: 0.0,
-        deficit_norm: 0.0,
-        deficit: vec![0.0; n],
     }
 }
