@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, identify, isolate, CliResult};
+use rotor_ftc_cli::{check, identify, isolate, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -27,6 +27,9 @@ enum Command {
     /// Identify thrust and torque from a flight log (H∞ identifier, §3.1) and, when the
     /// log has commanded speeds, declare faults; exit 0, 2 bad input.
     Identify(identify::IdentifyArgs),
+    /// Run a scenario in closed loop (plant, motors, sensors, controller) and write the
+    /// time series, flight log, summary and plots; exit 1 if the vehicle diverged.
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +38,7 @@ fn main() -> ExitCode {
         Command::Check(a) => check::run(a),
         Command::Isolate(a) => isolate::run(a),
         Command::Identify(a) => identify::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(code) => code,
