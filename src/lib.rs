@@ -18,6 +18,9 @@
 //! SI units, actuator effect `W_i` = squared rotor speed (rad²/s²).
 #![warn(missing_docs)]
 
+/// Standard gravity `g` of eq. (1), m/s², along world `+z` (which points down).
+pub const GRAVITY: f64 = 9.80665;
+
 pub mod airframe;
 pub mod allocation;
 pub mod geometry;

@@ -18,8 +18,7 @@ use thiserror::Error;
 use crate::airframe::Airframe;
 use crate::geometry::hat;
 
-/// Standard gravity `g`, m/s² (eq. 1, along world `+z`, which points down).
-pub const GRAVITY: f64 = 9.80665;
+pub use crate::GRAVITY;
 
 /// Why the identification model could not be built.
 #[derive(Debug, Error, Clone, PartialEq)]

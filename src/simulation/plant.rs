@@ -29,8 +29,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::geometry::exp_so3;
 
-/// Standard gravity, m/s² (`g` of eq. 1).
-pub const GRAVITY: f64 = 9.80665;
+pub use crate::GRAVITY;
 
 /// The rigid body's true parameters: mass `m` (kg) and inertia `M` (kg·m², body frame).
 #[derive(Debug, Clone, PartialEq)]
