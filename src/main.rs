@@ -24,12 +24,12 @@ enum Command {
     /// Isolate a faulty rotor from the commanded effect and the identified wrench
     /// (Algorithm 1); exit 0 with the outcome, 2 bad input.
     Isolate(isolate::IsolateArgs),
-    /// Run a scenario in closed loop (plant, motors, sensors, controller) and write the
-    /// time series, flight log, summary and plots; exit 1 if the vehicle diverged.
-    Simulate(simulate::SimulateArgs),
     /// Identify thrust and torque from a flight log (H∞ identifier, §3.1) and, when the
     /// log has commanded speeds, declare faults; exit 0, 2 bad input.
     Identify(identify::IdentifyArgs),
+    /// Run a scenario in closed loop (plant, motors, sensors, controller) and write the
+    /// time series, flight log, summary and plots; exit 1 if the vehicle diverged.
+    Simulate(simulate::SimulateArgs),
     /// Reproduce the paper's two cases with and without the fault-tolerant loop and
     /// write `report.md`, `report.json` and every run's outputs (default `out/paper`).
     Paper(paper::PaperArgs),
@@ -40,8 +40,8 @@ fn main() -> ExitCode {
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Isolate(a) => isolate::run(a),
-        Command::Simulate(a) => simulate::run(a),
         Command::Identify(a) => identify::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
     };
     match result {
