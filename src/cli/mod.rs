@@ -23,3 +23,24 @@ impl<E: std::error::Error> From<E> for CliError {
 
 /// What a subcommand returns: its exit status, or a bad-input error.
 pub type CliResult = Result<ExitCode, CliError>;
+
+/// Show a progress line on stderr: rewritten in place on a terminal, one line per
+/// call otherwise (so a CI log stays readable). Call [`end_progress`] after the last.
+pub fn progress(line: &str) {
+    use std::io::{IsTerminal, Write};
+    let mut err = std::io::stderr();
+    if err.is_terminal() {
+        let _ = write!(err, "\r{line}");
+        let _ = err.flush();
+    } else {
+        let _ = writeln!(err, "{line}");
+    }
+}
+
+/// Finish the progress line started by [`progress`] (a newline on a terminal).
+pub fn end_progress() {
+    use std::io::IsTerminal;
+    if std::io::stderr().is_terminal() {
+        eprintln!();
+    }
+}

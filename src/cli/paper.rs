@@ -2,7 +2,6 @@
 //! fault-tolerant loop, on two threads; each run's outputs in a subfolder, then
 //! `report.md` (figures and the claims tables) and `report.json`.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::Ordering;
@@ -35,15 +34,14 @@ pub fn run(args: &PaperArgs) -> CliResult {
                     .zip(&progress.millis)
                     .map(|(l, m)| format!("{l} {:5.1} s", m.load(Ordering::Relaxed) as f64 / 1000.0))
                     .collect();
-                eprint!("\rpaper: {}", parts.join(" | "));
-                let _ = std::io::stderr().flush();
+                super::progress(&format!("paper: {}", parts.join(" | ")));
             }
         });
         let r = paper::run_all(&args.out, 2, &progress);
         done.store(true, Ordering::Relaxed);
         r
     });
-    eprintln!();
+    super::end_progress();
     let (report, written) = result?;
     for c in &report.cases {
         let w = &c.with_ftc;

@@ -70,12 +70,11 @@ pub fn run_scenario<F: FaultTolerance>(
             return;
         }
         last_print = Some(now);
-        eprint!("\rsimulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration);
-        let _ = std::io::stderr().flush();
+        super::progress(&format!("simulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration));
     };
     let record = record::run(&mut sim, &options, (&scenario.name, ftc_on, scenario.seed), &mut progress)?;
     if last_print.is_some() {
-        eprintln!();
+        super::end_progress();
     }
     let written = output::write_record(out, &record)?;
     let written_plots = output::write_plots(out, &record, scenario)?;
