@@ -42,30 +42,9 @@ use super::sensors::Measurement;
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::geometry::vee;
 
-/// What the controller tracks at one instant: the reference and its derivatives up to
-/// snap (world frame, z down) and the yaw angle.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Target {
-    /// `p_d`, m.
-    pub position: Vector3<f64>,
-    /// `v_d`, m/s.
-    pub velocity: Vector3<f64>,
-    /// `a_d`, m/s².
-    pub acceleration: Vector3<f64>,
-    /// Jerk, m/s³.
-    pub jerk: Vector3<f64>,
-    /// Snap, m/s⁴.
-    pub snap: Vector3<f64>,
-    /// Yaw `ψ_d`, rad.
-    pub yaw: f64,
-}
-
-impl Target {
-    /// Hold `position` with yaw `yaw` (all derivatives zero).
-    pub fn hover(position: Vector3<f64>, yaw: f64) -> Self {
-        Target { position, yaw, ..Target::default() }
-    }
-}
+/// What the controller tracks at one instant: the trajectory's reference point
+/// (position and its derivatives up to snap, world frame z down, and yaw).
+pub type Target = super::trajectory::ReferencePoint;
 
 /// Gains, as multiples of the model's mass and inertia (NOTES §4 starting point:
 /// 4, 3, 36, 9.6 and a 0.5 g acceleration cap).
@@ -343,19 +322,7 @@ mod tests {
     #[test]
     fn analytic_feedforward_matches_differences_of_the_construction() {
         let path = crate::simulation::trajectory::paper_case1();
-        let mut targets: Vec<Target> = (0..108)
-            .map(|k| {
-                let r = path.sample(k as f64 * 0.37);
-                Target {
-                    position: r.position,
-                    velocity: r.velocity,
-                    acceleration: r.acceleration,
-                    jerk: r.jerk,
-                    snap: r.snap,
-                    yaw: 0.3,
-                }
-            })
-            .collect();
+        let mut targets: Vec<Target> = (0..108).map(|k| Target { yaw: 0.3, ..path.sample(k as f64 * 0.37) }).collect();
         targets.push(Target {
             acceleration: Vector3::new(3.0, -2.0, 1.0),
             jerk: Vector3::new(1.5, 2.0, -1.0),
@@ -499,7 +466,7 @@ mod tests {
     fn outer_loop_is_bounded_and_thrust_has_a_floor() {
         let mut c = hexarotor_controller();
         let g = Gains::NOTES;
-        let target = Target::hover(Vector3::zeros(), 0.0);
+        let target = Target::at_rest(Vector3::zeros(), 0.0);
         for (dp, dv, att) in [
             (Vector3::new(100.0, 0.0, 0.0), Vector3::zeros(), Vector3::zeros()),
             (Vector3::new(-30.0, 40.0, 80.0), Vector3::new(10.0, -20.0, 5.0), Vector3::new(0.5, 0.0, 0.0)),

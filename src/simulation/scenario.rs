@@ -295,15 +295,7 @@ pub struct Scenario {
 
 impl Reference for Trajectory {
     fn target(&self, t: f64) -> Target {
-        let r = self.sample(t);
-        Target {
-            position: r.position,
-            velocity: r.velocity,
-            acceleration: r.acceleration,
-            jerk: r.jerk,
-            snap: r.snap,
-            yaw: r.yaw,
-        }
+        self.sample(t)
     }
 }
 

@@ -45,7 +45,7 @@ pub type SegmentCoefficients = [[f64; COEFFICIENTS_PER_SEGMENT]; 3];
 /// The desired flat output at one time: what the geometric controller tracks.
 ///
 /// World frame (z down), SI units: m, m/s, m/s², m/s³, m/s⁴, rad.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReferencePoint {
     /// Desired position `x_d` (m).
     pub position: Vector3<f64>,
