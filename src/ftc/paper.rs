@@ -170,6 +170,21 @@ pub struct CaseRun {
     pub installed_factors: Vec<f64>,
 }
 
+impl CaseRun {
+    /// A run whose hook kept no loop data (the baseline, or the oracle hook).
+    fn without_loop_data(ftc: bool, record: Record) -> CaseRun {
+        CaseRun {
+            ftc,
+            record,
+            declarations: Vec::new(),
+            longest_evidence_s: None,
+            sample_alpha: Vec::new(),
+            loop_failure: None,
+            installed_factors: Vec::new(),
+        }
+    }
+}
+
 /// Run `scenario` with (`ftc`) or without the loop; `progress(t)` gets the simulated time.
 pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64)) -> Result<CaseRun, PaperError> {
     let options = RecordOptions {
@@ -198,15 +213,7 @@ pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64
     } else {
         let mut sim = scenario.build(NoFaultTolerance)?;
         let record = record::run(&mut sim, &options, labels, progress)?;
-        Ok(CaseRun {
-            ftc,
-            record,
-            declarations: Vec::new(),
-            longest_evidence_s: None,
-            sample_alpha: Vec::new(),
-            loop_failure: None,
-            installed_factors: Vec::new(),
-        })
+        Ok(CaseRun::without_loop_data(ftc, record))
     }
 }
 
@@ -661,15 +668,7 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
                     alpha_window: FINAL_WINDOW_S,
                 };
                 let record = record::run(&mut sim, &options, (s.name.as_str(), true, s.seed), &mut |_| {})?;
-                let run = CaseRun {
-                    ftc: true,
-                    record,
-                    declarations: Vec::new(),
-                    longest_evidence_s: None,
-                    sample_alpha: Vec::new(),
-                    loop_failure: None,
-                    installed_factors: Vec::new(),
-                };
+                let run = CaseRun::without_loop_data(true, record);
                 Ok(metrics(s, &run))
             })
             .collect()

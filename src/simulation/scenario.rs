@@ -135,9 +135,9 @@ struct ScenarioFile {
     #[serde(default)]
     initial: InitialFile,
     #[serde(default)]
-    noise: NoiseFile,
+    noise: ChannelsFile,
     #[serde(default)]
-    delays: DelaysFile,
+    delays: ChannelsFile,
     #[serde(default)]
     mismatch: MismatchFile,
     #[serde(default)]
@@ -178,18 +178,11 @@ struct InitialFile {
     angular_velocity: Option<V3>,
 }
 
+/// One value per sensor channel: the `[noise]` (standard deviations) and `[delays]`
+/// (seconds) tables.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct NoiseFile {
-    angular_velocity: Option<f64>,
-    attitude: Option<f64>,
-    velocity: Option<f64>,
-    position: Option<f64>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DelaysFile {
+struct ChannelsFile {
     angular_velocity: Option<f64>,
     attitude: Option<f64>,
     velocity: Option<f64>,
