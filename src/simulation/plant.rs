@@ -31,40 +31,9 @@ use crate::geometry::exp_so3;
 
 pub use crate::GRAVITY;
 
-/// The rigid body's true parameters: mass `m` (kg) and inertia `M` (kg·m², body frame).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RigidBody {
-    mass: f64,
-    inertia: Matrix3<f64>,
-    inertia_inverse: Matrix3<f64>,
-}
-
-impl RigidBody {
-    /// A body of mass `m > 0` and symmetric positive definite inertia `M`, or `None` if
-    /// either is not (the airframe validation guarantees both for airframes that have them).
-    pub fn new(mass: f64, inertia: Matrix3<f64>) -> Option<Self> {
-        if !(mass.is_finite() && mass > 0.0) {
-            return None;
-        }
-        let inertia_inverse = inertia.cholesky()?.inverse();
-        Some(RigidBody { mass, inertia, inertia_inverse })
-    }
-
-    /// Mass `m`, kg.
-    pub fn mass(&self) -> f64 {
-        self.mass
-    }
-
-    /// Inertia `M`, kg·m².
-    pub fn inertia(&self) -> &Matrix3<f64> {
-        &self.inertia
-    }
-
-    /// `M⁻¹`.
-    pub fn inertia_inverse(&self) -> &Matrix3<f64> {
-        &self.inertia_inverse
-    }
-}
+/// The rigid body's true parameters: mass `m` (kg), inertia `M` and `M⁻¹` (kg·m², body
+/// frame). The same validated type carries the identifier's model of eqs. (6)–(7).
+pub type RigidBody = crate::identification::RigidBodyModel;
 
 /// The state of eq. (1): position `p` and velocity `v` (world, m and m/s), attitude `R`
 /// (body to world) and angular velocity `ω` (body, rad/s).
@@ -132,7 +101,7 @@ pub struct Disturbance {
 /// `v̇` of eq. (1), from the thrust axis `R e₃` (the only part of `R` it needs).
 #[inline]
 fn linear_acceleration(body: &RigidBody, re3: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
-    Vector3::new(0.0, 0.0, GRAVITY) - re3 * (w.thrust / body.mass) - d.force / body.mass
+    Vector3::new(0.0, 0.0, GRAVITY) - re3 * (w.thrust / body.mass()) - d.force / body.mass()
 }
 
 /// `(sin θ / θ, (1 − cos θ) / θ²)` from `θ²`, by their Taylor series below `θ² = 10⁻²`
@@ -162,7 +131,7 @@ fn thrust_axis(r: &Matrix3<f64>, theta: &Vector3<f64>) -> Vector3<f64> {
 /// `ω̇` of eq. (1).
 #[inline]
 fn angular_acceleration(body: &RigidBody, omega: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
-    body.inertia_inverse * (w.torque - d.torque - omega.cross(&(body.inertia * omega)))
+    body.inertia_inverse() * (w.torque - d.torque - omega.cross(&(body.inertia() * omega)))
 }
 
 /// `dexp⁻¹_{−θ}(ω)` truncated after the second-order term: `θ̇` for `R = R_k exp(θ^)`.
@@ -275,9 +244,9 @@ mod tests {
 
     #[test]
     fn bad_bodies_are_refused() {
-        assert!(RigidBody::new(0.0, Matrix3::identity()).is_none());
-        assert!(RigidBody::new(f64::NAN, Matrix3::identity()).is_none());
-        assert!(RigidBody::new(1.0, -Matrix3::identity()).is_none());
+        assert!(RigidBody::new(0.0, Matrix3::identity()).is_err());
+        assert!(RigidBody::new(f64::NAN, Matrix3::identity()).is_err());
+        assert!(RigidBody::new(1.0, -Matrix3::identity()).is_err());
     }
 
     /// Free fall from rest: p(t) = ½ g t² e3 exactly (RK4 is exact on polynomials of degree ≤ 4).

@@ -523,7 +523,7 @@ impl Scenario {
             (Some(m), Some(j)) => (m, j),
             _ => return Err(self.missing_body()),
         };
-        let body = RigidBody::new(mass, inertia).ok_or_else(|| self.missing_body())?;
+        let body = RigidBody::new(mass, inertia).map_err(|_| self.missing_body())?;
         let model = self.model_airframe();
         let (model_mass, model_inertia) = (mass * self.mismatch, inertia * self.mismatch);
         let min: Vec<f64> = self.airframe.rotors().iter().map(|r| r.min_speed).collect();
