@@ -263,3 +263,50 @@ fn negative_alpha_samples_support_but_do_not_start_a_run() {
     assert_eq!((d.rotor, d.alpha, d.factor), (1, 0.0, 0.0));
     assert_eq!(m.model().factors()[1], 0.0);
 }
+
+/// The input filter (`input_time_constant`): a stream whose samples alternate between
+/// the exact wrench of rotor 2 at α = 0.3 and the healthy wrench never holds a run on
+/// raw samples (every other sample is healthy), while its low-pass settles on the
+/// wrench of α = 0.65 (the wrench is linear in α): rotor 2 is declared, and after 3 s
+/// the running estimate of its factor is 0.65.
+#[test]
+fn the_input_filter_declares_what_alternating_raw_samples_cannot() {
+    let a = presets::paper_hexarotor().allocation_matrix();
+    let w = vec![1.5e5; 6];
+    let mut faulty = w.clone();
+    faulty[1] *= 0.3;
+    let (healthy_wrench, fault_wrench) = (a.wrench(&w), a.wrench(&faulty));
+    let run = |tau: f64| {
+        let config = MonitorConfig { input_time_constant: tau, ..MonitorConfig::default() };
+        let mut m = FaultMonitor::new(&a, config).unwrap();
+        for k in 0..3000 {
+            let wrench = if k % 2 == 0 { fault_wrench } else { healthy_wrench };
+            m.update(k as f64 * DT, &wrench, &w).unwrap();
+        }
+        m
+    };
+    assert!(run(0.0).declarations().is_empty(), "raw alternating samples must not hold a run");
+    let m = run(0.1);
+    assert!(!m.declarations().is_empty(), "the filtered stream is declared");
+    assert!(m.declarations().iter().all(|d| d.rotor == 1));
+    let estimate = m.alpha_estimates()[1];
+    assert!((estimate - 0.65).abs() < 0.01, "running estimate {estimate}");
+}
+
+/// With the input filter on, a non-finite input is refused without poisoning the
+/// filter, and a negative time constant is a configuration error.
+#[test]
+fn the_input_filter_refuses_non_finite_inputs_and_negative_time_constants() {
+    let a = presets::paper_hexarotor().allocation_matrix();
+    let w = vec![1.5e5; 6];
+    let healthy = a.wrench(&w);
+    let mut m = FaultMonitor::new(&a, MonitorConfig { input_time_constant: 0.1, ..MonitorConfig::default() }).unwrap();
+    m.update(0.0, &healthy, &w).unwrap();
+    let mut bad = healthy;
+    bad[3] = f64::NAN;
+    assert!(matches!(m.update(0.001, &bad, &w), Err(MonitorError::Isolation(_))));
+    m.update(0.002, &healthy, &w).unwrap();
+    assert!(m.last_isolation().deficit_norm.is_finite());
+    let e = FaultMonitor::new(&a, MonitorConfig { input_time_constant: -1.0, ..MonitorConfig::default() });
+    assert!(matches!(e, Err(MonitorError::InvalidConfig { name: "input_time_constant", .. })));
+}

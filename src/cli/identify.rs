@@ -131,6 +131,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         alpha_threshold: args.alpha_threshold,
         min_confidence: args.min_confidence,
         hold_time: args.hold_time,
+        input_time_constant: args.smooth,
         ..MonitorConfig::default()
     };
     let mut monitor = if log.has_commands() {
@@ -175,8 +176,6 @@ fn process(
         Stats { samples: 0, skipped: 0, first_skipped: None, first_time: f64::NAN, last_time: f64::NAN, first: None };
     let mut previous: Option<f64> = None;
     let mut declared: Option<usize> = None;
-    // Low-passed (wrench, commanded effect) for the monitor, started at its first sample.
-    let mut smoothed: Option<([f64; 4], Vec<f64>)> = None;
     while let Some(row) = log.next_row()? {
         let fault = |monitor: &Option<&mut FaultMonitor>, declared: Option<usize>| match (monitor, declared) {
             (Some(m), Some(r)) => (r + 1, format!("{}", m.alpha_estimates()[r])),
@@ -209,16 +208,10 @@ fn process(
                 stats.samples += 1;
                 stats.last_time = t;
                 if let Some(m) = monitor.as_deref_mut() {
-                    let gain = if args.smooth > 0.0 { (dt / args.smooth).min(1.0) } else { 1.0 };
-                    let (w_s, c_s) = smoothed.get_or_insert_with(|| (wrench, log.commanded_effect().to_vec()));
-                    for (s, x) in w_s.iter_mut().zip(&wrench) {
-                        *s += gain * (x - *s);
-                    }
-                    for (s, x) in c_s.iter_mut().zip(log.commanded_effect()) {
-                        *s += gain * (x - *s);
-                    }
                     if t - stats.first_time >= args.isolate_after {
-                        if let Some(d) = m.update(t, w_s, c_s).map_err(|e| CliError(e.to_string()))? {
+                        if let Some(d) =
+                            m.update(t, &wrench, log.commanded_effect()).map_err(|e| CliError(e.to_string()))?
+                        {
                             declared = Some(d.rotor);
                             stats.first.get_or_insert(d);
                         }

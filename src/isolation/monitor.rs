@@ -54,6 +54,12 @@ pub struct MonitorConfig {
     pub hold_time: f64,
     /// Time constant of the running `α̂` after a declaration, s. `> 0`; default 1.
     pub alpha_time_constant: f64,
+    /// Time constant of a first-order low-pass applied to both inputs (`χ̂` and `W̄`)
+    /// before the isolator, s; `0` (the default) feeds them as given. On raw 1 kHz
+    /// flight logs per-sample noise breaks evidence runs before the hold time; a
+    /// filter on both sides keeps them consistent. The FTC loop aligns its inputs
+    /// itself and leaves this at 0. `≥ 0`.
+    pub input_time_constant: f64,
     /// Tolerances of the isolator itself.
     pub isolator: IsolatorSettings,
 }
@@ -65,6 +71,7 @@ impl Default for MonitorConfig {
             min_confidence: 0.2,
             hold_time: 0.3,
             alpha_time_constant: 1.0,
+            input_time_constant: 0.0,
             isolator: IsolatorSettings::default(),
         }
     }
@@ -85,6 +92,9 @@ impl MonitorConfig {
         }
         if !(self.alpha_time_constant > 0.0 && self.alpha_time_constant.is_finite()) {
             return bad("alpha_time_constant", self.alpha_time_constant, "a finite number of seconds > 0");
+        }
+        if !(self.input_time_constant >= 0.0 && self.input_time_constant.is_finite()) {
+            return bad("input_time_constant", self.input_time_constant, "a finite number of seconds >= 0");
         }
         Ok(())
     }
@@ -172,6 +182,9 @@ pub struct FaultMonitor {
     estimates: Vec<f64>,
     filtered: Vec<f64>,
     declared: Vec<bool>,
+    /// Low-passed inputs ([`MonitorConfig::input_time_constant`]), from the first sample.
+    smoothed_wrench: [f64; 4],
+    smoothed_commanded: Vec<f64>,
 }
 
 impl FaultMonitor {
@@ -205,6 +218,8 @@ impl FaultMonitor {
             estimates: vec![1.0; n],
             filtered: vec![1.0; n],
             declared: vec![false; n],
+            smoothed_wrench: [0.0; 4],
+            smoothed_commanded: vec![0.0; n],
         })
     }
 
@@ -225,7 +240,29 @@ impl FaultMonitor {
             self.last_class = SampleClass::Unavailable;
             return Ok(None);
         };
-        isolator.isolate(commanded, wrench, &mut self.result)?;
+        if self.config.input_time_constant > 0.0 {
+            if commanded.len() != self.smoothed_commanded.len() {
+                let expected = self.smoothed_commanded.len();
+                return Err(IsolationError::CommandedLength { expected, got: commanded.len() }.into());
+            }
+            // A non-finite input would poison the filter state: refuse it first.
+            for (input, values) in [("wrench", &wrench[..]), ("commanded", commanded)] {
+                if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                    return Err(IsolationError::NotFinite { input, index, value }.into());
+                }
+            }
+            // Euler step of τ ẏ = u − y; the first sample starts the filter.
+            let gain = previous.map_or(1.0, |p| ((t - p) / self.config.input_time_constant).min(1.0));
+            for (y, u) in self.smoothed_wrench.iter_mut().zip(wrench) {
+                *y += gain * (u - *y);
+            }
+            for (y, u) in self.smoothed_commanded.iter_mut().zip(commanded) {
+                *y += gain * (u - *y);
+            }
+            isolator.isolate(&self.smoothed_commanded, &self.smoothed_wrench, &mut self.result)?;
+        } else {
+            isolator.isolate(commanded, wrench, &mut self.result)?;
+        }
         self.last_time = Some(t);
 
         let class = match self.result.outcome {
