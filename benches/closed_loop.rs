@@ -3,7 +3,9 @@
 //! of case 1 without its fault, and each part on its own.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+
+#[path = "support/steps.rs"]
+mod steps;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
@@ -12,6 +14,7 @@ use rotor_ftc::simulation::plant::{rkmk4_step, Disturbance, RigidBody, Wrench, G
 use rotor_ftc::simulation::runner::{NoFaultTolerance, Reference};
 use rotor_ftc::simulation::scenario::{Scenario, BUILT_IN};
 use rotor_ftc::simulation::sensors::{Delays, NoiseLevels, Sensors};
+use steps::timed_steps;
 
 /// Case 1 (hexarotor, minimum snap, noise, delays, mismatch) without the fault, so the
 /// flight stays on its path for the whole 40 s.
@@ -26,26 +29,7 @@ fn closed_loop(c: &mut Criterion) {
     let fresh = scenario.build(NoFaultTolerance).expect("builds");
     let mut group = c.benchmark_group("closed_loop");
     group.throughput(Throughput::Elements(1));
-    // Steps in flights of at most 40 s (40 000 steps), each from a fresh copy; only the
-    // steps are timed.
-    group.bench_function("step_hexarotor_case1_1khz", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let batch = left.min(40_000);
-                let mut sim = fresh.clone();
-                let start = Instant::now();
-                for _ in 0..batch {
-                    sim.step().expect("no allocation updates");
-                }
-                total += start.elapsed();
-                black_box(sim.state());
-                left -= batch;
-            }
-            total
-        })
-    });
+    group.bench_function("step_hexarotor_case1_1khz", |b| b.iter_custom(|iters| timed_steps(&fresh, iters)));
     group.finish();
 
     let mut parts = c.benchmark_group("closed_loop_parts");

@@ -3,32 +3,15 @@
 //! the loop's hook alone. Goal: ≥ 600 000 steps/s on one core.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+
+#[path = "support/steps.rs"]
+mod steps;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::runner::NoFaultTolerance;
 use rotor_ftc::simulation::scenario::Scenario;
-
-fn timed<F: rotor_ftc::simulation::runner::FaultTolerance + Clone>(
-    fresh: &rotor_ftc::simulation::runner::Simulation<rotor_ftc::simulation::trajectory::Trajectory, F>,
-    iters: u64,
-) -> Duration {
-    let mut total = Duration::ZERO;
-    let mut left = iters;
-    while left > 0 {
-        let batch = left.min(40_000);
-        let mut sim = fresh.clone();
-        let start = Instant::now();
-        for _ in 0..batch {
-            sim.step().expect("valid allocation updates");
-        }
-        total += start.elapsed();
-        black_box(sim.state());
-        left -= batch;
-    }
-    total
-}
+use steps::timed_steps;
 
 fn ftc_loop(c: &mut Criterion) {
     let scenario = Scenario::load("paper-case1").expect("built-in");
@@ -37,8 +20,8 @@ fn ftc_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("ftc_loop");
     group.throughput(Throughput::Elements(1));
     // Whole 40 s flights of case 1 (fault at 10 s, declarations included), fresh copies.
-    group.bench_function("step_case1_with_ftc", |b| b.iter_custom(|iters| timed(&with, iters)));
-    group.bench_function("step_case1_without_ftc", |b| b.iter_custom(|iters| timed(&without, iters)));
+    group.bench_function("step_case1_with_ftc", |b| b.iter_custom(|iters| timed_steps(&with, iters)));
+    group.bench_function("step_case1_without_ftc", |b| b.iter_custom(|iters| timed_steps(&without, iters)));
     group.finish();
     let mut whole = c.benchmark_group("ftc_case1_flight");
     whole.sample_size(10);

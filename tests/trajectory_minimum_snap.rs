@@ -116,21 +116,8 @@ fn two_waypoints_reduce_to_the_rest_to_rest_septic() {
         assert_close(r.velocity, (b - a) * h1(s) / t_total, 1e-11, "velocity");
         assert_close(r.snap, (b - a) * h4(s) / t_total.powi(4), 1e-9, "snap");
     }
-    // ∫_0^1 h''''(s)² ds = 201600/7·... computed here by Simpson's rule on h4.
-    let n = 2000;
-    let mut integral = 0.0;
-    for i in 0..=n {
-        let s = i as f64 / n as f64;
-        let weight = if i == 0 || i == n {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        integral += weight * h4(s).powi(2);
-    }
-    integral /= 3.0 * n as f64;
+    // ∫_0^1 h''''(s)² ds, by Simpson's rule.
+    let integral = simpson_unit_interval(|s| h4(s).powi(2));
     let expected = (b - a).norm_squared() * integral / t_total.powi(7);
     assert!((path.snap_cost() - expected).abs() < 1e-9 * expected, "{} vs {expected}", path.snap_cost());
 }
@@ -377,6 +364,11 @@ fn hermite7(left: [f64; 4], right: [f64; 4]) -> Vec<f64> {
 }
 
 fn integrate_snap_tau(c: &[f64]) -> f64 {
+    simpson_unit_interval(|s| poly_eval_derivative(c, s, 4).powi(2))
+}
+
+/// `∫_0^1 f`, composite Simpson's rule on 2000 intervals.
+fn simpson_unit_interval(f: impl Fn(f64) -> f64) -> f64 {
     let n = 2000;
     let mut acc = 0.0;
     for i in 0..=n {
@@ -388,7 +380,7 @@ fn integrate_snap_tau(c: &[f64]) -> f64 {
         } else {
             2.0
         };
-        acc += weight * poly_eval_derivative(c, s, 4).powi(2);
+        acc += weight * f(s);
     }
     acc / (3.0 * n as f64)
 }
