@@ -22,7 +22,7 @@ fn dodecarotor() -> Airframe {
                 thrust_coefficient: 6.5e-5,
                 torque_coefficient: 1.7e-6,
                 min_speed: 0.0,
-                max_speed: 625.0,
+                max_speed: Some(625.0),
             }
         })
         .collect();

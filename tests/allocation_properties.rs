@@ -197,7 +197,7 @@ fn rotor_from(d: &RotorDraw) -> Rotor {
         thrust_coefficient: 6.5e-5 * kt_f,
         torque_coefficient: 1.7e-6 * kd_f,
         min_speed: 0.0,
-        max_speed: 625.0,
+        max_speed: Some(625.0),
     }
 }
 

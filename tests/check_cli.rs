@@ -159,3 +159,118 @@ fn a_closed_pipe_is_not_a_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(status.code(), Some(1));
 }
+
+fn write(name: &str, text: &str) -> String {
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("check_cli");
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+/// ArduPilot motor-matrix frames (angle from the nose towards the right, a spin, no
+/// height): coaxial rotors share a position. Typed in from the frame tables' layout.
+fn motor_table(name: &str, rows: &[(f64, &str)]) -> String {
+    let mut s = format!("name = \"{name}\"\nthrust_coefficient = 6.5e-5\ntorque_coefficient = 1.7e-6\n");
+    for (deg, spin) in rows {
+        let (y, x) = deg.to_radians().sin_cos();
+        s += &format!("[[rotor]]\nposition = [{:.6}, {:.6}, 0.0]\nspin = \"{spin}\"\n", 0.3 * x, 0.3 * y);
+    }
+    s
+}
+
+#[test]
+fn ardupilot_coaxial_frames_and_geometry_only_files_are_read_with_a_note() {
+    let octaquad = motor_table(
+        "octaquad-x",
+        &[(45.0, "ccw"), (-45.0, "cw"), (-135.0, "ccw"), (135.0, "cw"), (-45.0, "ccw"), (45.0, "cw"), (135.0, "ccw"), (-135.0, "cw")],
+    );
+    let y6 = motor_table("y6", &[(60.0, "ccw"), (60.0, "cw"), (-60.0, "cw"), (-60.0, "ccw"), (180.0, "ccw"), (180.0, "cw")]);
+    for (file, text, pairs) in [
+        ("octaquad.toml", octaquad, serde_json::json!([[1, 6], [2, 5], [3, 8], [4, 7]])),
+        ("y6.toml", y6, serde_json::json!([[1, 2], [3, 4], [5, 6]])),
+    ] {
+        let p = write(file, &text);
+        let (v, code) = json(&p);
+        assert!(code == 0 || code == 1, "{file}: exit {code}");
+        assert_eq!(v["coincident_rotors"], pairs, "{file}");
+        assert!(v["notes"].to_string().contains("share a position"), "{file}: {}", v["notes"]);
+        // Geometry only (no mass, no max_speed): the controllability index is skipped, said why.
+        assert!(v["acai"].is_null() && v["acai_after_loss"].is_null(), "{file}");
+        assert!(v["acai_skipped"].as_str().unwrap().contains("no mass"), "{file}");
+        assert_eq!(v["separation"].as_array().unwrap().len(), v["rotors"].as_u64().unwrap() as usize);
+    }
+    // With a mass but no speed limits, the skip names the missing field.
+    let p = write("mass_only.toml", &format!("mass = 2.0\n{}", motor_table("quad", &[(45.0, "ccw"), (-45.0, "cw"), (-135.0, "ccw"), (135.0, "cw")])));
+    let (v, code) = json(&p);
+    assert_eq!(code, 0);
+    assert!(v["acai_skipped"].as_str().unwrap().contains("rotor 1 `max_speed`"), "{}", v["acai_skipped"]);
+}
+
+#[test]
+fn the_px4_coaxial_octorotor_prints_the_review() {
+    let out = check(&["tests/data/px4/12001_octo_cox"]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[1].starts_with("verdict: ISOLABLE BY THE LOOP"), "{text}");
+    assert!(lines[2].starts_with("controllability (ACAI): skipped"), "{text}");
+    let header = lines.iter().position(|l| l.starts_with("rotor  position")).expect("rotor table");
+    for k in 1..=8 {
+        assert!(lines[header + 1 + k].starts_with(&format!("{k} ")), "{text}");
+    }
+    assert!(text.contains("double faults"), "{text}");
+}
+
+/// The JSON fields of the review, on the paper hexarotor (mass and limits given).
+#[test]
+fn review_json_fields_on_the_paper_hexarotor() {
+    let out = check(&["paper-hexarotor", "--json", "--alpha", "0.5"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["isolable_by_loop"], true);
+    assert_eq!(v["isolable_in_exact_arithmetic"], true);
+    for key in ["separation", "noise_margin", "acai_after_loss", "acai_with_alpha", "noise_margin_hover"] {
+        assert_eq!(v[key].as_array().map(|a| a.len()), Some(6), "{key}");
+    }
+    for s in v["separation"].as_array().unwrap() {
+        assert!((s.as_f64().unwrap() - 0.75).abs() < 1e-9);
+    }
+    assert!(v["acai"].as_f64().unwrap() > 0.1);
+    for x in v["acai_after_loss"].as_array().unwrap() {
+        assert!(x.as_f64().unwrap().abs() < 1e-9, "{x}");
+    }
+    assert_eq!(v["double_fault_ambiguous_pairs"], serde_json::json!([[1, 4], [2, 5], [3, 6]]));
+    assert_eq!(v["double_fault_algebraic_pairs"].as_array().unwrap().len(), 15);
+    assert_eq!(v["alpha"], 0.5);
+    let bad = check(&["paper-hexarotor", "--alpha", "1.5"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--alpha: expected a fault factor in [0, 1], got 1.5"));
+}
+
+/// A hexarotor whose rotors 1 and 2 are nearly parallel (rotor 2 moved next to rotor 1,
+/// same spin, δ = 1e-2 rad apart): isolable in exact arithmetic, but an exact-wrench
+/// fault's confidence is far below the monitor's 0.2, so not isolable by the loop, exit 1.
+#[test]
+fn a_near_parallel_pair_is_isolable_only_in_exact_arithmetic() {
+    let p = write("near_parallel.toml", &near_parallel_hexarotor(1e-2));
+    let (v, code) = json(&p);
+    assert_eq!(code, 1);
+    assert_eq!(v["isolable_in_exact_arithmetic"], true);
+    assert_eq!(v["isolable_by_loop"], false);
+    let s: Vec<f64> = v["separation"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(s[0] < 1e-3 && s[1] < 1e-3, "{s:?}");
+    let text = String::from_utf8(check(&[&p]).stdout).unwrap();
+    assert!(text.contains("verdict: ISOLABLE IN EXACT ARITHMETIC ONLY: rotors 1, 2"), "{text}");
+}
+
+fn near_parallel_hexarotor(delta: f64) -> String {
+    let mut s = String::from("thrust_coefficient = 6.5e-5\ntorque_coefficient = 1.7e-6\nmax_speed = 625.0\nmass = 6.05\n");
+    let mut angles = [30.0f64, -30.0, -90.0, -150.0, 150.0, 90.0].map(f64::to_radians);
+    angles[1] = angles[0] + delta;
+    let spins = ["ccw", "ccw", "ccw", "cw", "ccw", "cw"];
+    for (a, sp) in angles.iter().zip(spins) {
+        s += &format!("[[rotor]]\nposition = [{:?}, {:?}, 0.0]\nspin = \"{sp}\"\n", 0.45 * a.cos(), 0.45 * a.sin());
+    }
+    s
+}

@@ -44,7 +44,7 @@ fn fly(airframe: &Airframe, fault: Option<Fault>, seconds: f64, rate: f64, seed:
     let n = airframe.rotor_count();
     let m = airframe.mass().unwrap();
     let j = airframe.inertia().unwrap();
-    let max_w = airframe.rotors().iter().map(|r| r.max_speed.powi(2)).collect::<Vec<_>>();
+    let max_w = airframe.rotors().iter().map(|r| r.max_speed.expect("the preset has speed limits").powi(2)).collect::<Vec<_>>();
     let mut plant = Plant::new(m, j);
     plant.rotation = rotor_ftc::geometry::exp_so3(&Vector3::new(0.05, -0.04, 0.0));
     let mut rng = StdRng::seed_from_u64(seed);

@@ -8,7 +8,8 @@
 //! thrust_coefficient = 6.5e-5                # N/(rad/s)^2
 //! torque_coefficient = 1.7e-6                # N m/(rad/s)^2
 //! min_speed = 0.0                            # rad/s
-//! max_speed = 625.0                          # rad/s
+//! max_speed = 625.0                          # rad/s (optional: geometry-only files
+//!                                            # are checked; simulate needs it)
 //! [[rotor]]
 //! position = [0.3897, 0.225, 0.0]            # m, body FRD
 //! spin = "ccw"                               # seen from above
@@ -22,7 +23,7 @@
 use nalgebra::{Matrix3, Vector3};
 use toml::{Table, Value};
 
-use super::{rotor_field, Airframe, AirframeError, Rotor, Spin};
+use super::{rotor_field, validate_rotor, Airframe, AirframeError, Rotor, Spin};
 
 const TOP_KEYS: [&str; 8] =
     ["name", "mass", "inertia", "thrust_coefficient", "torque_coefficient", "min_speed", "max_speed", "rotor"];
@@ -86,6 +87,14 @@ pub fn from_table(table: &Table, origin: &str) -> Result<Airframe, AirframeError
         };
         ctx.no_unknown_keys(rt, &ROTOR_KEYS, Some(i))?;
         // A rotor key overrides the top-level default of the same name.
+        let pick_optional = |key: &str| -> Result<Option<f64>, AirframeError> {
+            let (v, field) = match (rt.get(key), table.get(key)) {
+                (Some(v), _) => (v, rotor_field(i, key)),
+                (None, Some(v)) => (v, format!("`{key}` (default for rotor {})", i + 1)),
+                (None, None) => return Ok(None),
+            };
+            ctx.number(v, field, unit(key)).map(Some)
+        };
         let pick = |key: &str| -> Result<f64, AirframeError> {
             let (v, field) = match (rt.get(key), table.get(key)) {
                 (Some(v), _) => (v, rotor_field(i, key)),
@@ -126,7 +135,7 @@ pub fn from_table(table: &Table, origin: &str) -> Result<Airframe, AirframeError
             thrust_coefficient: pick("thrust_coefficient")?,
             torque_coefficient: pick("torque_coefficient")?,
             min_speed: pick("min_speed")?,
-            max_speed: pick("max_speed")?,
+            max_speed: pick_optional("max_speed")?,
         });
     }
     Airframe::new(origin, name, mass, inertia, rotors)
@@ -146,7 +155,7 @@ pub fn to_toml_string(airframe: &Airframe) -> String {
     for r in airframe.rotors() {
         s += &format!(
             "\n[[rotor]]\nposition = [{:?}, {:?}, {:?}]\naxis = [{:?}, {:?}, {:?}]\nspin = \"{}\"\n\
-             thrust_coefficient = {:?}\ntorque_coefficient = {:?}\nmin_speed = {:?}\nmax_speed = {:?}\n",
+             thrust_coefficient = {:?}\ntorque_coefficient = {:?}\nmin_speed = {:?}\n",
             r.position.x,
             r.position.y,
             r.position.z,
@@ -157,8 +166,10 @@ pub fn to_toml_string(airframe: &Airframe) -> String {
             r.thrust_coefficient,
             r.torque_coefficient,
             r.min_speed,
-            r.max_speed
         );
+        if let Some(max) = r.max_speed {
+            s += &format!("max_speed = {max:?}\n");
+        }
     }
     s
 }
@@ -166,17 +177,25 @@ pub fn to_toml_string(airframe: &Airframe) -> String {
 /// The keys that may be given at the top level as defaults for every rotor.
 const DEFAULT_KEYS: [&str; 4] = ["thrust_coefficient", "torque_coefficient", "min_speed", "max_speed"];
 
-/// The range of a rotor coefficient or speed limit (the same rule as [`Airframe::new`]).
+/// The range of a rotor coefficient or speed limit: exactly [`validate_rotor`]'s rule and
+/// message, applied to a rotor that differs from a valid one only in `key`.
 fn check_range(key: &str, x: f64) -> Result<(), String> {
-    let ok = match key {
-        "thrust_coefficient" | "max_speed" => x > 0.0,
-        _ => x >= 0.0,
+    let mut r = Rotor {
+        position: Vector3::zeros(),
+        axis: Vector3::new(0.0, 0.0, -1.0),
+        spin: Spin::Ccw,
+        thrust_coefficient: 1.0,
+        torque_coefficient: 0.0,
+        min_speed: 0.0,
+        max_speed: None,
     };
-    if ok {
-        return Ok(());
+    match key {
+        "thrust_coefficient" => r.thrust_coefficient = x,
+        "torque_coefficient" => r.torque_coefficient = x,
+        "min_speed" => r.min_speed = x,
+        _ => r.max_speed = Some(x),
     }
-    let bound = if matches!(key, "thrust_coefficient" | "max_speed") { "> 0" } else { ">= 0" };
-    Err(format!("a finite number {bound} ({}), got {x}", unit(key)))
+    validate_rotor(&mut r).map_err(|(_, e)| e)
 }
 
 fn unit(key: &str) -> &'static str {

@@ -1,10 +1,24 @@
 //! The airframe: rotors (position, thrust axis, spin, coefficients, speed limits),
 //! mass and inertia, and the allocation matrix `A` of eq. (3) built from them.
 //!
-//! Every [`Airframe`] is validated on construction ([`Airframe::new`]); files
-//! ([`file`](mod@file), [`px4`]) and presets ([`presets`]) all go through it, so the rest of
-//! the crate can rely on finite coefficients, unit axes, positive limits and rotors
-//! at distinct positions.
+//! Every [`Airframe`] is validated on construction ([`Airframe::new`], or
+//! [`Airframe::builder`]); files ([`file`](mod@file), [`px4`]), presets ([`presets`]) and
+//! [`Rotor::new`] all go through the same checks ([`validate_rotor`]), so a value refused
+//! in a file is refused in code with the same message, and the rest of the crate can rely
+//! on finite, bounded coefficients, unit axes, ordered speed limits and at most
+//! [`MAX_ROTORS`] rotors.
+//!
+//! ## Limits (stated, checked at load)
+//! * at most [`MAX_ROTORS`] = 64 rotors (PX4's own limit on `CA_ROTOR_COUNT`);
+//! * position components at most [`MAX_POSITION_M`] = 1e4 m in magnitude;
+//! * `0 < k_t ≤ MAX_COEFFICIENT`, `0 ≤ k_d ≤ MAX_COEFFICIENT` (1e6, SI); any normal or
+//!   subnormal `k_t > 0` is accepted, and `check`'s verdicts do not depend on its scale
+//!   (the checker works on a power-of-two rescaled copy, see [`crate::allocation`]);
+//! * speeds at most [`MAX_SPEED_RAD_S`] = 1e6 rad/s; `max_speed` may be absent (geometry
+//!   only: `check` needs no speeds; simulation and the controllability index do).
+//!
+//! Two rotors at the same position (a coaxial pair of a motor table without heights) are
+//! accepted: [`Airframe::coincident_pairs`] lists them, and `check` notes them.
 
 pub mod file;
 pub mod presets;
@@ -18,6 +32,15 @@ use crate::allocation::AllocationMatrix;
 
 /// Two rotors closer than this (m) count as being at the same 3-D position.
 pub const SAME_POSITION_TOLERANCE_M: f64 = 1e-6;
+/// The most rotors an airframe may have (PX4's limit on `CA_ROTOR_COUNT`). The checker's
+/// pair and triple loops are `O(n³)`; 20 000 rotors once took 6.3 GB and 45 s.
+pub const MAX_ROTORS: usize = 64;
+/// The largest magnitude of a rotor position component, m.
+pub const MAX_POSITION_M: f64 = 1e4;
+/// The largest thrust or drag-torque coefficient (N/(rad/s)² or N·m/(rad/s)²).
+pub const MAX_COEFFICIENT: f64 = 1e6;
+/// The largest rotor speed limit, rad/s.
+pub const MAX_SPEED_RAD_S: f64 = 1e6;
 
 /// Spin direction of a rotor seen from above (against the body z axis).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -63,11 +86,90 @@ pub struct Rotor {
     pub torque_coefficient: f64,
     /// Lowest rotor speed, rad/s.
     pub min_speed: f64,
-    /// Highest rotor speed, rad/s.
-    pub max_speed: f64,
+    /// Highest rotor speed, rad/s; `None` for a geometry-only airframe (simulation and the
+    /// controllability index need it, `check`'s isolability does not).
+    pub max_speed: Option<f64>,
+}
+
+/// Check (and normalise the axis of) one rotor: the rules of [`Airframe::new`]. On failure,
+/// returns the key (`"thrust_coefficient"`, …) and what was expected; callers prefix the
+/// origin and the rotor number.
+pub fn validate_rotor(r: &mut Rotor) -> Result<(), (&'static str, String)> {
+    let bounded = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite() && x.abs() <= MAX_POSITION_M);
+    if !bounded(&r.position) {
+        return Err((
+            "position",
+            format!("3 finite numbers (m) of magnitude at most {MAX_POSITION_M:e}, got {:?}", r.position.as_slice()),
+        ));
+    }
+    if !r.axis.iter().all(|x| x.is_finite()) {
+        return Err(("axis", format!("3 finite numbers, got {:?}", r.axis.as_slice())));
+    }
+    // Scale by the largest component first: no overflow or underflow in the norm.
+    let m = r.axis.amax();
+    if m == 0.0 || (r.axis / m).norm() * m < 1e-9 {
+        return Err(("axis", "a direction of non-zero length, got the zero vector".into()));
+    }
+    r.axis = (r.axis / m).normalize();
+    let kt = r.thrust_coefficient;
+    if !(kt.is_finite() && kt > 0.0 && kt <= MAX_COEFFICIENT) {
+        return Err((
+            "thrust_coefficient",
+            format!("a finite number > 0 and <= {MAX_COEFFICIENT:e} (N/(rad/s)^2), got {kt}"),
+        ));
+    }
+    let kd = r.torque_coefficient;
+    if !(kd.is_finite() && (0.0..=MAX_COEFFICIENT).contains(&kd)) {
+        return Err((
+            "torque_coefficient",
+            format!("a finite number >= 0 and <= {MAX_COEFFICIENT:e} (N m/(rad/s)^2), got {kd}"),
+        ));
+    }
+    if !(r.min_speed.is_finite() && (0.0..=MAX_SPEED_RAD_S).contains(&r.min_speed)) {
+        return Err(("min_speed", format!("a finite speed >= 0 and <= {MAX_SPEED_RAD_S:e} rad/s, got {}", r.min_speed)));
+    }
+    if let Some(max) = r.max_speed {
+        if !(max.is_finite() && max > r.min_speed && max <= MAX_SPEED_RAD_S) {
+            return Err((
+                "max_speed",
+                format!(
+                    "a finite speed above min_speed = {} rad/s and <= {MAX_SPEED_RAD_S:e}, got {max}",
+                    r.min_speed
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl Rotor {
+    /// A validated rotor with speeds `[0, max_speed]` (`max_speed` absent: geometry only).
+    /// The same checks, with the same messages, as a `[[rotor]]` table of a file
+    /// ([`validate_rotor`]); the origin in messages is `Rotor::new`.
+    pub fn new(
+        position: Vector3<f64>,
+        axis: Vector3<f64>,
+        spin: Spin,
+        thrust_coefficient: f64,
+        torque_coefficient: f64,
+        max_speed: Option<f64>,
+    ) -> Result<Rotor, AirframeError> {
+        Rotor { position, axis, spin, thrust_coefficient, torque_coefficient, min_speed: 0.0, max_speed }
+            .validated()
+    }
+
+    /// This rotor with the speed limits `[min_speed, max_speed]` rad/s, validated.
+    pub fn with_speed_limits(mut self, min_speed: f64, max_speed: Option<f64>) -> Result<Rotor, AirframeError> {
+        self.min_speed = min_speed;
+        self.max_speed = max_speed;
+        self.validated()
+    }
+
+    fn validated(mut self) -> Result<Rotor, AirframeError> {
+        validate_rotor(&mut self).map_err(|(key, e)| AirframeError::field("Rotor::new", format!("`{key}`"), e))?;
+        Ok(self)
+    }
+
     /// Column `i` of the allocation matrix (rows τx, τy, τz, T; input `W_i = ω_i²`):
     ///
     /// $$ A_{:,i} = \begin{bmatrix} k_t\, r_i \times a_i - s_i k_d\, a_i \\ -k_t\, a_{i,z} \end{bmatrix} $$
@@ -152,10 +254,11 @@ impl Airframe {
     /// Validate and build an airframe. `origin` names where it came from (a path or a
     /// preset) for error messages.
     ///
-    /// Checks: at least one rotor; every number finite; `k_t > 0`, `k_d ≥ 0`;
-    /// `0 ≤ min_speed < max_speed`; axis of non-zero length (it is normalised here);
-    /// no two rotors within [`SAME_POSITION_TOLERANCE_M`]; mass `> 0`; inertia
-    /// symmetric positive definite.
+    /// Checks: 1 to [`MAX_ROTORS`] rotors, each passing [`validate_rotor`] (finite
+    /// numbers within the limits of the module docs, `k_t > 0`, `k_d ≥ 0`,
+    /// `0 ≤ min_speed < max_speed` when a top speed is given, an axis of non-zero length,
+    /// normalised here); mass `> 0`; inertia symmetric positive definite. Rotors at the
+    /// same position are allowed ([`Airframe::coincident_pairs`]).
     pub fn new(
         origin: &str,
         name: impl Into<String>,
@@ -175,61 +278,55 @@ impl Airframe {
         if let Some(j) = inertia {
             check_inertia(&j).map_err(|e| err("`inertia`".into(), e))?;
         }
+        if rotors.len() > MAX_ROTORS {
+            return Err(err(
+                "`rotor`".into(),
+                format!("at most {MAX_ROTORS} [[rotor]] tables, found {}", rotors.len()),
+            ));
+        }
         for (i, r) in rotors.iter_mut().enumerate() {
-            let f = |key: &str| rotor_field(i, key);
-            if !r.position.iter().all(|x| x.is_finite()) {
-                return Err(err(f("position"), format!("3 finite numbers (m), got {:?}", r.position.as_slice())));
-            }
-            if !r.axis.iter().all(|x| x.is_finite()) {
-                return Err(err(f("axis"), format!("3 finite numbers, got {:?}", r.axis.as_slice())));
-            }
-            let len = r.axis.norm();
-            if len < 1e-9 {
-                return Err(err(f("axis"), "a direction of non-zero length, got the zero vector".into()));
-            }
-            r.axis /= len;
-            let kt = r.thrust_coefficient;
-            if !(kt.is_finite() && kt > 0.0) {
-                return Err(err(f("thrust_coefficient"), format!("a finite number > 0 (N/(rad/s)^2), got {kt}")));
-            }
-            let kd = r.torque_coefficient;
-            if !(kd.is_finite() && kd >= 0.0) {
-                return Err(err(f("torque_coefficient"), format!("a finite number >= 0 (N m/(rad/s)^2), got {kd}")));
-            }
-            if !(r.min_speed.is_finite() && r.min_speed >= 0.0) {
-                return Err(err(f("min_speed"), format!("a finite speed >= 0 rad/s, got {}", r.min_speed)));
-            }
-            if !(r.max_speed.is_finite() && r.max_speed > r.min_speed) {
-                return Err(err(
-                    f("max_speed"),
-                    format!("a finite speed above min_speed = {} rad/s, got {}", r.min_speed, r.max_speed),
-                ));
-            }
+            validate_rotor(r).map_err(|(key, e)| err(rotor_field(i, key), e))?;
         }
-        for (i, r) in rotors.iter().enumerate() {
-            // Finite inputs can still overflow in r × a (|r| near 1e308 m).
-            if !r.allocation_column().iter().all(|x| x.is_finite()) {
-                return Err(err(
-                    rotor_field(i, "position"),
-                    "a position whose torque k_t r x a is a finite number (a real airframe size)".into(),
-                ));
-            }
-        }
-        for i in 0..rotors.len() {
-            for j in i + 1..rotors.len() {
-                if (rotors[i].position - rotors[j].position).norm() < SAME_POSITION_TOLERANCE_M {
-                    return Err(err(
-                        rotor_field(j, "position"),
-                        format!(
-                            "a position distinct from rotor {}'s; both are at {:?}",
-                            i + 1,
-                            rotors[i].position.as_slice()
-                        ),
-                    ));
+        Ok(Airframe { name: name.into(), mass, inertia, rotors })
+    }
+
+    /// A builder doing exactly [`Airframe::new`]'s validation (the origin in messages is
+    /// the name).
+    pub fn builder(name: impl Into<String>) -> AirframeBuilder {
+        AirframeBuilder { name: name.into(), mass: None, inertia: None, rotors: Vec::new() }
+    }
+
+    /// 0-based pairs `[i, j]`, `i < j`, of rotors within [`SAME_POSITION_TOLERANCE_M`] of
+    /// each other (coaxial pairs of a motor table that gives no heights).
+    pub fn coincident_pairs(&self) -> Vec<[usize; 2]> {
+        let r = &self.rotors;
+        let mut out = Vec::new();
+        for i in 0..r.len() {
+            for j in i + 1..r.len() {
+                if (r[i].position - r[j].position).norm() < SAME_POSITION_TOLERANCE_M {
+                    out.push([i, j]);
                 }
             }
         }
-        Ok(Airframe { name: name.into(), mass, inertia, rotors })
+        out
+    }
+
+    /// Every rotor's `[min_speed², max_speed²]`, the range of its effect `W_i` (eq. 3), or an
+    /// error naming the first rotor without a `max_speed` (simulation and the
+    /// controllability index need it).
+    pub fn effect_limits(&self) -> Result<Vec<[f64; 2]>, AirframeError> {
+        self.rotors
+            .iter()
+            .enumerate()
+            .map(|(i, r)| match r.max_speed {
+                Some(max) => Ok([r.min_speed * r.min_speed, max * max]),
+                None => Err(AirframeError::field(
+                    &self.name,
+                    rotor_field(i, "max_speed"),
+                    "a top speed (rad/s), needed for the speed limits; it is missing",
+                )),
+            })
+            .collect()
     }
 
     /// Name of the airframe.
@@ -300,6 +397,41 @@ impl Airframe {
         } else {
             px4::from_px4_str(&text, name_or_path)
         }
+    }
+}
+
+/// Builds an [`Airframe`] step by step; [`AirframeBuilder::build`] validates it exactly as
+/// [`Airframe::new`] does.
+#[derive(Debug, Clone)]
+pub struct AirframeBuilder {
+    name: String,
+    mass: Option<f64>,
+    inertia: Option<Matrix3<f64>>,
+    rotors: Vec<Rotor>,
+}
+
+impl AirframeBuilder {
+    /// The mass, kg.
+    pub fn mass(mut self, mass: f64) -> Self {
+        self.mass = Some(mass);
+        self
+    }
+
+    /// The inertia tensor, kg·m² (body frame).
+    pub fn inertia(mut self, inertia: Matrix3<f64>) -> Self {
+        self.inertia = Some(inertia);
+        self
+    }
+
+    /// Append a rotor (it becomes the next rotor number).
+    pub fn rotor(mut self, rotor: Rotor) -> Self {
+        self.rotors.push(rotor);
+        self
+    }
+
+    /// Validate and build ([`Airframe::new`] with the name as origin).
+    pub fn build(self) -> Result<Airframe, AirframeError> {
+        Airframe::new(&self.name.clone(), self.name, self.mass, self.inertia, self.rotors)
     }
 }
 

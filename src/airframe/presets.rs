@@ -45,7 +45,7 @@ fn s900_rotor(x: f64, y: f64, z: f64, spin: Spin) -> Rotor {
         thrust_coefficient: THRUST_COEFFICIENT,
         torque_coefficient: TORQUE_COEFFICIENT,
         min_speed: 0.0,
-        max_speed: MAX_SPEED,
+        max_speed: Some(MAX_SPEED),
     }
 }
 

@@ -9,36 +9,75 @@
 //! (`KM > 0`: ccw), so `k_d = |KM| k_t`. PX4's `CT` is normalised, not SI, so the
 //! thrust coefficient here is `CT · 1e-5` N/(rad/s)²: the geometry and the
 //! ratios are PX4's, the absolute scale is nominal (it cancels in `rotor-ftc check`,
-//! whose rank decisions are scale-free). Mass and inertia are not PX4 parameters
-//! and stay unset; speed limits are nominal `[0, 1000]` rad/s.
+//! whose rank decisions are scale-free). Mass, inertia and the top speed are not PX4
+//! parameters and stay unset (a geometry-only airframe: `check` reads it, `simulate`
+//! asks for the missing fields; `rotor-ftc import-px4` writes a TOML file to complete).
+//!
+//! Strict like the TOML reader: a `param set` line without a value, a `CA_ROTOR…` name
+//! other than `CA_ROTOR_COUNT` and `CA_ROTORk_{PX,PY,PZ,AX,AY,AZ,KM,CT}`, an index `k` at
+//! or above `CA_ROTOR_COUNT`, or a parameter given twice is an error naming the line and
+//! the parameter. Other `CA_*` parameters (servos, control surfaces) are ignored.
 
 use std::collections::BTreeMap;
 
 use nalgebra::Vector3;
 
-use super::{Airframe, AirframeError, Rotor, Spin};
+use super::{Airframe, AirframeError, Rotor, Spin, MAX_ROTORS};
 
 /// Scale from PX4's normalised `CT` to the nominal SI thrust coefficient used here.
 pub const PX4_CT_TO_SI: f64 = 1e-5;
-/// Nominal top speed of a rotor read from PX4 parameters, rad/s.
-pub const PX4_NOMINAL_MAX_SPEED: f64 = 1000.0;
+/// The per-rotor parameter suffixes read: `CA_ROTORk_PX`, …
+pub const ROTOR_SUFFIXES: [&str; 8] = ["PX", "PY", "PZ", "AX", "AY", "AZ", "KM", "CT"];
 
 /// Parse PX4 parameters (either format); `origin` names the file in messages.
 pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError> {
     let params = parse_params(text, origin)?;
     let syntax =
         |message: String| AirframeError::Syntax { origin: origin.to_string(), format: "PX4 parameters", message };
+    let max = MAX_ROTORS as f64;
     let count = match params.get("CA_ROTOR_COUNT") {
-        Some(&(c, _)) if c.fract() == 0.0 && (1.0..=64.0).contains(&c) => c as usize,
+        Some(&(c, _)) if c.fract() == 0.0 && (1.0..=max).contains(&c) => c as usize,
         Some(&(c, line)) => {
             return Err(AirframeError::field(
                 origin,
                 format!("`CA_ROTOR_COUNT` (line {line})"),
-                format!("a whole number of rotors from 1 to 64, got {c}"),
+                format!("a whole number of rotors from 1 to {MAX_ROTORS}, got {c}"),
             ))
         }
         None => return Err(syntax("no CA_ROTOR_COUNT parameter: not a PX4 multirotor parameter set".into())),
     };
+    for (name, &(_, line)) in params.range("CA_ROTOR".to_string()..) {
+        let Some(rest) = name.strip_prefix("CA_ROTOR") else { break };
+        if rest == "_COUNT" {
+            continue;
+        }
+        let field = format!("`{name}` (line {line})");
+        let parsed = rest.split_once('_').and_then(|(k, suffix)| {
+            let k: usize = k.parse().ok().filter(|_| k.bytes().all(|b| b.is_ascii_digit()))?;
+            ROTOR_SUFFIXES.contains(&suffix).then_some(k)
+        });
+        match parsed {
+            None => {
+                return Err(AirframeError::field(
+                    origin,
+                    field,
+                    format!(
+                        "a known rotor parameter (CA_ROTOR_COUNT or CA_ROTORk_ with k a rotor index and one of {}); \
+                         this name is unknown",
+                        ROTOR_SUFFIXES.join(", ")
+                    ),
+                ))
+            }
+            Some(k) if k >= count => {
+                return Err(AirframeError::field(
+                    origin,
+                    field,
+                    format!("a rotor index below CA_ROTOR_COUNT = {count} (0-based), got {k}"),
+                ))
+            }
+            Some(_) => {}
+        }
+    }
     let get =
         |k: usize, suffix: &str, default: f64| params.get(&format!("CA_ROTOR{k}_{suffix}")).map_or(default, |p| p.0);
     let rotors = (0..count)
@@ -52,7 +91,7 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
                 thrust_coefficient: kt,
                 torque_coefficient: km.abs() * kt,
                 min_speed: 0.0,
-                max_speed: PX4_NOMINAL_MAX_SPEED,
+                max_speed: None,
             }
         })
         .collect();
@@ -73,6 +112,13 @@ fn parse_params(text: &str, origin: &str) -> Result<BTreeMap<String, (f64, usize
         let words: Vec<&str> = line.split_whitespace().collect();
         let (name, value) = match words.as_slice() {
             ["param", "set-default" | "set", name, value, ..] => (*name, *value),
+            ["param", "set-default" | "set", name] if name.starts_with("CA_") => {
+                return Err(AirframeError::field(
+                    origin,
+                    format!("`{name}` (line {lineno})"),
+                    "a value after the parameter name (`param set NAME VALUE`); it is missing",
+                ))
+            }
             [_, _, name, value, _] if !name.is_empty() => (*name, *value),
             _ => continue,
         };
@@ -87,6 +133,13 @@ fn parse_params(text: &str, origin: &str) -> Result<BTreeMap<String, (f64, usize
                 origin,
                 format!("`{name}` (line {lineno})"),
                 format!("a finite number, got {v}"),
+            ));
+        }
+        if let Some(&(_, first)) = out.get(name) {
+            return Err(AirframeError::field(
+                origin,
+                format!("`{name}` (line {lineno})"),
+                format!("each parameter once; it was already set on line {first}"),
             ));
         }
         out.insert(name.to_string(), (v, lineno));
@@ -110,5 +163,39 @@ mod tests {
         assert_eq!(a.rotors()[1].spin, Spin::Cw);
         assert_eq!(a.rotors()[0].spin, Spin::Ccw);
         assert!((a.rotors()[1].torque_coefficient - 0.05 * 6.5e-5).abs() < 1e-20);
+        assert_eq!(a.rotors()[0].max_speed, None);
+    }
+
+    fn refusal(text: &str) -> String {
+        from_px4_str(text, "f.px4").unwrap_err().to_string()
+    }
+
+    /// Each strictness rule, with the exact message (line and parameter named).
+    #[test]
+    fn strict_reader_names_line_and_parameter() {
+        let head = "param set-default CA_ROTOR_COUNT 2\n";
+        assert_eq!(
+            refusal(&format!("{head}param set CA_ROTOR0_PX\n")),
+            "f.px4: `CA_ROTOR0_PX` (line 2): expected a value after the parameter name (`param set NAME VALUE`); \
+             it is missing"
+        );
+        assert_eq!(
+            refusal(&format!("{head}param set CA_ROTOR0_PQ 1\n")),
+            "f.px4: `CA_ROTOR0_PQ` (line 2): expected a known rotor parameter (CA_ROTOR_COUNT or CA_ROTORk_ with k a \
+             rotor index and one of PX, PY, PZ, AX, AY, AZ, KM, CT); this name is unknown"
+        );
+        assert!(refusal(&format!("{head}param set CA_ROTORX_PX 1\n")).contains("`CA_ROTORX_PX` (line 2)"));
+        assert!(refusal(&format!("{head}param set CA_ROTOR+1_PX 1\n")).contains("this name is unknown"));
+        assert_eq!(
+            refusal(&format!("{head}param set CA_ROTOR2_PX 1\n")),
+            "f.px4: `CA_ROTOR2_PX` (line 2): expected a rotor index below CA_ROTOR_COUNT = 2 (0-based), got 2"
+        );
+        assert_eq!(
+            refusal(&format!("{head}param set CA_ROTOR1_PX 1\nparam set CA_ROTOR1_PX 2\n")),
+            "f.px4: `CA_ROTOR1_PX` (line 3): expected each parameter once; it was already set on line 2"
+        );
+        // An index just below the count and other CA_ parameters are fine.
+        let ok = format!("{head}param set CA_ROTOR1_PX 1\nparam set CA_AIRFRAME 0\nparam set CA_SV_CS0_TYPE 1\n");
+        assert_eq!(from_px4_str(&ok, "f.px4").unwrap().rotor_count(), 2);
     }
 }

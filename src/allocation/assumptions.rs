@@ -83,11 +83,15 @@ pub struct AssumptionReport {
     pub proof_rotor_count: bool,
     /// Theorem 1's conclusion: surjective and pairwise independent.
     pub isolable: bool,
-    /// 1-based pairs `[i, j]`, `i < j`, whose columns are parallel (or one is zero).
+    /// 1-based pairs `[i, j]`, `i < j`, whose columns are parallel (or one is zero): the
+    /// pairs where the sine margin of eq. (14) or, with `rank A = 4`, the row-deletion
+    /// margin of eq. (18) is at most the tolerance (one decision per pair, so the two
+    /// verdicts agree).
     pub parallel_pairs: Vec<[usize; 2]>,
     /// 1-based rotors whose column is zero (they produce no wrench at all).
     pub zero_columns: Vec<usize>,
-    /// 1-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails).
+    /// 1-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails): with
+    /// `rank A = 4`, the same list as [`AssumptionReport::parallel_pairs`]; empty otherwise.
     pub rank_deficient_row_deletions: Vec<[usize; 2]>,
     /// The tolerance every decision used ([`RANK_TOLERANCE`]).
     pub tolerance: f64,
@@ -166,6 +170,9 @@ fn norm4(u: &[f64; 4]) -> f64 {
 /// # Ok::<(), rotor_ftc::allocation::AllocationError>(())
 /// ```
 pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> {
+    // Scale-free: work on the power-of-two rescaled copy (exact), so that no entry size
+    // over- or underflows on the way.
+    let a = &a.power_of_two_normalised();
     let n = a.rotor_count();
     let f = a.factorize()?;
     let rank = f.rank();
@@ -174,50 +181,42 @@ pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> 
     let sigma1 = sv.first().copied().unwrap_or(0.0);
     let rank_margin = if sv.len() == 4 && sigma1 > 0.0 { sv[3] / sigma1 } else { 0.0 };
 
-    // Eq. (14) on the columns of D A.
+    // Eq. (14) on the columns of D A, and eq. (18) by σ_min(rows i, j of Q) (module
+    // docs), pair by pair in one loop. With rank A = 4 the two are equivalent pair by
+    // pair (proofs/pairwise_rank_iff_row_deletion.md), but near the tolerance their
+    // computed margins can straddle it; one decision per pair — degenerate when either
+    // margin is at most the tolerance — keeps the (14) and (18) verdicts from ever
+    // contradicting each other.
     let da = a.equilibrated();
     let col = |c: usize| [da[(0, c)], da[(1, c)], da[(2, c)], da[(3, c)]];
     let is_zero: Vec<bool> = (0..n).map(|c| norm4(&col(c)) <= RANK_TOLERANCE * sigma1).collect();
     let zero_columns: Vec<usize> = (0..n).filter(|&c| is_zero[c]).map(|c| c + 1).collect();
-    let mut parallel_pairs = Vec::new();
+    let q = f.row_space_basis();
+    let qrow = |p: usize| [q[(p, 0)], q[(p, 1)], q[(p, 2)], q[(p, 3)]];
+    let deletes = surjective && n > 4;
+    let mut degenerate = Vec::new();
     let (mut pairwise, mut pairwise_worst) = (1.0f64, None);
+    let (mut row_deletion, mut row_deletion_worst) = (if surjective { 1.0 } else { 0.0 }, None);
     for i in 0..n {
         for j in i + 1..n {
             let sin = if is_zero[i] || is_zero[j] { 0.0 } else { sine_between(&col(i), &col(j)) };
-            if sin <= RANK_TOLERANCE {
-                parallel_pairs.push([i + 1, j + 1]);
+            let smin = if deletes { smallest_singular_value_of_pair(&qrow(i), &qrow(j)).min(1.0) } else { 1.0 };
+            if sin <= RANK_TOLERANCE || (deletes && smin <= RANK_TOLERANCE) {
+                degenerate.push([i + 1, j + 1]);
             }
             if pairwise_worst.is_none() || sin < pairwise {
                 pairwise = sin;
                 pairwise_worst = Some([i + 1, j + 1]);
             }
-        }
-    }
-    let pairwise_independent = parallel_pairs.is_empty();
-
-    // Eq. (18): σ_min(N without rows i, j) = σ_min(rows i, j of Q), see the module docs.
-    let mut rank_deficient_row_deletions = Vec::new();
-    let (mut row_deletion, mut row_deletion_worst) = (0.0, None);
-    if surjective && n == 4 {
-        row_deletion = 1.0; // N is empty: nothing to delete, (18) holds vacuously.
-    } else if surjective {
-        row_deletion = f64::INFINITY;
-        let q = f.row_space_basis();
-        let qrow = |p: usize| [q[(p, 0)], q[(p, 1)], q[(p, 2)], q[(p, 3)]];
-        for i in 0..n {
-            for j in i + 1..n {
-                let smin = smallest_singular_value_of_pair(&qrow(i), &qrow(j)).min(1.0);
-                if smin <= RANK_TOLERANCE {
-                    rank_deficient_row_deletions.push([i + 1, j + 1]);
-                }
-                if smin < row_deletion {
-                    row_deletion = smin;
-                    row_deletion_worst = Some([i + 1, j + 1]);
-                }
+            if deletes && (row_deletion_worst.is_none() || smin < row_deletion) {
+                row_deletion = smin;
+                row_deletion_worst = Some([i + 1, j + 1]);
             }
         }
     }
-    let row_deletion_full_rank = surjective && rank_deficient_row_deletions.is_empty();
+    let pairwise_independent = degenerate.is_empty();
+    let rank_deficient_row_deletions = if surjective { degenerate.clone() } else { Vec::new() };
+    let row_deletion_full_rank = surjective && pairwise_independent;
     Ok(AssumptionReport {
         rotors: n,
         rank,
@@ -228,7 +227,7 @@ pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> 
         paper_rotor_count: n >= 6,
         proof_rotor_count: n >= 4,
         isolable: surjective && pairwise_independent,
-        parallel_pairs,
+        parallel_pairs: degenerate,
         zero_columns,
         rank_deficient_row_deletions,
         tolerance: RANK_TOLERANCE,

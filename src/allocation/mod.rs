@@ -18,7 +18,9 @@
 //! and the row space are unchanged, so no verdict and no margin of the checker
 //! ([`assumptions`]) changes.
 
+pub mod acai;
 pub mod assumptions;
+pub mod double_fault;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;
@@ -61,6 +63,34 @@ pub enum AllocationError {
     /// faer's SVD did not converge.
     #[error("allocation matrix: the singular value decomposition did not converge")]
     SvdFailed,
+    /// A fault factor is NaN or infinite.
+    #[error("allocation matrix: the fault factor of rotor {} is {value}, expected a finite number", rotor + 1)]
+    NotFiniteFactor {
+        /// 0-based rotor.
+        rotor: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// An index beyond the matrix (0-based in the library, 1-based in the message).
+    #[error("allocation matrix: {what} {} does not exist (the matrix has {limit})", index + 1)]
+    OutOfRange {
+        /// `"row"` or `"rotor"`.
+        what: &'static str,
+        /// The 0-based index given.
+        index: usize,
+        /// How many there are.
+        limit: usize,
+    },
+    /// An input vector has the wrong length.
+    #[error("allocation matrix: {what} has {got} entries, expected {expected} (one per rotor)")]
+    Length {
+        /// Which input.
+        what: &'static str,
+        /// Rotor count.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
 }
 
 /// The allocation matrix `A` (rows τx, τy, τz, T; column `i` for rotor `i`, input
@@ -102,13 +132,48 @@ impl AllocationMatrix {
     }
 
     /// Entry `(row, col)`, 0-based.
+    ///
+    /// # Panics
+    /// If `row ≥ 4` or `col ≥ n`; [`AllocationMatrix::try_get`] returns an error instead.
     pub fn get(&self, row: usize, col: usize) -> f64 {
         self.a[(row, col)]
     }
 
+    /// Entry `(row, col)`, 0-based, or [`AllocationError::OutOfRange`].
+    pub fn try_get(&self, row: usize, col: usize) -> Result<f64, AllocationError> {
+        if row >= 4 {
+            return Err(AllocationError::OutOfRange { what: "row", index: row, limit: 4 });
+        }
+        self.check_rotor(col)?;
+        Ok(self.a[(row, col)])
+    }
+
     /// Column `i` (0-based): the wrench `[τx, τy, τz, T]` of a unit effect `W_i = 1`.
+    ///
+    /// # Panics
+    /// If `i ≥ n`; [`AllocationMatrix::try_column`] returns an error instead.
     pub fn column(&self, i: usize) -> [f64; 4] {
         [self.a[(0, i)], self.a[(1, i)], self.a[(2, i)], self.a[(3, i)]]
+    }
+
+    /// Column `i` (0-based), or [`AllocationError::OutOfRange`].
+    pub fn try_column(&self, i: usize) -> Result<[f64; 4], AllocationError> {
+        self.check_rotor(i)?;
+        Ok(self.column(i))
+    }
+
+    fn check_rotor(&self, i: usize) -> Result<(), AllocationError> {
+        if i >= self.rotor_count() {
+            return Err(AllocationError::OutOfRange { what: "rotor", index: i, limit: self.rotor_count() });
+        }
+        Ok(())
+    }
+
+    fn check_length(&self, what: &'static str, got: usize) -> Result<(), AllocationError> {
+        if got != self.rotor_count() {
+            return Err(AllocationError::Length { what, expected: self.rotor_count(), got });
+        }
+        Ok(())
     }
 
     /// The matrix as a faer view.
@@ -118,11 +183,13 @@ impl AllocationMatrix {
 
     /// `A W`, the wrench `[τx, τy, τz, T]` of the actuator effect `W` (eq. 3).
     ///
-    /// `w.len()` must equal [`rotor_count`](Self::rotor_count); extra entries are ignored
-    /// and missing ones count as zero.
+    /// # Panics
+    /// If `w.len()` is not [`rotor_count`](Self::rotor_count) (a wrong length is a bug in
+    /// the caller, not a wrench); [`AllocationMatrix::try_wrench`] returns an error instead.
     pub fn wrench(&self, w: &[f64]) -> [f64; 4] {
+        assert_eq!(w.len(), self.rotor_count(), "AllocationMatrix::wrench: one effect per rotor");
         let mut out = [0.0; 4];
-        for (c, wc) in w.iter().enumerate().take(self.rotor_count()) {
+        for (c, wc) in w.iter().enumerate() {
             for (r, o) in out.iter_mut().enumerate() {
                 *o += self.a[(r, c)] * wc;
             }
@@ -130,9 +197,48 @@ impl AllocationMatrix {
         out
     }
 
+    /// `A W` (eq. 3), or [`AllocationError::Length`] when `w` does not have one entry per rotor.
+    pub fn try_wrench(&self, w: &[f64]) -> Result<[f64; 4], AllocationError> {
+        self.check_length("effect W", w.len())?;
+        Ok(self.wrench(w))
+    }
+
     /// `A Λ` with `Λ = diag(factors)`: the reconstructed allocation of eq. (34).
+    ///
+    /// # Panics
+    /// If `factors.len()` is not the rotor count; see
+    /// [`AllocationMatrix::try_with_fault_factors`].
     pub fn with_fault_factors(&self, factors: &[f64]) -> AllocationMatrix {
+        assert_eq!(factors.len(), self.rotor_count(), "AllocationMatrix::with_fault_factors: one factor per rotor");
         AllocationMatrix { a: Mat::from_fn(4, self.rotor_count(), |r, c| self.a[(r, c)] * factors[c]) }
+    }
+
+    /// `A Λ` (eq. 34), or an error when the length is wrong or a factor is not finite.
+    pub fn try_with_fault_factors(&self, factors: &[f64]) -> Result<AllocationMatrix, AllocationError> {
+        self.check_length("fault factors", factors.len())?;
+        if let Some(c) = factors.iter().position(|f| !f.is_finite()) {
+            return Err(AllocationError::NotFiniteFactor { rotor: c, value: factors[c] });
+        }
+        Ok(self.with_fault_factors(factors))
+    }
+
+    /// A copy scaled by the power of two `2^e` that brings the largest entry into
+    /// `[0.5, 1)` (exact: only the exponents change, unless an entry is subnormal). Rank
+    /// decisions are scale-free, so the checker works on this copy: entries of any size,
+    /// from subnormal to 1e300, then neither underflow nor overflow in the SVD.
+    pub fn power_of_two_normalised(&self) -> AllocationMatrix {
+        let m = (0..self.rotor_count())
+            .flat_map(|c| (0..4).map(move |r| (r, c)))
+            .fold(0.0f64, |m, (r, c)| m.max(self.a[(r, c)].abs()));
+        if m == 0.0 || !m.is_finite() {
+            return self.clone();
+        }
+        // frexp: m = f · 2^e with f in [0.5, 1); scale by 2^-e in two exact steps (2^-e
+        // may itself be out of range for e near ±1074).
+        let e = m.log2().floor() as i32 + 1;
+        let (h1, h2) = (-e / 2, -e - (-e / 2));
+        let (s1, s2) = (2f64.powi(h1), 2f64.powi(h2));
+        AllocationMatrix { a: Mat::from_fn(4, self.rotor_count(), |r, c| self.a[(r, c)] * s1 * s2) }
     }
 
     /// `d_k = 1/‖A_{k,:}‖` for each row (1 for a zero row): the equilibration `D`.
@@ -184,6 +290,19 @@ impl AllocationMatrix {
     }
 }
 
+/// The exact ratio `s` with `scaled = s · a` (a power of two), from the largest entries.
+fn power_ratio(scaled: &AllocationMatrix, a: &AllocationMatrix) -> f64 {
+    let max = |m: &AllocationMatrix| {
+        (0..m.rotor_count()).flat_map(|c| (0..4).map(move |r| (r, c))).fold(0.0f64, |x, (r, c)| x.max(m.a[(r, c)].abs()))
+    };
+    let (ms, ma) = (max(scaled), max(a));
+    if ma > 0.0 {
+        ms / ma
+    } else {
+        1.0
+    }
+}
+
 /// What the SVD tells about `A`: rank, null space `N` (eq. 17) and `A⁺` (eq. 16).
 #[derive(Debug, Clone)]
 pub struct Factorization {
@@ -208,9 +327,14 @@ impl Factorization {
 
         // Moore–Penrose inverse of A itself from A's own SVD, keeping the `rank`
         // largest singular values (rank is the unit-free decision made above).
-        let own = a.as_faer().thin_svd().map_err(|_| AllocationError::SvdFailed)?;
+        // On the power-of-two rescaled copy s A (exact), so that no entry size makes the
+        // SVD overflow; (s A)⁺ = A⁺ / s.
+        let scaled = a.power_of_two_normalised();
+        let scale = power_ratio(&scaled, a);
+        let own = scaled.as_faer().thin_svd().map_err(|_| AllocationError::SvdFailed)?;
         let (u, v, so) = (own.U(), own.V(), own.S().column_vector());
-        let pseudo_inverse = Mat::from_fn(n, 4, |i, j| (0..rank).map(|k| v[(i, k)] * u[(j, k)] / so[k]).sum());
+        let pseudo_inverse =
+            Mat::from_fn(n, 4, |i, j| (0..rank).map(|k| v[(i, k)] * u[(j, k)] / so[k]).sum::<f64>() * scale);
         Ok(Factorization { rank, equilibrated_singular_values: sv, row_basis, null_basis, pseudo_inverse })
     }
 

@@ -327,7 +327,13 @@ impl FaultTolerantLoop {
         let identifier = Identifier::from_airframe(model, settings.riccati)?;
         let monitor = FaultMonitor::new(&model.allocation_matrix(), settings.monitor)?;
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
-        let max: Vec<f64> = model.rotors().iter().map(|r| r.max_speed).collect();
+        // A rotor without a top speed cannot be saturated: refuse it like a bad setting.
+        let max = model
+            .rotors()
+            .iter()
+            .map(|r| r.max_speed)
+            .collect::<Option<Vec<f64>>>()
+            .ok_or(FtcError::Setting { name: "max_speed", value: f64::NAN, expected: "every rotor's top speed (rad/s)" })?;
         let motors =
             Motors::new(min, max, timing.step, timing.motor_two_zeta, timing.motor_natural_frequency, Vec::new())?;
         let h = timing.step;

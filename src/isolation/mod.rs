@@ -294,6 +294,19 @@ impl Isolation {
     }
 }
 
+/// How much wrench error an exact single fault can take before eq. (31) picks another
+/// rotor ([`Isolator::noise_margin`]). Rotors are 0-based.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseMargin {
+    /// `m_i`: the smallest `‖D δ‖` that flips the decision, over `‖D c a_i‖`.
+    pub relative: f64,
+    /// The rotor whose hypothesis takes over at the margin.
+    pub rival: usize,
+    /// The smallest flipping error `δ*` for a unit lost effect (`c = 1` rad²/s²), in the
+    /// units of `A`'s rows (N·m for τx, τy, τz and N for T): for a loss `c`, `c δ*`.
+    pub wrench_per_lost_effect: [f64; 4],
+}
+
 /// Everything Algorithm 1 needs that depends on `A` alone, for the closed form of the
 /// module docs. Building it factorises `A` once (faer SVD); [`Isolator::isolate`] then
 /// costs `O(n)` (plus `O(n)` per hypothesis that fits almost exactly, `O(n²)` at worst)
@@ -385,20 +398,105 @@ impl Isolator {
 
     /// The leverage `p_i = P_ii = 1 − ‖N_{i,:}‖² = a_iᵀ(AAᵀ)⁻¹a_i ∈ [0, 1]` of rotor `i`
     /// (0-based): the squared length of the deficit direction `P e_i` of its fault.
+    ///
+    /// # Panics
+    /// If `rotor ≥ n`; [`Isolator::try_leverage`] returns an error instead.
     pub fn leverage(&self, rotor: usize) -> f64 {
         self.leverage[rotor]
+    }
+
+    /// [`Isolator::leverage`], or [`IsolationError::RotorOutOfRange`].
+    pub fn try_leverage(&self, rotor: usize) -> Result<f64, IsolationError> {
+        self.check_rotor(rotor).map(|()| self.leverage[rotor])
     }
 
     /// `1 − max_{j≠i} cos² θ_ij`, `θ_ij` the angle between the fault directions `P e_i` and
     /// `P e_j`: the confidence of an exact-wrench fault of rotor `i` (0 for a rotor with
     /// a parallel partner or a dead rotor).
+    ///
+    /// # Panics
+    /// If `rotor ≥ n`; [`Isolator::try_separation`] returns an error instead.
     pub fn separation(&self, rotor: usize) -> f64 {
         self.separation[rotor]
     }
 
+    /// [`Isolator::separation`], or [`IsolationError::RotorOutOfRange`].
+    pub fn try_separation(&self, rotor: usize) -> Result<f64, IsolationError> {
+        self.check_rotor(rotor).map(|()| self.separation[rotor])
+    }
+
     /// The rotor `j ≠ i` whose fault direction is closest to rotor `i`'s.
+    ///
+    /// # Panics
+    /// If `rotor ≥ n`; [`Isolator::try_nearest`] returns an error instead.
     pub fn nearest(&self, rotor: usize) -> usize {
         self.nearest[rotor]
+    }
+
+    /// [`Isolator::nearest`], or [`IsolationError::RotorOutOfRange`].
+    pub fn try_nearest(&self, rotor: usize) -> Result<usize, IsolationError> {
+        self.check_rotor(rotor).map(|()| self.nearest[rotor])
+    }
+
+    fn check_rotor(&self, rotor: usize) -> Result<(), IsolationError> {
+        if rotor >= self.rotor_count() {
+            return Err(IsolationError::RotorOutOfRange { rotor, rotors: self.rotor_count() });
+        }
+        Ok(())
+    }
+
+    /// The noise margin of rotor `i` (0-based; `proofs/isolation_noise_margin.md`): the
+    /// smallest wrench error `δ` that makes eq. (31) pick another rotor for an otherwise
+    /// exact loss of rotor `i`, in the row-equilibrated norm `‖D δ‖`, relative to the
+    /// equilibrated size `‖D c a_i‖` of the fault's own wrench deficit (`c` the lost
+    /// effect): with `u_k = P e_k / √p_k` and `v = u_i ∓ u_j`,
+    ///
+    /// $$ m_i = \min_{j \ne i,\ \pm} \frac{\sqrt{p_i}\,(1 \mp \cos\theta_{ij})}
+    ///          {\|D^{-1} A^{+\top} v\|\ \|D a_i\|} . $$
+    ///
+    /// Unit-free and independent of `c` (the margin for a lost effect `c` is `c · m_i ·
+    /// ‖D a_i‖` in equilibrated units); assumes every rival hypothesis is live
+    /// (`W̄_j ≠ 0`, as at hover). A dead rotor has margin 0.
+    pub fn noise_margin(&self, rotor: usize) -> Result<NoiseMargin, IsolationError> {
+        self.check_rotor(rotor)?;
+        let (n, i) = (self.rotor_count(), rotor);
+        let d = self.matrix.row_scales();
+        let col_eq = (0..4).map(|k| (d[k] * self.columns[i][k]).powi(2)).sum::<f64>().sqrt();
+        let p_i = self.leverage[i];
+        let dead = NoiseMargin { relative: 0.0, rival: self.nearest[i], wrench_per_lost_effect: [0.0; 4] };
+        if p_i <= DEAD_LEVERAGE || col_eq == 0.0 {
+            return Ok(dead);
+        }
+        let mut best: Option<(f64, usize, [f64; 4], f64)> = None;
+        let mut v = vec![0.0; n];
+        for j in (0..n).filter(|&j| j != i && self.leverage[j] > DEAD_LEVERAGE) {
+            let p_j = self.leverage[j];
+            let cos = self.projector[i * n + j] / (p_i * p_j).sqrt();
+            for sign in [1.0, -1.0] {
+                // v = u_i − sign u_j; ⟨P e_i, v⟩ = √p_i (1 − sign cos).
+                for (r, vr) in v.iter_mut().enumerate() {
+                    *vr = self.projector[r * n + i] / p_i.sqrt() - sign * self.projector[r * n + j] / p_j.sqrt();
+                }
+                let offset = p_i.sqrt() * (1.0 - sign * cos).max(0.0);
+                let mut w = [0.0; 4];
+                for (k, wk) in w.iter_mut().enumerate() {
+                    let at: f64 = v.iter().zip(&self.pinv_rows).map(|(vr, row)| vr * row[k]).sum();
+                    *wk = at / d[k];
+                }
+                let wn = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if wn == 0.0 {
+                    continue;
+                }
+                let dist = offset / wn;
+                if best.as_ref().is_none_or(|b| dist < b.0) {
+                    best = Some((dist, j, w, wn));
+                }
+            }
+        }
+        let Some((dist, rival, w, wn)) = best else { return Ok(dead) };
+        // δ̃* = dist · w/‖w‖ per unit lost effect; δ* = D⁻¹ δ̃*.
+        let wrench_per_lost_effect = [0, 1, 2, 3].map(|k| dist * w[k] / wn / d[k]);
+        Ok(NoiseMargin { relative: dist / col_eq, rival, wrench_per_lost_effect })
     }
 
     /// Output buffers sized for this isolator, to pass to [`Isolator::isolate`].

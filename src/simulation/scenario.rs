@@ -370,6 +370,9 @@ impl Scenario {
         if airframe.mass().is_none() || airframe.inertia().is_none() {
             return Err(c.err("airframe", format!("an airframe with mass and inertia; `{}` lacks them", file.airframe)));
         }
+        if let Err(e) = airframe.effect_limits() {
+            return Err(c.err("airframe", format!("an airframe with speed limits ({e})")));
+        }
         let duration = c.positive("duration", file.duration)?;
         let step = c.positive("step", file.step.unwrap_or(0.001))?;
         if step > 0.01 {
@@ -527,7 +530,17 @@ impl Scenario {
         let model = self.model_airframe();
         let (model_mass, model_inertia) = (mass * self.mismatch, inertia * self.mismatch);
         let min: Vec<f64> = self.airframe.rotors().iter().map(|r| r.min_speed).collect();
-        let max: Vec<f64> = self.airframe.rotors().iter().map(|r| r.max_speed).collect();
+        let max: Vec<f64> = self
+            .airframe
+            .effect_limits()
+            .map_err(|e| ScenarioError::Field {
+                origin: self.origin.clone(),
+                field: "airframe".into(),
+                expected: format!("an airframe with speed limits ({e})"),
+            })?
+            .iter()
+            .map(|[_, hi]| hi.sqrt())
+            .collect();
         let motors = Motors::new(
             min.clone(),
             max.clone(),
