@@ -308,5 +308,96 @@ mod random {
             let expected = 1.0 + (alpha - 1.0) * w_bar[i] / (c * w_bar[j]);
             prop_assert!((beta_j - expected).abs() <= 1e-8 * expected.abs().max(1.0), "{} vs {}", beta_j, expected);
         }
+
+        /// Theorem 1 widened (issue 10 item 6): n = 4 included; rows scaled by random
+        /// units (the library sees S B, the literal reference the unscaled B: the verdict
+        /// is invariant, `proofs/row_equilibration.md`); every rotor's fault on each matrix;
+        /// exactly parallel, near-parallel (1e-13, 1e-6, 1e-3) and rank-deficient
+        /// matrices kept and judged both ways; and the isolator itself against the literal
+        /// solve, not only the checker's verdict.
+        #[test]
+        fn widened_theorem1_every_fault_scaled_rows_degenerate_kept(
+            n in 4usize..=8,
+            entries in prop::collection::vec(-1.0f64..1.0, 32),
+            noise in prop::collection::vec(-1.0f64..1.0, 4),
+            units in prop::collection::vec(-6.0f64..2.0, 4),
+            w in prop::collection::vec(0.5f64..2.0, 8),
+            mode in 0usize..6,
+            ij in (any::<prop::sample::Index>(), any::<prop::sample::Index>()),
+            c in prop_oneof![0.2f64..5.0, -5.0f64..-0.2],
+            alpha in 0.0f64..0.95,
+        ) {
+            let mut b = DMatrix::from_fn(4, n, |r, k| entries[4 * k + r]);
+            let i0 = ij.0.index(n);
+            let j0 = (i0 + 1 + ij.1.index(n - 1)) % n;
+            // mode 0: generic; 1: exactly parallel; 2–4: near-parallel at 1e-13, 1e-6, 1e-3;
+            // 5: rank 3 (row 4 a multiple of row 1).
+            let eps = [0.0, 0.0, 1e-13, 1e-6, 1e-3, 0.0][mode];
+            if (1..=4).contains(&mode) {
+                let col = b.column(i0) * c + DVector::from_fn(4, |r, _| eps * noise[r]);
+                b.set_column(j0, &col);
+            }
+            if mode == 5 {
+                let row = b.row(0) * c;
+                b.set_row(3, &row);
+            }
+            let scale: Vec<f64> = units.iter().map(|u| 10f64.powf(*u)).collect();
+            let a = DMatrix::from_fn(4, n, |r, k| b[(r, k)] * scale[r]);
+            let report = checker(&a);
+            let lib = {
+                let cols: Vec<[f64; 4]> = (0..n).map(|k| [a[(0, k)], a[(1, k)], a[(2, k)], a[(3, k)]]).collect();
+                rotor_ftc::allocation::AllocationMatrix::from_columns(cols)
+            };
+            // The verdict on the scaled matrix equals the verdict on the unscaled one.
+            let unscaled = checker(&b);
+            prop_assert_eq!(report.isolable, unscaled.isolable);
+            prop_assert_eq!(&report.parallel_pairs, &unscaled.parallel_pairs);
+            prop_assert!(!report.surjective || report.pairwise_independent == report.row_deletion_full_rank);
+            match mode {
+                1 | 2 => prop_assert!(report.parallel_pairs.contains(&[i0.min(j0) + 1, i0.max(j0) + 1])),
+                5 => {
+                    prop_assert!(!report.surjective && !report.isolable);
+                    prop_assert!(rotor_ftc::isolation::Isolator::new(&lib).is_err());
+                    return Ok(());
+                }
+                _ => {}
+            }
+            prop_assume!(report.surjective && report.margins.rank > 1e-4);
+            // With eps = 1e-6 the literal solve's 1e-9 residual test is below the
+            // near-parallel pair's separation only by 3 orders; both sides must agree.
+            let iso = rotor_ftc::isolation::Isolator::new(&lib).unwrap();
+            let mut out = iso.new_result();
+            let w_bar = DVector::from_fn(n, |k, _| 1e5 * w[k]);
+            let wb: Vec<f64> = w_bar.iter().cloned().collect();
+            for i in 0..n {
+                let truth = faulty(&w_bar, i, alpha);
+                let found: Vec<usize> = consistent_hypotheses(&b, &w_bar, &(&b * &truth)).iter().map(|h| h.0).collect();
+                let chi_v = &a * &truth;
+                iso.isolate(&wb, &[chi_v[0], chi_v[1], chi_v[2], chi_v[3]], &mut out).unwrap();
+                let partners: Vec<usize> = report
+                    .parallel_pairs
+                    .iter()
+                    .filter_map(|&[p, q]| if p - 1 == i { Some(q - 1) } else if q - 1 == i { Some(p - 1) } else { None })
+                    .collect();
+                if partners.is_empty() {
+                    // Isolable for this rotor: the literal solve admits rotor i alone, and
+                    // the isolator picks it with the true factor.
+                    prop_assert_eq!(&found, &vec![i], "mode {} rotor {}", mode, i);
+                    prop_assert_eq!(out.best, i);
+                    prop_assert!((out.alphas[i] - alpha).abs() <= 1e-6, "{} vs {}", out.alphas[i], alpha);
+                } else {
+                    // Not isolable: the literal solve admits i and its partners, and the
+                    // isolator refuses to decide between two of them.
+                    for p in &partners {
+                        prop_assert!(found.contains(&i) && found.contains(p), "mode {}: {:?} vs {:?}", mode, found, partners);
+                    }
+                    let is_ambiguous = matches!(out.outcome, rotor_ftc::isolation::Outcome::Ambiguous { .. });
+                    prop_assert!(is_ambiguous, "{:?}", out.outcome);
+                    if let rotor_ftc::isolation::Outcome::Ambiguous { rotors, .. } = out.outcome {
+                        prop_assert!(rotors.iter().all(|r| found.contains(r)), "{:?} vs {:?}", rotors, found);
+                    }
+                }
+            }
+        }
     }
 }
