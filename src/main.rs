@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, identify, isolate, paper, simulate, CliResult};
+use rotor_ftc_cli::{check, identify, import_px4, isolate, paper, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -33,6 +33,9 @@ enum Command {
     /// Reproduce the paper's two cases with and without the fault-tolerant loop and
     /// write `report.md`, `report.json` and every run's outputs (default `out/paper`).
     Paper(paper::PaperArgs),
+    /// Write the native TOML airframe file of a PX4 parameter set (geometry only);
+    /// exit 0, 2 bad input.
+    ImportPx4(import_px4::ImportPx4Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +46,7 @@ fn main() -> ExitCode {
         Command::Identify(a) => identify::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
+        Command::ImportPx4(a) => import_px4::run(a),
     };
     match result {
         Ok(code) => code,

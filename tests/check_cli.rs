@@ -274,3 +274,30 @@ fn near_parallel_hexarotor(delta: f64) -> String {
     }
     s
 }
+
+/// `import-px4` writes a TOML file that loads to the same airframe as the PX4 file, and
+/// `check` gives it the same verdict; bad input exits 2.
+#[test]
+fn import_px4_writes_an_equivalent_toml_airframe() {
+    let src = "tests/data/px4/12001_octo_cox";
+    let out_path = write("octo_cox.toml", "");
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
+        .args(["import-px4", src, "-o", &out_path])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let toml = rotor_ftc::airframe::Airframe::load(&out_path).unwrap();
+    let px4 = rotor_ftc::airframe::Airframe::load(&format!("{}/{src}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    assert_eq!(toml.rotors(), px4.rotors());
+    assert!(toml.rotors().iter().all(|r| r.max_speed.is_none()));
+    let (a, _) = json(&out_path);
+    let (b, _) = json(src);
+    for key in ["isolable", "isolable_by_loop", "separation", "double_fault_ambiguous_pairs", "parallel_pairs"] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    let bad = write("bad.px4", "param set-default CA_ROTOR_COUNT 2\nparam set CA_ROTOR7_PX 1\n");
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc")).args(["import-px4", &bad]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`CA_ROTOR7_PX` (line 2)"));
+}

@@ -139,7 +139,10 @@ impl Review {
         let n = a.rotor_count();
         let min_confidence = MonitorConfig::default().min_confidence;
         let mut notes = Vec::new();
-        let isolator = if report.surjective { Some(Isolator::new(&a)?) } else { None };
+        // The isolator's separations and relative margins are scale-free: build it on the
+        // power-of-two rescaled copy s A, so that no k_t (down to the smallest normal
+        // number) overflows A⁺; then (s A)⁺ G = W̄ / s and δ*(s A) = s δ*(A) cancel below.
+        let isolator = if report.surjective { Some(Isolator::new(&a.power_of_two_normalised())?) } else { None };
         let hover = airframe.mass().map(acai::hover_wrench);
         let hover_effect: Option<Vec<f64>> = match (&isolator, hover) {
             (Some(iso), Some(g)) => {

@@ -5,6 +5,7 @@
 
 pub mod check;
 pub mod identify;
+pub mod import_px4;
 pub mod isolate;
 pub mod paper;
 pub mod simulate;
