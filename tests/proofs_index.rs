@@ -1,5 +1,6 @@
 //! Keeps `proofs/README.md` honest: every proof file it names exists, every proof
-//! file is in the index, and every test it names is a `fn` in `src/` or `tests/`.
+//! file is in the index, and every test it names is a `#[test]` function (plain or inside
+//! `proptest!`) in `src/` or `tests/`: a helper `fn` of the same name does not count.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -31,6 +32,34 @@ fn index_rows(root: &Path) -> Vec<(String, Vec<String>)> {
     rows
 }
 
+/// Does `source` define `fn name(` with `#[test]` among the attribute and doc-comment
+/// lines directly above it?
+fn defines_test(source: &str, name: &str) -> bool {
+    let needle = format!("fn {name}(");
+    let lines: Vec<&str> = source.lines().collect();
+    lines.iter().enumerate().any(|(k, line)| {
+        let t = line.trim_start();
+        if !(t.starts_with(&needle) || t.starts_with(&format!("pub {needle}"))) {
+            return false;
+        }
+        lines[..k]
+            .iter()
+            .rev()
+            .map(|l| l.trim())
+            .take_while(|l| l.starts_with("#[") || l.starts_with("//"))
+            .any(|l| l == "#[test]")
+    })
+}
+
+#[test]
+fn the_test_detector_accepts_only_test_functions() {
+    let src = "/// doc\n#[test]\n#[ignore]\nfn a_test() {}\nfn helper() {}\n#[test]\n\nfn gap() {}\n";
+    assert!(defines_test(src, "a_test"));
+    assert!(!defines_test(src, "helper"));
+    assert!(!defines_test(src, "gap"));
+    assert!(!defines_test(src, "missing"));
+}
+
 #[test]
 fn every_test_named_in_the_proofs_index_exists() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -44,10 +73,9 @@ fn every_test_named_in_the_proofs_index_exists() {
         assert!(root.join("proofs").join(&file).exists() || root.join(&file).exists(), "index names missing {file}");
         assert!(!tests.is_empty(), "{file}: the index names no test");
         for t in tests {
-            let needle = format!("fn {t}(");
             assert!(
-                sources.iter().any(|s| s.contains(&needle)),
-                "{file}: test `{t}` named in proofs/README.md does not exist"
+                sources.iter().any(|s| defines_test(s, &t)),
+                "{file}: test `{t}` named in proofs/README.md is not a #[test] or proptest function"
             );
         }
     }

@@ -54,6 +54,14 @@ pub fn double_faults(a: &AllocationMatrix) -> Result<DoubleFaults, AllocationErr
         for j in i + 1..n {
             let (mut physical, mut algebraic) = (None, false);
             for s in other_sets(n, i, j) {
+                // Skip sets whose distinct columns are clearly independent: then Null(M_S)
+                // is zero, or (shared rotor) spanned by the two copies of that rotor, which
+                // leaves the other coordinates zero: neither ambiguity (module docs).
+                let mut distinct = vec![i, j];
+                distinct.extend(s.iter().filter(|k| !distinct.contains(k)).copied().collect::<Vec<_>>());
+                if volume(&distinct.iter().map(|&k| col(k)).collect::<Vec<_>>()) > INDEPENDENT_VOLUME {
+                    continue;
+                }
                 let mut cols = vec![col(i), col(j)];
                 cols.extend(s.iter().map(|&k| col(k).map(|x| -x)));
                 let null = null_space(&cols)?;
@@ -84,6 +92,39 @@ pub fn double_faults(a: &AllocationMatrix) -> Result<DoubleFaults, AllocationErr
         }
     }
     Ok(out)
+}
+
+/// Distinct columns (scaled to unit length) with `√det(Gram) = Π σ_r` above this are
+/// independent at the tolerance: `σ_min ≥ Π σ / σ_max^{k−1} ≥ Π σ / 8 > 2 · RANK_TOLERANCE ≥
+/// RANK_TOLERANCE σ_max` for `k ≤ 4` unit columns (`σ_max ≤ 2`).
+const INDEPENDENT_VOLUME: f64 = 1e-7;
+
+/// `√det(G)` of the Gram matrix `G` of the columns scaled to unit length (0 for a zero column).
+fn volume(cols: &[[f64; 4]]) -> f64 {
+    let unit: Vec<[f64; 4]> = cols.iter().map(|c| { let l = norm(c); if l > 0.0 { c.map(|x| x / l) } else { [0.0; 4] } }).collect();
+    let k = unit.len();
+    let mut g: Vec<Vec<f64>> =
+        (0..k).map(|a| (0..k).map(|b| (0..4).map(|r| unit[a][r] * unit[b][r]).sum()).collect()).collect();
+    // Cholesky-free determinant by elimination (G is positive semidefinite, k ≤ 4).
+    let mut det = 1.0;
+    for c in 0..k {
+        let p = (c..k).max_by(|&x, &y| g[x][c].abs().total_cmp(&g[y][c].abs())).unwrap_or(c);
+        if g[p][c] == 0.0 {
+            return 0.0;
+        }
+        g.swap(c, p);
+        if p != c {
+            det = -det;
+        }
+        det *= g[c][c];
+        for r in c + 1..k {
+            let f = g[r][c] / g[c][c];
+            for x in c..k {
+                g[r][x] -= f * g[c][x];
+            }
+        }
+    }
+    det.max(0.0).sqrt()
 }
 
 /// Every set `S ≠ {i, j}` of one or two rotors (sharing at most one with `{i, j}`).

@@ -680,8 +680,20 @@ pub fn isolate_reference(
                 0.0
             }
         });
-        let svd = system.svd().map_err(|_| IsolationError::SvdFailed { rotor: i })?;
-        let x = svd.pseudoinverse() * &rhs; // eq. (30)
+        let x = match system.svd() {
+            Ok(svd) => svd.pseudoinverse() * &rhs, // eq. (30)
+            Err(_) if commanded[i] != 0.0 => {
+                // faer's SVD does not always converge on the graded [N Γ_i] (seen on a random
+                // 11-rotor matrix with W̄_i ≈ 9e4 beside orthonormal N): solve the same least
+                // squares with the column e_i and the unknown (1 − α) W̄_i, then divide.
+                let unit = Mat::from_fn(n, m + 1, |r, c| if c < m { null[(r, c)] } else { f64::from(r == i) });
+                let svd = unit.svd().map_err(|_| IsolationError::SvdFailed { rotor: i })?;
+                let mut x = svd.pseudoinverse() * &rhs;
+                x[(m, 0)] /= commanded[i];
+                x
+            }
+            Err(_) => return Err(IsolationError::SvdFailed { rotor: i }),
+        };
         let residual = &system * &x - &rhs;
         residuals.push((0..n).map(|k| residual[(k, 0)].powi(2)).sum::<f64>().sqrt());
         alphas.push(1.0 - x[(m, 0)]);
