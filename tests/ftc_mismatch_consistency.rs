@@ -60,7 +60,7 @@ fn closed_loop_factors_are_unbiased_with_and_without_the_mismatch() {
     for mismatch in [0.8, 1.0] {
         let mut s = Scenario::load("paper-case2").unwrap();
         s.faults.clear();
-        s.mismatch = mismatch;
+        s.mismatch = rotor_ftc::simulation::scenario::Mismatch::uniform(mismatch);
         let run = run_scenario(&s, true, &mut |_| {}).unwrap();
         for (k, st) in run.sample_alpha.iter().enumerate() {
             let (mean, _, count) = st.unwrap();

@@ -276,6 +276,20 @@ impl Airframe {
         out
     }
 
+    /// A copy with each parameter scaled by its own factor: mass, inertia, every
+    /// rotor's `k_t` and `k_d` (a non-uniform mismatch; [`Airframe::scaled`] is the
+    /// uniform one).
+    pub fn scaled_parameters(&self, mass: f64, inertia: f64, thrust_coefficient: f64, torque_coefficient: f64) -> Airframe {
+        let mut out = self.clone();
+        out.mass = self.mass.map(|m| m * mass);
+        out.inertia = self.inertia.map(|j| j * inertia);
+        for r in &mut out.rotors {
+            r.thrust_coefficient *= thrust_coefficient;
+            r.torque_coefficient *= torque_coefficient;
+        }
+        out
+    }
+
     /// Load an airframe by preset name (see [`presets::NAMES`]) or from a file:
     /// `.toml` is the airframe format of the README; a PX4 airframe script or a
     /// QGroundControl `.params` file is read by [`px4`].

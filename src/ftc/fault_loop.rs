@@ -48,6 +48,8 @@ use thiserror::Error;
 use crate::airframe::Airframe;
 use crate::allocation::AllocationMatrix;
 use crate::identification::{IdentificationError, Identifier, RiccatiParams};
+pub use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
+use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, SequentialDetector};
 use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError, SampleClass};
 use crate::isolation::Outcome;
 use crate::simulation::motors::{MotorError, Motors};
@@ -113,6 +115,10 @@ pub struct LoopSettings {
     /// would keep an error of up to `1 − alpha_threshold` (case 2: 0.467 installed for a
     /// true 0.4). Default 0.02.
     pub refine_tolerance: f64,
+    /// Which decision runs ([`DetectorKind::Paper`] in [`LoopSettings::tuned`]).
+    pub detector: DetectorKind,
+    /// The settings of [`DetectorKind::Glr`].
+    pub sequential: DetectorConfig,
 }
 
 impl LoopSettings {
@@ -127,9 +133,21 @@ impl LoopSettings {
             settle_time: 1.0,
             identifier_lag: (0.24, 0.87),
             refine_tolerance: 0.02,
+            detector: DetectorKind::Paper,
+            sequential: DetectorConfig::default(),
         }
     }
+
+    /// [`LoopSettings::tuned`] with the decision `detector`.
+    pub fn with_detector(start_time: f64, detector: DetectorKind) -> Self {
+        LoopSettings { detector, ..LoopSettings::tuned(start_time) }
+    }
 }
+
+/// The smallest gyro noise the sequential detector is told, rad/s: with the noise turned
+/// off, what is left is the residual's own modelling error (integration, interpolation),
+/// measured well below this on noise-free flights (`tests/ftc_detector.rs`).
+pub const GYRO_NOISE_FLOOR: f64 = 1e-4;
 
 /// The decision thresholds tuned on the closed loop of both paper cases (README, "The
 /// fault-tolerant loop"): `α̂ < 0.85` with confidence `≥ 0.2` held for `0.3 s`, running
@@ -145,6 +163,9 @@ pub enum FtcError {
     /// The model airframe has no usable mass or inertia, or the identifier tuning is bad.
     #[error("fault-tolerant loop: identifier: {0}")]
     Identification(#[from] IdentificationError),
+    /// The sequential detector refused its configuration or the model.
+    #[error("fault-tolerant loop: detector: {0}")]
+    Detector(#[from] DetectorError),
     /// The monitor refused its configuration or the model.
     #[error("fault-tolerant loop: monitor: {0}")]
     Monitor(#[from] MonitorError),
@@ -174,6 +195,14 @@ pub enum LoopFailure {
         time: f64,
         /// Why.
         source: IdentificationError,
+    },
+    /// The sequential detector failed.
+    #[error("t = {time} s: detector: {source}")]
+    Detector {
+        /// When.
+        time: f64,
+        /// Why.
+        source: DetectorError,
     },
     /// The monitor failed.
     #[error("t = {time} s: monitor: {source}")]
@@ -292,6 +321,8 @@ pub struct FaultTolerantLoop {
     model_allocation: AllocationMatrix,
     installed: Vec<f64>,
     installed_at: f64,
+    detector: Option<SequentialDetector>,
+    gyro_effect_delay: VectorDelay,
 }
 
 impl FaultTolerantLoop {
@@ -326,6 +357,18 @@ impl FaultTolerantLoop {
         let n = model.rotor_count();
         let identifier = Identifier::from_airframe(model, settings.riccati)?;
         let monitor = FaultMonitor::new(&model.allocation_matrix(), settings.monitor)?;
+        let detector = match settings.detector {
+            DetectorKind::Paper => None,
+            DetectorKind::Glr => {
+                // Invariant: `Identifier::from_airframe` above refused an airframe without inertia.
+                let inertia = model.inertia().ok_or(FtcError::Setting {
+                    name: "inertia",
+                    value: f64::NAN,
+                    expected: "an airframe with an inertia",
+                })?;
+                Some(SequentialDetector::new(&model.allocation_matrix(), &inertia, settings.sequential)?)
+            }
+        };
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
         let max: Vec<f64> = model.rotors().iter().map(|r| r.max_speed).collect();
         let motors =
@@ -363,13 +406,24 @@ impl FaultTolerantLoop {
             model_allocation: model.allocation_matrix(),
             installed: vec![1.0; n],
             installed_at: f64::NEG_INFINITY,
+            detector,
+            gyro_effect_delay: VectorDelay::new(n, k_w),
         })
     }
 
     /// The loop for `scenario`: its model airframe (`airframe.scaled(mismatch)`), step,
     /// delays, motor model and FTC start time, with the tuned thresholds.
     pub fn for_scenario(scenario: &Scenario) -> Result<Self, FtcError> {
-        Self::for_scenario_with(scenario, LoopSettings::tuned(scenario.ftc.start_time))
+        Self::for_scenario_with(scenario, Self::scenario_settings(scenario, scenario.ftc.detector))
+    }
+
+    /// The settings [`FaultTolerantLoop::for_scenario`] uses, with decision `detector`:
+    /// the tuned thresholds, the scenario's FTC start time and, for the sequential
+    /// detector, its gyro noise (at least [`GYRO_NOISE_FLOOR`]).
+    pub fn scenario_settings(scenario: &Scenario, detector: DetectorKind) -> LoopSettings {
+        let mut settings = LoopSettings::with_detector(scenario.ftc.start_time, detector);
+        settings.sequential.gyro_noise = scenario.noise.angular_velocity.max(GYRO_NOISE_FLOOR);
+        settings
     }
 
     /// The loop for `scenario` with explicit settings.
@@ -424,9 +478,17 @@ impl FaultTolerantLoop {
         &self.aligned_effect
     }
 
-    /// The faults declared, in order.
+    /// The faults declared, in order (by the decision in use).
     pub fn declarations(&self) -> &[Declaration] {
-        self.monitor.declarations()
+        match &self.detector {
+            Some(d) => d.declarations(),
+            None => self.monitor.declarations(),
+        }
+    }
+
+    /// The sequential detector, when it is the decision in use.
+    pub fn sequential_detector(&self) -> Option<&SequentialDetector> {
+        self.detector.as_ref()
     }
 
     /// Why the loop stopped, if it did.
@@ -492,7 +554,7 @@ impl FaultTolerantLoop {
         self.aligned_wrench[..3].copy_from_slice(tau);
         self.aligned_wrench[3] = self.thrust_delay.push(&chi[3..])[0];
         // 3. The commanded effect through the motor model and the delay line.
-        if self.settings.alignment == Alignment::Matched {
+        if self.settings.alignment == Alignment::Matched || self.detector.is_some() {
             for (s, w) in self.speed_command.iter_mut().zip(commanded) {
                 *s = w.max(0.0).sqrt();
             }
@@ -502,6 +564,11 @@ impl FaultTolerantLoop {
                 self.motors.step(&self.speed_command, t);
             }
             self.motors.effect(&mut self.modelled_effect);
+        }
+        if self.detector.is_some() {
+            return self.sequential_step(t, &omega);
+        }
+        if self.settings.alignment == Alignment::Matched {
             let w = self.effect_delay.push(&self.modelled_effect);
             // 4. Both sides through the identifier's response (module docs).
             let (lag_tau, lag_thrust) = self.settings.identifier_lag;
@@ -550,6 +617,31 @@ impl FaultTolerantLoop {
         }
         Ok(None)
     }
+
+    /// The decision of [`DetectorKind::Glr`]: the modelled effect delayed like the gyro,
+    /// the detector, and the allocation reinstalled at a declaration, when the refined
+    /// factor has moved by more than `refine_tolerance / 4`, and when it settles.
+    fn sequential_step(&mut self, t: f64, omega: &Vector3<f64>) -> Result<Option<AllocationUpdate>, LoopFailure> {
+        let w = self.gyro_effect_delay.push(&self.modelled_effect);
+        if t < self.settings.start_time {
+            return Ok(None);
+        }
+        let Some(detector) = self.detector.as_mut() else { return Ok(None) };
+        let event = detector.update(t, omega, w).map_err(|source| LoopFailure::Detector { time: t, source })?;
+        let reinstall = match event {
+            DetectorEvent::None => false,
+            DetectorEvent::Declared(_) | DetectorEvent::Settled { .. } => true,
+            DetectorEvent::Refined { rotor, factor } => {
+                (factor - self.installed[rotor]).abs() > 0.25 * self.settings.refine_tolerance
+            }
+        };
+        if !reinstall || self.installed == detector.factors() {
+            return Ok(None);
+        }
+        self.installed.copy_from_slice(detector.factors());
+        self.installed_at = t;
+        Ok(Some(AllocationUpdate { allocation: self.model_allocation.with_fault_factors(&self.installed) }))
+    }
 }
 
 impl FaultTolerance for FaultTolerantLoop {
@@ -574,15 +666,18 @@ impl FaultTolerance for FaultTolerantLoop {
     }
 
     fn fault_factors(&self) -> Option<&[f64]> {
-        Some(self.monitor.alpha_estimates())
+        match &self.detector {
+            Some(d) => Some(d.factors()),
+            None => Some(self.monitor.alpha_estimates()),
+        }
     }
 
     fn isolated_rotor(&self) -> Option<usize> {
-        self.monitor.declarations().first().map(|d| d.rotor)
+        self.declarations().first().map(|d| d.rotor)
     }
 
     fn detection_time(&self) -> Option<f64> {
-        self.monitor.declarations().first().map(|d| d.time)
+        self.declarations().first().map(|d| d.time)
     }
 }
 

@@ -74,6 +74,7 @@
 //! # Ok::<(), rotor_ftc::isolation::IsolationError>(())
 //! ```
 
+pub mod detector;
 pub mod monitor;
 pub mod reconstruction;
 

@@ -23,12 +23,14 @@
 //!
 //! [noise]          # standard deviations; defaults = §4 (0.001, 0.01, 0.02, 0.1); 0 turns a channel off
 //! [delays]         # s; defaults = §4 (0.02, 0.02, 0.1, 0.1)
-//! [mismatch]       # factor = 0.8 (default): the controller's model is airframe.scaled(factor)
+//! [mismatch]       # factor = 0.8 (default): the controller's model is airframe.scaled(factor);
+//!                  # or per parameter (model = factor × truth; each defaults to `factor`):
+//!                  # mass, inertia, thrust_coefficient, torque_coefficient
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
 //!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25
 //! [disturbance]    # force = [0,0,0] (N, world), torque = [0,0,0] (N m, body); default none
-//! [ftc]            # enabled = false, start_time = 0.0 (defaults)
+//! [ftc]            # enabled = false, start_time = 0.0, detector = "glr" | "paper" (defaults)
 //!
 //! [[fault]]        # any number; rotor is 1-based
 //! rotor = 1
@@ -57,6 +59,7 @@ use super::sensors::{Delays, NoiseLevels, Sensors};
 use super::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
 use crate::airframe::{Airframe, AirframeError};
 use crate::allocation::AllocationError;
+use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 
 /// The built-in scenarios: `(name, file text)`.
 pub const BUILT_IN: [(&str, &str); 2] = [
@@ -193,6 +196,36 @@ struct ChannelsFile {
 #[serde(deny_unknown_fields)]
 struct MismatchFile {
     factor: Option<f64>,
+    mass: Option<f64>,
+    inertia: Option<f64>,
+    thrust_coefficient: Option<f64>,
+    torque_coefficient: Option<f64>,
+}
+
+/// The controller's model as factors of the truth (`[mismatch]`): model = factor × truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mismatch {
+    /// Mass factor.
+    pub mass: f64,
+    /// Inertia factor.
+    pub inertia: f64,
+    /// Thrust-coefficient (`k_t`) factor.
+    pub thrust_coefficient: f64,
+    /// Torque-coefficient (`k_d`) factor.
+    pub torque_coefficient: f64,
+}
+
+impl Mismatch {
+    /// The same factor on all four parameters (the paper's 0.8 of §4).
+    pub fn uniform(factor: f64) -> Self {
+        Mismatch { mass: factor, inertia: factor, thrust_coefficient: factor, torque_coefficient: factor }
+    }
+
+    /// `Some(factor)` when all four factors are equal.
+    pub fn as_uniform(&self) -> Option<f64> {
+        let f = self.mass;
+        (self.inertia == f && self.thrust_coefficient == f && self.torque_coefficient == f).then_some(f)
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -226,6 +259,7 @@ struct DisturbanceFile {
 struct FtcFile {
     enabled: Option<bool>,
     start_time: Option<f64>,
+    detector: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -243,6 +277,8 @@ pub struct FtcSettings {
     pub enabled: bool,
     /// From when it may act, s (5 s in case 1, 7 s in case 2).
     pub start_time: f64,
+    /// Which fault decision runs (`detector = "glr"`, the default, or `"paper"`).
+    pub detector: DetectorKind,
 }
 
 /// A validated scenario.
@@ -270,8 +306,8 @@ pub struct Scenario {
     pub noise: NoiseLevels,
     /// Sensor delays.
     pub delays: Delays,
-    /// Parameter mismatch factor of the controller's model.
-    pub mismatch: f64,
+    /// Parameter mismatch of the controller's model (model = factor × truth).
+    pub mismatch: Mismatch,
     /// Motor model `2ζ`.
     pub motor_two_zeta: f64,
     /// Motor model `ω_n`, rad/s.
@@ -431,7 +467,14 @@ impl Scenario {
             velocity: c.non_negative("delays.velocity", dl.velocity.unwrap_or(dd.velocity))?,
             position: c.non_negative("delays.position", dl.position.unwrap_or(dd.position))?,
         };
-        let mismatch = c.positive("mismatch.factor", file.mismatch.factor.unwrap_or(0.8))?;
+        let mf = &file.mismatch;
+        let factor = c.positive("mismatch.factor", mf.factor.unwrap_or(0.8))?;
+        let mismatch = Mismatch {
+            mass: c.positive("mismatch.mass", mf.mass.unwrap_or(factor))?,
+            inertia: c.positive("mismatch.inertia", mf.inertia.unwrap_or(factor))?,
+            thrust_coefficient: c.positive("mismatch.thrust_coefficient", mf.thrust_coefficient.unwrap_or(factor))?,
+            torque_coefficient: c.positive("mismatch.torque_coefficient", mf.torque_coefficient.unwrap_or(factor))?,
+        };
         let motor_two_zeta = c.positive("motor.two_zeta", file.motor.two_zeta.unwrap_or(MOTOR_TWO_ZETA))?;
         let motor_natural_frequency =
             c.positive("motor.natural_frequency", file.motor.natural_frequency.unwrap_or(MOTOR_NATURAL_FREQUENCY))?;
@@ -467,6 +510,12 @@ impl Scenario {
         let ftc = FtcSettings {
             enabled: file.ftc.enabled.unwrap_or(false),
             start_time: c.non_negative("ftc.start_time", file.ftc.start_time.unwrap_or(0.0))?,
+            detector: match file.ftc.detector.as_deref() {
+                None => DetectorKind::Glr,
+                Some(name) => DetectorKind::from_name(name).ok_or_else(|| {
+                    c.err("ftc.detector", format!("one of {DETECTOR_NAMES}, got \"{name}\""))
+                })?,
+            },
         };
         let rotors = airframe.rotor_count();
         let mut faults = Vec::with_capacity(file.fault.len());
@@ -503,10 +552,11 @@ impl Scenario {
         })
     }
 
-    /// The airframe as the controller (and the identifier) believe it:
-    /// `airframe.scaled(mismatch)`.
+    /// The airframe as the controller (and the identifier) believe it: each parameter
+    /// scaled by its `[mismatch]` factor (`airframe.scaled(factor)` when uniform).
     pub fn model_airframe(&self) -> Airframe {
-        self.airframe.scaled(self.mismatch)
+        let m = &self.mismatch;
+        self.airframe.scaled_parameters(m.mass, m.inertia, m.thrust_coefficient, m.torque_coefficient)
     }
 
     /// Assemble the closed loop with the fault-tolerance hook `ftc`.
@@ -525,7 +575,7 @@ impl Scenario {
         };
         let body = RigidBody::new(mass, inertia).map_err(|_| self.missing_body())?;
         let model = self.model_airframe();
-        let (model_mass, model_inertia) = (mass * self.mismatch, inertia * self.mismatch);
+        let (model_mass, model_inertia) = (mass * self.mismatch.mass, inertia * self.mismatch.inertia);
         let min: Vec<f64> = self.airframe.rotors().iter().map(|r| r.min_speed).collect();
         let max: Vec<f64> = self.airframe.rotors().iter().map(|r| r.max_speed).collect();
         let motors = Motors::new(

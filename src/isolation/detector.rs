@@ -1,0 +1,640 @@
+//! A sequential fault detector on the gyro: which rotor lost effectiveness, decided
+//! within tens of milliseconds, one declaration per fault. The paper's decision
+//! ([`super::monitor`]) compares the H∞ identifier's wrench with the commanded one and
+//! waits for its slow thrust channel; this one tests the rotational dynamics directly.
+//!
+//! ## The residual (Euler's equation with the commanded effect)
+//! Between two gyro samples `ω_{k−1}`, `ω_k` (both delayed by the same `d_ω`), Euler's
+//! equation `M ω̇ = τ − ω × Mω` with the torque `τ = Σ_j α_j a_j W_j` (`a_j` the torque
+//! part of column `j` of the model's `A`, `W_j` the rotor effect lined up with the gyro)
+//! gives the per-step residual (trapezoid in `W`, midpoint in `ω`)
+//!
+//! ```text
+//! dy_k = ω_k − ω_{k−1} − h M⁻¹( Σ_j f_j a_j W̃_j − ω̃ × M ω̃ ),     W̃ = (W_k + W_{k−1})/2,
+//! ```
+//!
+//! `f` the factors believed so far (1 healthy). Its running sum `Y_k = Σ dy` is the
+//! measured rate minus the predicted one: under no (further) fault `Y_k = c + n_k`, `n_k`
+//! the gyro's white noise (`σ` per axis and sample). A further loss `β ≥ 0` of rotor `i`
+//! from the start of the data adds `β C_{i,k}`, `C_{i,k} = Σ g_{i,k}`,
+//! `g_{i,k} = −h M⁻¹ a_i W̃_{i,k}`: a **one-signed** fault direction per rotor
+//! (`0 ≤ α ≤ 1`: a rotor does not gain effect), so rotor 1 of the PNPNPN hexarotor
+//! (`a_4 = −a_1` in torque) and rotor 4 separate at once, without the thrust channel.
+//!
+//! ## The statistic (exponentially weighted GLR)
+//! With weights `w_m = λ^{k−m}` (`λ = e^{−h/T}`, `T` = [`DetectorConfig::window`]), the
+//! weighted least-squares fit of `Y_m ≈ c + β C_{i,m}` has, writing `C̃ = C − C̄`
+//! (`C̄` the weighted mean),
+//!
+//! ```text
+//! N_i = Σ w C̃_i·Y,   D_i = Σ w |C̃_i|²,   V_i = Σ w² |C̃_i|²,
+//! β̂_i = N_i / D_i,   z_i = N_i / (σ √V_i),   E_i = N_i² / (σ² D_i).
+//! ```
+//!
+//! Under no fault and for regressors that do not depend on the noise, `z_i ~ N(0, 1)`
+//! exactly, at every step (`proofs/detector_false_alarm_bound.md`); so the probability
+//! that some `z_i` exceeds `h` at some step of a flight of `K` steps is at most
+//! `K n Φ̄(h)` (union bound), whatever the correlation between steps:
+//! [`expected_false_alarms`]. A fault of rotor `i` is **declared** when
+//!
+//! - `z_i ≥ threshold` (detection: a loss, `β̂_i > 0`, significant at the chosen rate), and
+//! - `E_i − E_j ≥ isolation_margin` for every other rotor `j` whose `β̂_j > 0`
+//!   (isolation: the weighted residual of hypothesis `i` is smaller by that many `σ²`;
+//!   hypotheses with `β̂_j ≤ 0` are gains, not faults).
+//!
+//! All sums are updated recursively in `O(n)` per step, stored relative to the newest
+//! sample so that no term grows with flight time (module code: `shift`).
+//!
+//! ## One fault, one declaration
+//! At a declaration the rotor's factor becomes `f_i − β̂_i` (clamped to `[0, f_i]`) and
+//! the detector **refines** it in place for [`DetectorConfig::refine_time`]: an ordinary
+//! (unweighted) least-squares fit of `c + γ C_i` over the samples since the declaration,
+//! on the residual of the factors held before it, all of which carry the whole fault, so
+//! `f_i = f_before − γ̂` (standard deviation `σ/√D`, reported). Then the factor is
+//! settled, the detection sums restart on the residual of the settled factors, and a
+//! later fault — on another rotor, or a further loss on the same one — is declared again.
+//! A rotor whose factor is at most [`DEAD_FACTOR`] is not tested (it has nothing left to
+//! lose).
+//!
+//! Per step nothing is allocated.
+
+use nalgebra::{Matrix3, Vector3};
+use thiserror::Error;
+
+use super::monitor::Declaration;
+use crate::allocation::AllocationMatrix;
+
+/// A rotor whose believed factor is at most this is not tested for a further loss.
+pub const DEAD_FACTOR: f64 = 0.02;
+
+/// Which fault decision the loop runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DetectorKind {
+    /// The paper's path: the identifier's wrench through Algorithm 1 and the hold-time
+    /// rule of [`super::monitor`] (unchanged, so the reproduction is exact).
+    Paper,
+    /// The sequential detector on the gyro of this module: one-signed
+    /// fault directions, an exponentially weighted GLR with its threshold from a
+    /// false-alarm bound, one declaration per fault refined in place.
+    Glr,
+}
+
+impl DetectorKind {
+    /// The name used on the command line and in scenario files (`paper`, `glr`).
+    pub fn name(self) -> &'static str {
+        match self {
+            DetectorKind::Paper => "paper",
+            DetectorKind::Glr => "glr",
+        }
+    }
+
+    /// The kind for a name (`paper`, `glr`), if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(DetectorKind::Paper),
+            "glr" => Some(DetectorKind::Glr),
+            _ => None,
+        }
+    }
+}
+
+/// The names of [`DetectorKind`], for messages.
+pub const DETECTOR_NAMES: &str = "paper, glr";
+
+/// Settings of the detector (module docs). All times in seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetectorConfig {
+    /// Gyro noise `σ`, rad/s per axis and sample (the paper's: 0.001). `> 0`.
+    pub gyro_noise: f64,
+    /// Detection threshold `h` on `z_i` (module docs). `> 0`; default 7, for which
+    /// [`expected_false_alarms`] is `3.7·10⁻⁴` in 10 flight-hours of an 8-rotor
+    /// vehicle at 1 kHz.
+    pub threshold: f64,
+    /// Time constant `T` of the exponential weights, s. `> 0`; default 0.03.
+    pub window: f64,
+    /// Isolation margin, in units of `σ²` of weighted residual. `≥ 0`; default 50.
+    pub isolation_margin: f64,
+    /// Longest isolation fit after a detection, s: when no rotor has won by then, the
+    /// detection is dropped and detection restarts. `> 0`; default 0.3.
+    pub isolation_time: f64,
+    /// How long a declared rotor's factor is refined before it is settled, s. `> 0`;
+    /// default 0.2.
+    pub refine_time: f64,
+}
+
+impl Default for DetectorConfig {
+    fn default() -> Self {
+        DetectorConfig { gyro_noise: 0.001, threshold: 7.0, window: 0.03, isolation_margin: 25.0, isolation_time: 0.3, refine_time: 0.2 }
+    }
+}
+
+/// Why the detector could not be built or updated.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum DetectorError {
+    /// A setting is out of range.
+    #[error("detector setting `{name}` is {value}, expected {expected}")]
+    InvalidConfig {
+        /// The field.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        expected: &'static str,
+    },
+    /// The inertia is not symmetric positive definite.
+    #[error("detector: the inertia is not symmetric positive definite")]
+    BadInertia,
+    /// The effect vector has the wrong length.
+    #[error("detector: effect has {got} entries, expected {expected} (one per rotor)")]
+    EffectLength {
+        /// Rotor count.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// A non-finite input.
+    #[error("detector: {input} has a non-finite entry at t = {time} s")]
+    NotFinite {
+        /// `"angular velocity"` or `"effect"`.
+        input: &'static str,
+        /// When.
+        time: f64,
+    },
+    /// Time must be finite and strictly increasing.
+    #[error("detector: time {got} s does not follow {previous} s (expected finite, strictly increasing time)")]
+    TimeNotIncreasing {
+        /// The previous time.
+        previous: f64,
+        /// The time given.
+        got: f64,
+    },
+}
+
+impl DetectorConfig {
+    /// Check every field's range.
+    pub fn validate(&self) -> Result<(), DetectorError> {
+        let bad = |name, value, expected| Err(DetectorError::InvalidConfig { name, value, expected });
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.gyro_noise) {
+            return bad("gyro_noise", self.gyro_noise, "a finite number > 0 (rad/s)");
+        }
+        if !positive(self.threshold) {
+            return bad("threshold", self.threshold, "a finite number > 0");
+        }
+        if !positive(self.window) {
+            return bad("window", self.window, "a finite number of seconds > 0");
+        }
+        if !(self.isolation_margin.is_finite() && self.isolation_margin >= 0.0) {
+            return bad("isolation_margin", self.isolation_margin, "a finite number >= 0");
+        }
+        if !positive(self.isolation_time) {
+            return bad("isolation_time", self.isolation_time, "a finite number of seconds > 0");
+        }
+        if !positive(self.refine_time) {
+            return bad("refine_time", self.refine_time, "a finite number of seconds > 0");
+        }
+        Ok(())
+    }
+}
+
+/// `Φ̄(x) = P(Z > x)` for a standard normal `Z`, from `erfc` (W. J. Cody's rational
+/// approximations are not needed here: the Numerical Recipes `erfcc` Chebyshev fit has a
+/// relative error below `1.2·10⁻⁷` everywhere, enough for a bound).
+pub fn normal_tail(x: f64) -> f64 {
+    let z = x / std::f64::consts::SQRT_2;
+    let a = z.abs();
+    let t = 1.0 / (1.0 + 0.5 * a);
+    let poly = -a * a - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98 + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let erfc = t * poly.exp();
+    0.5 * if z >= 0.0 { erfc } else { 2.0 - erfc }
+}
+
+/// The union bound of `proofs/detector_false_alarm_bound.md`: the expected number of
+/// false alarms (an upper bound) in `seconds` of fault-free flight of a vehicle with
+/// `rotors` rotors sampled every `step` seconds, at detection threshold `threshold`:
+/// `(seconds/step) · rotors · Φ̄(threshold)`.
+pub fn expected_false_alarms(threshold: f64, rotors: usize, step: f64, seconds: f64) -> f64 {
+    (seconds / step) * rotors as f64 * normal_tail(threshold)
+}
+
+/// The smallest threshold whose [`expected_false_alarms`] bound is at most `alarms` in
+/// `seconds` (bisection on the monotone tail).
+pub fn threshold_for(alarms: f64, rotors: usize, step: f64, seconds: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0_f64, 40.0_f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if expected_false_alarms(mid, rotors, step, seconds) > alarms {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// What the last update did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DetectorEvent {
+    /// Nothing new.
+    None,
+    /// A fault was declared (the factor is the first estimate; refinement follows).
+    Declared(Declaration),
+    /// The refining rotor's factor changed.
+    Refined {
+        /// 0-based rotor.
+        rotor: usize,
+        /// Its factor now (relative to the healthy airframe).
+        factor: f64,
+    },
+    /// The refinement ended: the factor is settled.
+    Settled {
+        /// 0-based rotor.
+        rotor: usize,
+        /// Its settled factor.
+        factor: f64,
+        /// Standard deviation of the settled factor (white-noise model).
+        sd: f64,
+    },
+}
+
+/// The weighted sums of one hypothesis, relative to the newest sample.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    sc: Vector3<f64>,
+    scc: f64,
+    scy: f64,
+    tc: Vector3<f64>,
+    tcc: f64,
+}
+
+/// Shared sums: weights and the residual.
+#[derive(Debug, Clone, Copy, Default)]
+struct Shared {
+    s0: f64,
+    t0: f64,
+    sy: Vector3<f64>,
+}
+
+impl Shared {
+    /// Every stored sample's relative `Y` moves by `dy_shift` (module docs).
+    fn shift_hypothesis(&self, h: &mut Sums, dc: &Vector3<f64>, dy: &Vector3<f64>) {
+        // S_CY uses the old S_C and S_Y; S_CC the old S_C.
+        h.scy += dc.dot(&self.sy) + dy.dot(&h.sc) + dc.dot(dy) * self.s0;
+        h.scc += 2.0 * dc.dot(&h.sc) + dc.norm_squared() * self.s0;
+        h.sc += dc * self.s0;
+        h.tcc += 2.0 * dc.dot(&h.tc) + dc.norm_squared() * self.t0;
+        h.tc += dc * self.t0;
+    }
+}
+
+/// Add the step's residual `dy` and regressors `g` to the sums (weights `λ`, module
+/// docs): every stored sample's relative value moves by `−dy`, `−g_j`; the weights are
+/// multiplied by `λ` (`λ²` for the squared ones); the new sample enters at 0.
+fn accumulate(shared: &mut Shared, sums: &mut [Sums], g: &[Vector3<f64>], dy: &Vector3<f64>, lambda: f64) {
+    let dy_shift = -dy;
+    let lambda2 = lambda * lambda;
+    for (s, g) in sums.iter_mut().zip(g) {
+        shared.shift_hypothesis(s, &(-g), &dy_shift);
+        s.sc *= lambda;
+        s.scc *= lambda;
+        s.scy *= lambda;
+        s.tc *= lambda2;
+        s.tcc *= lambda2;
+    }
+    shared.sy += dy_shift * shared.s0;
+    shared.sy *= lambda;
+    shared.s0 = shared.s0 * lambda + 1.0;
+    shared.t0 = shared.t0 * lambda2 + 1.0;
+}
+
+/// `(N, D, V)` of one hypothesis (module docs).
+fn fit(shared: &Shared, h: &Sums) -> (f64, f64, f64) {
+    if shared.s0 <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let mean_c = h.sc / shared.s0;
+    let n = h.scy - mean_c.dot(&shared.sy);
+    let d = (h.scc - mean_c.dot(&h.sc)).max(0.0);
+    let v = (h.tcc - 2.0 * mean_c.dot(&h.tc) + mean_c.norm_squared() * shared.t0).max(0.0);
+    (n, d, v)
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Refinement {
+    rotor: usize,
+    start: f64,
+    before: f64,
+    shared: Shared,
+    sums: Sums,
+    sd: f64,
+}
+
+/// The sequential detector (module docs).
+#[derive(Debug, Clone)]
+pub struct SequentialDetector {
+    config: DetectorConfig,
+    inertia: Matrix3<f64>,
+    inertia_inverse: Matrix3<f64>,
+    /// `M⁻¹ a_j` (torque part of column `j`, through the inverse inertia).
+    directions: Vec<Vector3<f64>>,
+    factors: Vec<f64>,
+    shared: Shared,
+    sums: Vec<Sums>,
+    g: Vec<Vector3<f64>>,
+    z: Vec<f64>,
+    beta: Vec<f64>,
+    explained: Vec<f64>,
+    previous: Option<(f64, Vector3<f64>)>,
+    previous_effect: Vec<f64>,
+    refinement: Option<Refinement>,
+    /// Since when the isolation fit runs (after a detection).
+    isolating: Option<f64>,
+    iso_shared: Shared,
+    iso_sums: Vec<Sums>,
+    declarations: Vec<Declaration>,
+    /// Start of the current run of positive `z` of the leading rotor (the onset estimate).
+    lead: Option<(usize, f64)>,
+    max_z: f64,
+}
+
+impl SequentialDetector {
+    /// A detector for the vehicle the controller believes: its allocation `a` (4 × n,
+    /// rows τx, τy, τz, T) and inertia `M`.
+    pub fn new(a: &AllocationMatrix, inertia: &Matrix3<f64>, config: DetectorConfig) -> Result<Self, DetectorError> {
+        config.validate()?;
+        let inertia_inverse = inertia.cholesky().ok_or(DetectorError::BadInertia)?.inverse();
+        let n = a.rotor_count();
+        let directions = (0..n)
+            .map(|j| {
+                let c = a.column(j);
+                inertia_inverse * Vector3::new(c[0], c[1], c[2])
+            })
+            .collect();
+        Ok(SequentialDetector {
+            config,
+            inertia: *inertia,
+            inertia_inverse,
+            directions,
+            factors: vec![1.0; n],
+            shared: Shared::default(),
+            sums: vec![Sums::default(); n],
+            g: vec![Vector3::zeros(); n],
+            z: vec![0.0; n],
+            beta: vec![0.0; n],
+            explained: vec![0.0; n],
+            previous: None,
+            previous_effect: vec![0.0; n],
+            refinement: None,
+            isolating: None,
+            iso_shared: Shared::default(),
+            iso_sums: vec![Sums::default(); n],
+            declarations: Vec::with_capacity(2 * n),
+            lead: None,
+            max_z: 0.0,
+        })
+    }
+
+    /// Feed one gyro sample `ω` (rad/s, body) at time `t` with the rotor effect `W`
+    /// (rad²/s²) lined up with it (same instant as the rate the gyro reports).
+    pub fn update(&mut self, t: f64, omega: &Vector3<f64>, effect: &[f64]) -> Result<DetectorEvent, DetectorError> {
+        let n = self.factors.len();
+        if effect.len() != n {
+            return Err(DetectorError::EffectLength { expected: n, got: effect.len() });
+        }
+        if !omega.iter().all(|x| x.is_finite()) {
+            return Err(DetectorError::NotFinite { input: "angular velocity", time: t });
+        }
+        if !effect.iter().all(|x| x.is_finite()) {
+            return Err(DetectorError::NotFinite { input: "effect", time: t });
+        }
+        let Some((t0, omega0)) = self.previous else {
+            if !t.is_finite() {
+                return Err(DetectorError::TimeNotIncreasing { previous: f64::NAN, got: t });
+            }
+            self.previous = Some((t, *omega));
+            self.previous_effect.copy_from_slice(effect);
+            return Ok(DetectorEvent::None);
+        };
+        if !(t.is_finite() && t > t0) {
+            return Err(DetectorError::TimeNotIncreasing { previous: t0, got: t });
+        }
+        let h = t - t0;
+        // The residual dy and the regressors g_j of the module docs.
+        let mid = (omega + omega0) * 0.5;
+        let mut torque_rate = -(self.inertia_inverse * mid.cross(&(self.inertia * mid)));
+        for j in 0..n {
+            let w = 0.5 * (effect[j] + self.previous_effect[j]);
+            self.g[j] = self.directions[j] * (-h * w);
+            torque_rate += self.directions[j] * (self.factors[j] * w);
+        }
+        let dy = omega - omega0 - torque_rate * h;
+        self.previous = Some((t, *omega));
+        self.previous_effect.copy_from_slice(effect);
+
+        if let Some(mut r) = self.refinement {
+            return Ok(self.refine(t, &mut r, &dy));
+        }
+        if let Some(start) = self.isolating {
+            return Ok(self.isolate(t, start, &dy));
+        }
+        // Exponentially weighted sums, shifted to the newest sample (module docs).
+        let lambda = (-h / self.config.window).exp();
+        accumulate(&mut self.shared, &mut self.sums, &self.g, &dy, lambda);
+        let sigma = self.config.gyro_noise;
+        let mut best: Option<usize> = None;
+        for j in 0..n {
+            let (num, d, v) = fit(&self.shared, &self.sums[j]);
+            let live = self.factors[j] > DEAD_FACTOR && d > 0.0 && v > 0.0;
+            self.z[j] = if live { num / (sigma * v.sqrt()) } else { 0.0 };
+            if self.z[j] > 0.0 && best.map_or(true, |b| self.z[j] > self.z[b]) {
+                best = Some(j);
+            }
+        }
+        let Some(best) = best else {
+            self.lead = None;
+            return Ok(DetectorEvent::None);
+        };
+        match self.lead {
+            Some((r, _)) if r == best => {}
+            _ => self.lead = Some((best, t)),
+        }
+        self.max_z = self.max_z.max(self.z[best]);
+        if self.z[best] >= self.config.threshold {
+            // Detected: isolate on the samples from now on (module docs).
+            self.isolating = Some(t);
+            self.iso_shared = Shared::default();
+            self.iso_sums.iter_mut().for_each(|s| *s = Sums::default());
+        }
+        Ok(DetectorEvent::None)
+    }
+
+    /// One step of the isolation fit: unweighted least squares of every hypothesis over
+    /// the samples since the detection; declare the best when it beats every other
+    /// physical (loss) hypothesis by `isolation_margin` and is itself significant.
+    fn isolate(&mut self, t: f64, start: f64, dy: &Vector3<f64>) -> DetectorEvent {
+        let n = self.factors.len();
+        accumulate(&mut self.iso_shared, &mut self.iso_sums, &self.g, dy, 1.0);
+        let sigma2 = self.config.gyro_noise * self.config.gyro_noise;
+        let mut best: Option<usize> = None;
+        for j in 0..n {
+            let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[j]);
+            let live = self.factors[j] > DEAD_FACTOR && d > 0.0 && num > 0.0;
+            self.beta[j] = if live { num / d } else { 0.0 };
+            self.explained[j] = if live { num * num / (d * sigma2) } else { 0.0 };
+            if live && best.map_or(true, |b| self.explained[j] > self.explained[b]) {
+                best = Some(j);
+            }
+        }
+        let significant = self.config.threshold * self.config.threshold;
+        if let Some(b) = best {
+            let runner_up =
+                (0..n).filter(|&j| j != b && self.beta[j] > 0.0).map(|j| self.explained[j]).fold(0.0_f64, f64::max);
+            if self.explained[b] >= significant && self.explained[b] - runner_up >= self.config.isolation_margin {
+                self.isolating = None;
+                return DetectorEvent::Declared(self.declare(t, b));
+            }
+        }
+        if t - start >= self.config.isolation_time {
+            // No rotor explains it: back to detection, from scratch.
+            self.isolating = None;
+            self.restart_detection();
+        }
+        DetectorEvent::None
+    }
+
+    fn restart_detection(&mut self) {
+        self.shared = Shared::default();
+        self.sums.iter_mut().for_each(|s| *s = Sums::default());
+        self.lead = None;
+    }
+
+    fn declare(&mut self, t: f64, rotor: usize) -> Declaration {
+        let before = self.factors[rotor];
+        let factor = (before - self.beta[rotor]).clamp(0.0, before);
+        self.factors[rotor] = factor;
+        let onset = self.lead.map_or(t, |(_, s)| s);
+        let d = Declaration { rotor, time: t, onset, alpha: factor / before, factor };
+        self.declarations.push(d);
+        // The refinement goes on with the isolation fit of this rotor (same residual:
+        // the factors held before the declaration).
+        let sd = self.config.gyro_noise / fit(&self.iso_shared, &self.iso_sums[rotor]).1.sqrt();
+        self.refinement = Some(Refinement {
+            rotor,
+            start: t,
+            before,
+            shared: self.iso_shared,
+            sums: self.iso_sums[rotor],
+            sd,
+        });
+        d
+    }
+
+    fn refine(&mut self, t: f64, r: &mut Refinement, dy: &Vector3<f64>) -> DetectorEvent {
+        let i = r.rotor;
+        // The residual of the factors held before the declaration (module docs).
+        let dy_before = dy - self.g[i] * (self.factors[i] - r.before);
+        accumulate(&mut r.shared, std::slice::from_mut(&mut r.sums), std::slice::from_ref(&self.g[i]), &dy_before, 1.0);
+        let (num, d, _) = fit(&r.shared, &r.sums);
+        let sigma = self.config.gyro_noise;
+        let mut event = DetectorEvent::None;
+        if d > 0.0 {
+            let factor = (r.before - num / d).clamp(0.0, r.before);
+            r.sd = sigma / d.sqrt();
+            if factor != self.factors[i] {
+                self.factors[i] = factor;
+                event = DetectorEvent::Refined { rotor: i, factor };
+            }
+        }
+        if t - r.start >= self.config.refine_time {
+            self.refinement = None;
+            self.restart_detection();
+            if let Some(last) = self.declarations.last_mut() {
+                last.factor = self.factors[i];
+                last.alpha = self.factors[i] / r.before;
+            }
+            return DetectorEvent::Settled { rotor: i, factor: self.factors[i], sd: r.sd };
+        }
+        self.refinement = Some(*r);
+        event
+    }
+
+    /// The factors believed now (1 healthy), relative to the healthy airframe.
+    pub fn factors(&self) -> &[f64] {
+        &self.factors
+    }
+
+    /// The faults declared so far, in order; a declaration's `factor` and `alpha` are
+    /// updated when its refinement settles.
+    pub fn declarations(&self) -> &[Declaration] {
+        &self.declarations
+    }
+
+    /// `z_i` of the last update (0 while refining, or for a dead rotor).
+    pub fn statistics(&self) -> &[f64] {
+        &self.z
+    }
+
+    /// `E_i` of the last update: the weighted residual each hypothesis removes, in `σ²`.
+    pub fn explained(&self) -> &[f64] {
+        &self.explained
+    }
+
+    /// `β̂_i` of the last update: each hypothesis's further loss (absolute factor).
+    pub fn loss_estimates(&self) -> &[f64] {
+        &self.beta
+    }
+
+    /// The largest `z` of a leading hypothesis seen so far (the margin to the threshold on
+    /// a fault-free flight).
+    pub fn max_statistic(&self) -> f64 {
+        self.max_z
+    }
+
+    /// True while a declared rotor's factor is being refined.
+    pub fn refining(&self) -> bool {
+        self.refinement.is_some()
+    }
+
+    /// The settings in use.
+    pub fn config(&self) -> &DetectorConfig {
+        &self.config
+    }
+
+    /// The smallest loss `1 − α` of `rotor` that the statistic reaches the threshold for,
+    /// in the steady state of a constant effect `effect` (rad²/s²) at step `step`, noise
+    /// as configured: `β_min = h σ √V / (|g| D)` for a unit ramp (module docs). Losses
+    /// below it are too small to detect at this noise (they are not declared, by design).
+    pub fn minimum_detectable_loss(&self, rotor: usize, effect: f64, step: f64) -> Option<f64> {
+        let g = self.directions.get(rotor)?.norm() * effect * step;
+        if !(g > 0.0) {
+            return None;
+        }
+        let lambda = (-step / self.config.window).exp();
+        // Steady-state weighted moments of the ramp j = 0, 1, 2, … (j samples ago).
+        let (mut s0, mut s1, mut s2, mut t0, mut t1, mut t2) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut w, mut w2) = (1.0, 1.0);
+        let mut j = 0.0;
+        while w > 1e-16 {
+            s0 += w;
+            s1 += w * j;
+            s2 += w * j * j;
+            t0 += w2;
+            t1 += w2 * j;
+            t2 += w2 * j * j;
+            w *= lambda;
+            w2 *= lambda * lambda;
+            j += 1.0;
+        }
+        let mean = s1 / s0;
+        let d = s2 - mean * s1;
+        let v = t2 - 2.0 * mean * t1 + mean * mean * t0;
+        Some(self.config.threshold * self.config.gyro_noise * v.sqrt() / (g * d))
+    }
+}
