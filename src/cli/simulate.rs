@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use super::{CliError, CliResult};
+use rotor_ftc::ftc::fault_loop::DetectorKind;
 use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::output;
 use rotor_ftc::simulation::record::{self, RecordOptions, Summary};
@@ -30,11 +31,19 @@ pub struct SimulateArgs {
     /// Output directory (default `out/<scenario name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The fault decision: `glr` (the sequential detector on the gyro) or `paper` (the
+    /// paper's identifier + Algorithm 1 + hold-time rule); default: the scenario's
+    /// `[ftc] detector` (itself `glr` by default).
+    #[arg(long, value_parser = ["paper", "glr"])]
+    pub detector: Option<String>,
 }
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
-    let scenario = Scenario::load(&args.scenario)?;
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(kind) = args.detector.as_deref().and_then(DetectorKind::from_name) {
+        scenario.ftc.detector = kind;
+    }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
     let summary = if scenario.ftc.enabled && !args.no_ftc {
         run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &out)?

@@ -623,10 +623,9 @@ impl FaultTolerantLoop {
     /// factor has moved by more than `refine_tolerance / 4`, and when it settles.
     fn sequential_step(&mut self, t: f64, omega: &Vector3<f64>) -> Result<Option<AllocationUpdate>, LoopFailure> {
         let w = self.gyro_effect_delay.push(&self.modelled_effect);
-        if t < self.settings.start_time {
-            return Ok(None);
-        }
         let Some(detector) = self.detector.as_mut() else { return Ok(None) };
+        // From the first sample the detector learns; it decides from the start time on.
+        detector.arm(t >= self.settings.start_time);
         let event = detector.update(t, omega, w).map_err(|source| LoopFailure::Detector { time: t, source })?;
         let reinstall = match event {
             DetectorEvent::None => false,

@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use serde::Serialize;
 use thiserror::Error;
 
-use super::fault_loop::{FaultTolerantLoop, FtcError};
+use super::fault_loop::{DetectorKind, FaultTolerantLoop, FtcError};
 use crate::allocation::AllocationMatrix;
 use crate::isolation::monitor::Declaration;
 use crate::simulation::output::{self, OutputError};
@@ -185,8 +185,19 @@ impl CaseRun {
     }
 }
 
-/// Run `scenario` with (`ftc`) or without the loop; `progress(t)` gets the simulated time.
+/// Run `scenario` with (`ftc`, the paper's decision [`DetectorKind::Paper`], so that the
+/// reproduction stays exact) or without the loop; `progress(t)` gets the simulated time.
 pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64)) -> Result<CaseRun, PaperError> {
+    run_scenario_with(scenario, ftc.then_some(DetectorKind::Paper), progress)
+}
+
+/// Run `scenario` with the loop and decision `detector`, or without the loop (`None`).
+pub fn run_scenario_with(
+    scenario: &Scenario,
+    detector: Option<DetectorKind>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<CaseRun, PaperError> {
+    let ftc = detector.is_some();
     let options = RecordOptions {
         duration: scenario.duration,
         output_rate: scenario.output_rate,
@@ -194,8 +205,8 @@ pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64
         alpha_window: FINAL_WINDOW_S,
     };
     let labels = (scenario.name.as_str(), ftc, scenario.seed);
-    if ftc {
-        let mut fl = FaultTolerantLoop::for_scenario(scenario)?;
+    if let Some(kind) = detector {
+        let mut fl = FaultTolerantLoop::for_scenario_with(scenario, FaultTolerantLoop::scenario_settings(scenario, kind))?;
         fl.collect_statistics_from(scenario.duration - FINAL_WINDOW_S);
         let mut sim = scenario.build(fl)?;
         let record = record::run(&mut sim, &options, labels, progress)?;
@@ -391,6 +402,11 @@ pub struct CaseReport {
     /// With [`OracleReconstruction`] (exact `Â` at the fault instant): RMSE and maximum
     /// deviation after the fault, m — the floor that detection latency is measured against.
     pub oracle_after_fault_m: Option<(f64, f64)>,
+    /// The same case with the loop and the sequential detector ([`DetectorKind::Glr`]),
+    /// beside `with_ftc` (the paper's decision).
+    pub with_glr: Option<RunMetrics>,
+    /// Declarations of the sequential detector on the fault-free flight (false alarms).
+    pub glr_fault_free: Option<usize>,
 }
 
 fn f3(x: Option<f64>) -> String {
@@ -601,6 +617,8 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
         disagreements,
         fault_free: None,
         oracle_after_fault_m: None,
+        with_glr: None,
+        glr_fault_free: None,
     }
 }
 
@@ -674,6 +692,21 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
             .collect()
     });
     let oracle = oracle.into_iter().collect::<Result<Vec<_>, _>>()?;
+    // The sequential detector on each case and on its fault-free flight.
+    let glr_jobs: Vec<(usize, bool)> = (0..CASES.len()).flat_map(|c| [(c, true), (c, false)]).collect();
+    let glr: Vec<Result<CaseRun, PaperError>> = pool.install(|| {
+        glr_jobs
+            .par_iter()
+            .map(|&(c, faulty)| {
+                let mut s = scenarios[c].clone();
+                if !faulty {
+                    s.faults.clear();
+                }
+                run_scenario_with(&s, Some(DetectorKind::Glr), &mut |_| {})
+            })
+            .collect()
+    });
+    let glr = glr.into_iter().collect::<Result<Vec<_>, _>>()?;
     let runs: Vec<Result<CaseRun, PaperError>> = pool.install(|| {
         jobs.par_iter()
             .map(|&(c, slot, ftc)| {
@@ -702,6 +735,8 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
         report.fault_free = Some((free.declarations.len(), free.longest_evidence_s.unwrap_or(0.0)));
         let o = &oracle[c];
         report.oracle_after_fault_m = o.rmse_after_fault_m.zip(o.max_deviation_after_fault_m);
+        report.with_glr = Some(metrics(&scenarios[c], &glr[2 * c]));
+        report.glr_fault_free = Some(glr[2 * c + 1].declarations.len());
         cases.push(report);
     }
     cases.reverse();
@@ -732,6 +767,37 @@ fn comparison_plot(path: &Path, case: &PaperCase, with: &CaseRun, without: &Case
 }
 
 /// `report.md`: figures (relative links), one claims table per case, disagreements.
+/// The two decisions side by side (a column per detector) for one case.
+fn detector_table(c: &CaseReport, g: &RunMetrics) -> String {
+    let p = &c.with_ftc;
+    let decl = |m: &RunMetrics| {
+        let d: Vec<String> = m.declarations.iter().map(|(r, t, _, f)| format!("({r}, {t:.3}, {f:.3})")).collect();
+        format!("{}: {}", m.declarations.len(), d.join(", "))
+    };
+    let free = |x: Option<usize>| x.map_or("—".into(), |n| n.to_string());
+    let rows = [
+        ("first rotor declared", rotor(p.isolated_rotor), rotor(g.isolated_rotor)),
+        ("detection latency (s)", f3(p.detection_latency_s), f3(g.detection_latency_s)),
+        ("declarations (rotor, time s, factor)", decl(p), decl(g)),
+        ("faulty rotor's factor in Â at the end", f3(p.installed_factor), f3(g.installed_factor)),
+        ("position RMSE after the fault (m)", f3(p.rmse_after_fault_m), f3(g.rmse_after_fault_m)),
+        ("maximum deviation after the fault (m)", f3(p.max_deviation_after_fault_m), f3(g.max_deviation_after_fault_m)),
+        ("stable", stable(p), stable(g)),
+        ("declarations on the fault-free flight", free(c.fault_free.map(|(n, _)| n)), free(c.glr_fault_free)),
+    ];
+    let mut s = String::from(
+        "Both decisions on the same flight (`paper`: the identifier, Algorithm 1 and the hold-time rule, \
+         as above; `glr`: the sequential detector on the gyro, `rotor_ftc::isolation::detector`):\n\n\
+         | quantity | paper | glr |\n|---|---|---|\n",
+    );
+    for (q, a, b) in rows {
+        s.push_str(&format!("| {q} | {a} | {b} |\n"));
+    }
+    s.push('\n');
+    s
+}
+
+/// `report.md`: the claims table per case, the two detectors side by side, the figures.
 pub fn markdown(report: &PaperReport) -> String {
     let mut s = String::new();
     s.push_str("# rotor-ftc: the paper's two cases, reproduced\n\n");
@@ -788,6 +854,9 @@ pub fn markdown(report: &PaperReport) -> String {
                 f3(c.with_ftc.max_deviation_after_fault_m),
                 case.map_or("", |k| k.latency_reason)
             ));
+        }
+        if let Some(g) = &c.with_glr {
+            s.push_str(&detector_table(c, g));
         }
         if c.disagreements.is_empty() {
             s.push_str("The measurements agree with every claim the paper makes for this case.\n\n");

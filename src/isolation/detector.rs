@@ -101,6 +101,15 @@ impl DetectorKind {
 /// The names of [`DetectorKind`], for messages.
 pub const DETECTOR_NAMES: &str = "paper, glr";
 
+/// The step the nuisance's warm-up is counted in, s (the loop's 1 kHz).
+const NOMINAL_STEP: f64 = 1e-3;
+
+/// The nuisance gain's error is used only beyond this many of its standard deviations.
+pub const NUISANCE_SIGNIFICANCE: f64 = 4.0;
+
+/// How many steps old the samples are that the nuisance gain learns from (module docs).
+pub const NUISANCE_LAG_STEPS: usize = 100;
+
 /// Settings of the detector (module docs). All times in seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DetectorConfig {
@@ -117,6 +126,10 @@ pub struct DetectorConfig {
     /// Longest isolation fit after a detection, s: when no rotor has won by then, the
     /// detection is dropped and detection restarts. `> 0`; default 0.3.
     pub isolation_time: f64,
+    /// Time constant of the nuisance gain's weights, s. `> 0`; default 2.
+    pub nuisance_window: f64,
+    /// Prior standard deviation of the nuisance gain around 1. `> 0`; default 0.5.
+    pub nuisance_prior_sd: f64,
     /// How long a declared rotor's factor is refined before it is settled, s. `> 0`;
     /// default 0.2.
     pub refine_time: f64,
@@ -124,7 +137,11 @@ pub struct DetectorConfig {
 
 impl Default for DetectorConfig {
     fn default() -> Self {
-        DetectorConfig { gyro_noise: 0.001, threshold: 7.0, window: 0.03, isolation_margin: 25.0, isolation_time: 0.3, refine_time: 0.2 }
+        DetectorConfig { gyro_noise: 0.001, threshold: 7.0, window: 0.03, isolation_margin: 25.0, isolation_time: 0.3,
+            nuisance_window: 2.0,
+            nuisance_prior_sd: 0.5,
+            refine_time: 0.2,
+        }
     }
 }
 
@@ -190,6 +207,12 @@ impl DetectorConfig {
         }
         if !positive(self.isolation_time) {
             return bad("isolation_time", self.isolation_time, "a finite number of seconds > 0");
+        }
+        if !positive(self.nuisance_window) {
+            return bad("nuisance_window", self.nuisance_window, "a finite number of seconds > 0");
+        }
+        if !positive(self.nuisance_prior_sd) {
+            return bad("nuisance_prior_sd", self.nuisance_prior_sd, "a finite number > 0");
         }
         if !positive(self.refine_time) {
             return bad("refine_time", self.refine_time, "a finite number of seconds > 0");
@@ -314,6 +337,98 @@ fn accumulate(shared: &mut Shared, sums: &mut [Sums], g: &[Vector3<f64>], dy: &V
     shared.t0 = shared.t0 * lambda2 + 1.0;
 }
 
+/// The per-axis gain `κ` of the commanded angular acceleration (module docs, "A
+/// non-uniform mismatch"): exponentially weighted least squares, per axis, of the raw
+/// residual on `h u` with an intercept, shrunk towards `κ = 1` by a prior.
+#[derive(Debug, Clone, Copy)]
+struct Nuisance {
+    s0: f64,
+    su: Vector3<f64>,
+    suu: Vector3<f64>,
+    suy: Vector3<f64>,
+    sy: Vector3<f64>,
+    /// `σ² / prior_sd²`: the prior's weight, in the units of `D`.
+    ridge: f64,
+    sigma: f64,
+    /// The gain stays 1 until the weights sum to this (half the window's samples).
+    min_weight: f64,
+    gain: Vector3<f64>,
+}
+
+impl Nuisance {
+    fn new(sigma: f64, prior_sd: f64, min_weight: f64) -> Self {
+        let z = Vector3::zeros();
+        let ridge = (sigma / prior_sd).powi(2);
+        Nuisance { s0: 0.0, su: z, suu: z, suy: z, sy: z, ridge, sigma, min_weight, gain: Vector3::repeat(1.0) }
+    }
+
+    fn gain(&self) -> Vector3<f64> {
+        self.gain
+    }
+
+    /// Add a step: raw residual `dy`, regressor increment `du = h u`, forgetting `λ`.
+    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64) {
+        // Relative values move by −dy and −du (as in `accumulate`, per axis).
+        let (sy, su) = (-dy, -du);
+        self.suy += su.component_mul(&self.sy) + sy.component_mul(&self.su) + su.component_mul(&sy) * self.s0;
+        self.suu += su.component_mul(&self.su) * 2.0 + su.component_mul(&su) * self.s0;
+        self.su += su * self.s0;
+        self.sy += sy * self.s0;
+        self.suy *= lambda;
+        self.suu *= lambda;
+        self.su *= lambda;
+        self.sy *= lambda;
+        self.s0 = self.s0 * lambda + 1.0;
+        if self.s0 < self.min_weight {
+            return;
+        }
+        for a in 0..3 {
+            let mean = self.su[a] / self.s0;
+            let n = self.suy[a] - mean * self.sy[a];
+            let d = (self.suu[a] - mean * self.su[a]).max(0.0);
+            // Soft-thresholded at NUISANCE_SIGNIFICANCE standard deviations (in units
+            // of σ: sd(ε̂) = σ/√(D + ridge)); an insignificant gain error is left at 0.
+            let estimate = n / (d + self.ridge);
+            let sd = self.sigma / (d + self.ridge).sqrt();
+            let kept = (estimate.abs() - NUISANCE_SIGNIFICANCE * sd).max(0.0);
+            self.gain[a] = 1.0 + kept.copysign(estimate);
+        }
+    }
+}
+
+/// A fixed-capacity FIFO of samples, preallocated: `push` returns the sample that falls
+/// out once it is full.
+#[derive(Debug, Clone)]
+struct Queue {
+    slots: Vec<[f64; 6]>,
+    head: usize,
+    len: usize,
+}
+
+impl Queue {
+    fn new(capacity: usize) -> Self {
+        Queue { slots: vec![[0.0; 6]; capacity.max(1)], head: 0, len: 0 }
+    }
+
+    fn push(&mut self, x: [f64; 6]) -> Option<[f64; 6]> {
+        let cap = self.slots.len();
+        let at = (self.head + self.len) % cap;
+        if self.len < cap {
+            self.slots[at] = x;
+            self.len += 1;
+            return None;
+        }
+        let out = std::mem::replace(&mut self.slots[self.head], x);
+        self.head = (self.head + 1) % cap;
+        Some(out)
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+        self.head = 0;
+    }
+}
+
 /// `(N, D, V)` of one hypothesis (module docs).
 fn fit(shared: &Shared, h: &Sums) -> (f64, f64, f64) {
     if shared.s0 <= 0.0 {
@@ -354,6 +469,9 @@ pub struct SequentialDetector {
     previous: Option<(f64, Vector3<f64>)>,
     previous_effect: Vec<f64>,
     refinement: Option<Refinement>,
+    nuisance: Nuisance,
+    nuisance_queue: Queue,
+    armed: bool,
     /// Since when the isolation fit runs (after a detection).
     isolating: Option<f64>,
     iso_shared: Shared,
@@ -392,6 +510,13 @@ impl SequentialDetector {
             previous: None,
             previous_effect: vec![0.0; n],
             refinement: None,
+            nuisance: Nuisance::new(
+                config.gyro_noise,
+                config.nuisance_prior_sd,
+                0.5 * config.nuisance_window / NOMINAL_STEP,
+            ),
+            nuisance_queue: Queue::new(NUISANCE_LAG_STEPS),
+            armed: true,
             isolating: None,
             iso_shared: Shared::default(),
             iso_sums: vec![Sums::default(); n],
@@ -428,13 +553,33 @@ impl SequentialDetector {
         let h = t - t0;
         // The residual dy and the regressors g_j of the module docs.
         let mid = (omega + omega0) * 0.5;
-        let mut torque_rate = -(self.inertia_inverse * mid.cross(&(self.inertia * mid)));
+        let drift = -(self.inertia_inverse * mid.cross(&(self.inertia * mid)));
+        // The commanded angular acceleration u = M⁻¹ Σ f_j a_j W̃_j, and the gain κ̂
+        // (nuisance, module docs) applied to it and to every fault direction.
+        let mut u = Vector3::zeros();
+        for j in 0..n {
+            u += self.directions[j] * (self.factors[j] * 0.5 * (effect[j] + self.previous_effect[j]));
+        }
+        let raw = omega - omega0 - (drift + u) * h;
+        let gain = self.nuisance.gain();
         for j in 0..n {
             let w = 0.5 * (effect[j] + self.previous_effect[j]);
-            self.g[j] = self.directions[j] * (-h * w);
-            torque_rate += self.directions[j] * (self.factors[j] * w);
+            self.g[j] = self.directions[j].component_mul(&gain) * (-h * w);
         }
-        let dy = omega - omega0 - torque_rate * h;
+        let dy = raw - (gain - Vector3::repeat(1.0)).component_mul(&u) * h;
+        if self.declarations.is_empty() && self.isolating.is_none() {
+            // The nuisance learns on the healthy vehicle only, from samples
+            // `NUISANCE_LAG_STEPS` old, so that the start of a fault (dropped from the
+            // queue at its detection) never enters it; it is frozen at the first
+            // declaration (after a severe loss the vehicle flies where the model is least
+            // exact, and the mismatch it estimates has not changed).
+            let du = u * h;
+            let sample = [raw.x, raw.y, raw.z, du.x, du.y, du.z];
+            if let Some(old) = self.nuisance_queue.push(sample) {
+                let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
+                self.nuisance.add(&r, &d, (-h / self.config.nuisance_window).exp());
+            }
+        }
         self.previous = Some((t, *omega));
         self.previous_effect.copy_from_slice(effect);
 
@@ -465,10 +610,13 @@ impl SequentialDetector {
             Some((r, _)) if r == best => {}
             _ => self.lead = Some((best, t)),
         }
-        self.max_z = self.max_z.max(self.z[best]);
-        if self.z[best] >= self.config.threshold {
+        if self.armed {
+            self.max_z = self.max_z.max(self.z[best]);
+        }
+        if self.armed && self.z[best] >= self.config.threshold {
             // Detected: isolate on the samples from now on (module docs).
             self.isolating = Some(t);
+            self.nuisance_queue.clear();
             self.iso_shared = Shared::default();
             self.iso_sums.iter_mut().for_each(|s| *s = Sums::default());
         }
@@ -563,6 +711,19 @@ impl SequentialDetector {
         }
         self.refinement = Some(*r);
         event
+    }
+
+    /// Arm or disarm the decision: a disarmed detector learns (residual, nuisance gain)
+    /// but declares nothing (the loop disarms it before the FTC start time). Armed by
+    /// default.
+    pub fn arm(&mut self, armed: bool) {
+        self.armed = armed;
+    }
+
+    /// The per-axis gain `κ̂` of the commanded angular acceleration (1: the model's
+    /// torques are right; module docs).
+    pub fn nuisance_gain(&self) -> Vector3<f64> {
+        self.nuisance.gain()
     }
 
     /// The factors believed now (1 healthy), relative to the healthy airframe.

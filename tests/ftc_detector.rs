@@ -1,0 +1,322 @@
+//! The sequential detector (`rotor_ftc::isolation::detector`, issue 12): its statistic
+//! and false-alarm bound on a synthetic stream (`proofs/detector_false_alarm_bound.md`),
+//! and the goals of issue 12 on shortened campaigns in closed loop (every threshold as
+//! in the issue; the full campaigns are README tables).
+
+use nalgebra::{Matrix3, Vector3};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rotor_ftc::airframe::presets;
+use rotor_ftc::ftc::fault_loop::{DetectorKind, FaultTolerantLoop};
+use rotor_ftc::identification::{Identifier, RiccatiParams, RigidBodyModel, StructuredRiccati};
+use rotor_ftc::isolation::detector::{
+    expected_false_alarms, normal_tail, threshold_for, DetectorConfig, DetectorEvent, SequentialDetector,
+};
+use rotor_ftc::isolation::monitor::Declaration;
+use rotor_ftc::simulation::motors::Fault;
+use rotor_ftc::simulation::scenario::{Mismatch, Scenario};
+
+#[test]
+fn the_normal_tail_and_the_bound_match_known_values() {
+    assert!((normal_tail(0.0) - 0.5).abs() < 1e-7);
+    assert!((normal_tail(1.959_963_985) - 0.025).abs() < 1e-8);
+    assert!((normal_tail(-1.959_963_985) - 0.975).abs() < 1e-8);
+    // Φ̄(7) = 1.279813e-12 (tables).
+    assert!((normal_tail(7.0) / 1.279_813e-12 - 1.0).abs() < 1e-5);
+    // Default threshold: the bound for 10 h of an 8-rotor vehicle at 1 kHz.
+    let alarms = expected_false_alarms(7.0, 8, 1e-3, 36_000.0);
+    assert!((alarms - 3.686e-4).abs() < 1e-6, "{alarms}");
+    let h = threshold_for(alarms, 8, 1e-3, 36_000.0);
+    assert!((h - 7.0).abs() < 1e-6, "{h}");
+}
+
+/// A synthetic open-loop stream: the rigid body of the paper's hexarotor driven by an
+/// effect that does not depend on the noise, integrated independently of the detector
+/// (20 sub-steps of RK4 per sample), gyro noise `σ`.
+struct Stream {
+    inertia: Matrix3<f64>,
+    inverse: Matrix3<f64>,
+    columns: Vec<Vector3<f64>>,
+    omega: Vector3<f64>,
+    t: f64,
+    factors: Vec<f64>,
+    rng: StdRng,
+    sigma: f64,
+}
+
+impl Stream {
+    fn new(a: &rotor_ftc::allocation::AllocationMatrix, inertia: Matrix3<f64>, sigma: f64, seed: u64) -> Self {
+        let columns = (0..a.rotor_count())
+            .map(|j| {
+                let c = a.column(j);
+                Vector3::new(c[0], c[1], c[2])
+            })
+            .collect();
+        Stream {
+            inertia,
+            inverse: inertia.try_inverse().unwrap(),
+            columns,
+            omega: Vector3::zeros(),
+            t: 0.0,
+            factors: vec![1.0; a.rotor_count()],
+            rng: StdRng::seed_from_u64(seed),
+            sigma,
+        }
+    }
+
+    fn effect(&self, t: f64) -> Vec<f64> {
+        (0..self.columns.len()).map(|j| 1.5e5 * (1.0 + 0.05 * (3.0 * t + j as f64).sin())).collect()
+    }
+
+    fn rate(&self, t: f64, w: &Vector3<f64>) -> Vector3<f64> {
+        let e = self.effect(t);
+        let tau: Vector3<f64> = self.columns.iter().zip(&e).zip(&self.factors).map(|((c, w), f)| c * (w * f)).sum();
+        self.inverse * (tau - w.cross(&(self.inertia * w)))
+    }
+
+    /// Advance by `h`; return (t, measured ω, effect at t).
+    fn next(&mut self, h: f64) -> (f64, Vector3<f64>, Vec<f64>) {
+        let sub = 20;
+        let dt = h / sub as f64;
+        for _ in 0..sub {
+            let (t, w) = (self.t, self.omega);
+            let k1 = self.rate(t, &w);
+            let k2 = self.rate(t + dt / 2.0, &(w + k1 * (dt / 2.0)));
+            let k3 = self.rate(t + dt / 2.0, &(w + k2 * (dt / 2.0)));
+            let k4 = self.rate(t + dt, &(w + k3 * dt));
+            self.omega += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+            self.t += dt;
+        }
+        let n: Vector3<f64> = Vector3::from_fn(|_, _| StandardNormal.sample(&mut self.rng));
+        (self.t, self.omega + n * self.sigma, self.effect(self.t))
+    }
+}
+
+fn hexarotor_detector(config: DetectorConfig) -> (SequentialDetector, Stream) {
+    let hex = presets::paper_hexarotor();
+    let a = hex.allocation_matrix();
+    let j = hex.inertia().unwrap();
+    (SequentialDetector::new(&a, &j, config).unwrap(), Stream::new(&a, j, config.gyro_noise, 7))
+}
+
+/// `proofs/detector_false_alarm_bound.md`: without a fault each `z_i` is standard normal
+/// at every step, and the fraction of steps at which some `z_i` exceeds `h` is at most
+/// `n Φ̄(h)`.
+#[test]
+fn without_a_fault_the_statistic_is_standard_normal_and_the_union_bound_holds() {
+    let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+    det.arm(false);
+    let n = 6;
+    let (mut sum, mut sum_sq, mut count) = (vec![0.0; n], vec![0.0; n], 0usize);
+    let (h, mut exceed) = (2.5, 0usize);
+    for k in 0..60_000 {
+        let (t, w, e) = stream.next(1e-3);
+        det.update(t, &w, &e).unwrap();
+        if k < 200 {
+            continue;
+        }
+        let z = det.statistics();
+        for i in 0..n {
+            sum[i] += z[i];
+            sum_sq[i] += z[i] * z[i];
+        }
+        count += 1;
+        if z.iter().any(|&x| x > h) {
+            exceed += 1;
+        }
+    }
+    for i in 0..n {
+        let mean = sum[i] / count as f64;
+        let var = sum_sq[i] / count as f64 - mean * mean;
+        // z is autocorrelated over the 30 ms window: ≈ 2000 independent samples.
+        assert!(mean.abs() < 0.1, "rotor {}: mean {mean}", i + 1);
+        assert!((var - 1.0).abs() < 0.1, "rotor {}: variance {var}", i + 1);
+    }
+    let fraction = exceed as f64 / count as f64;
+    let bound = n as f64 * normal_tail(h);
+    assert!(fraction <= bound, "fraction {fraction} above the union bound {bound}");
+    // ... and not vacuous: the exceedances happen (the bound is within a factor 10).
+    assert!(fraction > bound / 10.0, "fraction {fraction}, bound {bound}");
+    assert!(det.declarations().is_empty());
+}
+
+/// On the synthetic stream a loss is declared within 0.1 s, on the right rotor, with its
+/// factor to 0.01, once; a loss well below the detectable one is not declared.
+#[test]
+fn a_synthetic_loss_is_declared_once_with_its_factor_and_a_tiny_one_is_not() {
+    for (rotor, alpha) in [(0usize, 0.3), (3, 0.0), (4, 0.8)] {
+        let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+        let mut settled = None;
+        for k in 0..2000 {
+            if k == 1000 {
+                stream.factors[rotor] = alpha;
+            }
+            let (t, w, e) = stream.next(1e-3);
+            if let DetectorEvent::Settled { factor, .. } = det.update(t, &w, &e).unwrap() {
+                settled = Some(factor);
+            }
+        }
+        let d: &[Declaration] = det.declarations();
+        assert_eq!(d.len(), 1, "rotor {} alpha {alpha}: {d:?}", rotor + 1);
+        assert_eq!(d[0].rotor, rotor);
+        assert!(d[0].time - 1.0 < 0.1, "latency {}", d[0].time - 1.0);
+        let f = settled.unwrap();
+        assert!((f - alpha).abs() < 0.01, "rotor {} alpha {alpha}: settled {f}", rotor + 1);
+        assert!((det.factors()[rotor] - alpha).abs() < 0.01);
+    }
+    // A tenth of the smallest detectable loss at this effect: never declared in 5 s.
+    let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+    let beta_min = det.minimum_detectable_loss(0, 1.5e5, 1e-3).unwrap();
+    assert!(beta_min > 0.0 && beta_min < 0.01, "{beta_min}");
+    stream.factors[0] = 1.0 - 0.1 * beta_min;
+    for _ in 0..5000 {
+        let (t, w, e) = stream.next(1e-3);
+        det.update(t, &w, &e).unwrap();
+    }
+    assert!(det.declarations().is_empty(), "{:?}", det.declarations());
+}
+
+fn glr_run(s: &Scenario, faults: &[Fault], duration: f64) -> (Vec<Declaration>, Vec<f64>, f64, f64) {
+    let mut s = s.clone();
+    s.faults = faults.to_vec();
+    s.duration = duration;
+    let fl = FaultTolerantLoop::for_scenario_with(&s, FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr))
+        .unwrap();
+    let mut sim = s.build(fl).unwrap();
+    let t_f = faults.first().map_or(f64::INFINITY, |f| f.time);
+    let mut max_dev: f64 = 0.0;
+    while sim.time() < duration - 1e-9 {
+        sim.step().unwrap();
+        if sim.time() >= t_f {
+            max_dev = max_dev.max(sim.position_error());
+        }
+        if sim.divergence().is_some() {
+            break;
+        }
+    }
+    let fl = sim.into_fault_tolerance();
+    let max_z = fl.sequential_detector().unwrap().max_statistic();
+    (fl.declarations().to_vec(), fl.installed_factors().to_vec(), max_dev, max_z)
+}
+
+/// Issue 12, item 3 (single runs): the paper's two cases with the default detector.
+#[test]
+fn the_paper_cases_are_declared_within_a_tenth_of_a_second_once_and_fly_close() {
+    for (name, max_deviation) in [("paper-case1", 1.0), ("paper-case2", 0.6)] {
+        let s = Scenario::load(name).unwrap();
+        assert_eq!(s.ftc.detector, DetectorKind::Glr, "the default");
+        let f = s.faults[0];
+        let (d, installed, dev, _) = glr_run(&s, &s.faults, s.duration);
+        assert_eq!(d.len(), 1, "{name}: {d:?}");
+        assert_eq!(d[0].rotor, f.rotor);
+        assert!(d[0].time - f.time <= 0.1, "{name}: latency {}", d[0].time - f.time);
+        assert!((installed[f.rotor] - f.alpha).abs() <= 0.05, "{name}: {installed:?}");
+        assert!((d[0].factor - installed[f.rotor]).abs() < 1e-12, "the declaration holds the settled factor");
+        assert!(dev <= max_deviation, "{name}: maximum deviation {dev} m");
+    }
+}
+
+/// Issue 12, item 3, shortened: every rotor, three losses, one onset and seed (the full
+/// campaign is the README table). Each run: one declaration, the right rotor, the factor
+/// within 0.05, latency at most 0.1 s.
+#[test]
+fn a_shortened_campaign_meets_the_goals_run_by_run() {
+    for (name, alphas) in [("paper-case1", [0.0, 0.3, 0.6]), ("paper-case2", [0.1, 0.4, 0.7])] {
+        let s = Scenario::load(name).unwrap();
+        for rotor in 0..s.airframe.rotor_count() {
+            for alpha in alphas {
+                let fault = Fault { rotor, alpha, time: 10.0 };
+                let (d, installed, _, _) = glr_run(&s, &[fault], 12.0);
+                let what = format!("{name} rotor {} alpha {alpha}", rotor + 1);
+                assert_eq!(d.len(), 1, "{what}: {d:?}");
+                assert_eq!(d[0].rotor, rotor, "{what}");
+                assert!(d[0].time - 10.0 <= 0.1, "{what}: latency {}", d[0].time - 10.0);
+                assert!((installed[rotor] - alpha).abs() <= 0.05, "{what}: {}", installed[rotor]);
+            }
+        }
+    }
+}
+
+/// Issue 12, item 3 (false alarms), shortened: fault-free flights on seeds not used for
+/// tuning, no declaration, the statistic below its threshold with a margin.
+#[test]
+fn fault_free_flights_declare_nothing() {
+    for name in ["paper-case1", "paper-case2"] {
+        let mut s = Scenario::load(name).unwrap();
+        for seed in [3001, 3002] {
+            s.seed = seed;
+            let (d, _, _, max_z) = glr_run(&s, &[], 40.0);
+            assert!(d.is_empty(), "{name} seed {seed}: {d:?}");
+            assert!(max_z < 6.5, "{name} seed {seed}: max z {max_z}");
+        }
+    }
+}
+
+/// Issue 12, item 2: a fault on another rotor later, and a further loss on the same rotor
+/// after the first has settled, are each declared once more.
+#[test]
+fn later_faults_are_declared_again() {
+    let s = Scenario::load("paper-case2").unwrap();
+    let other = [Fault { rotor: 0, alpha: 0.4, time: 14.0 }, Fault { rotor: 4, alpha: 0.5, time: 18.0 }];
+    let (d, installed, _, _) = glr_run(&s, &other, 21.0);
+    assert_eq!(d.iter().map(|d| d.rotor).collect::<Vec<_>>(), vec![0, 4], "{d:?}");
+    assert!((installed[0] - 0.4).abs() <= 0.05 && (installed[4] - 0.5).abs() <= 0.05, "{installed:?}");
+    // The motors take absolute factors: rotor 1 at 0.7, then 0.35.
+    let same = [Fault { rotor: 0, alpha: 0.7, time: 14.0 }, Fault { rotor: 0, alpha: 0.35, time: 18.0 }];
+    let (d, installed, _, _) = glr_run(&s, &same, 21.0);
+    assert_eq!(d.iter().map(|d| d.rotor).collect::<Vec<_>>(), vec![0, 0], "{d:?}");
+    assert!((d[0].factor - 0.7).abs() <= 0.05, "{d:?}");
+    assert!((installed[0] - 0.35).abs() <= 0.05, "{installed:?}");
+    assert!((d[1].alpha - 0.5).abs() <= 0.08, "relative factor of the second: {d:?}");
+}
+
+/// Issue 12, item 4, shortened: with mass 1.1, inertia 0.8, k_t 0.9, k_d 1.2 the right
+/// rotor is declared first, and the fault-free flight declares nothing.
+#[test]
+fn a_non_uniform_mismatch_still_names_the_right_rotor_and_stays_silent() {
+    let mut s = Scenario::load("paper-case1").unwrap();
+    s.mismatch = Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2 };
+    let (d, _, _, max_z) = glr_run(&s, &[], 40.0);
+    assert!(d.is_empty(), "{d:?}");
+    assert!(max_z < 7.0, "{max_z}");
+    for rotor in [0, 2, 3] {
+        let (d, installed, _, _) = glr_run(&s, &[Fault { rotor, alpha: 0.3, time: 10.0 }], 12.0);
+        assert_eq!(d.first().map(|d| d.rotor), Some(rotor), "{d:?}");
+        assert!((installed[rotor] - 0.3).abs() <= 0.05, "{installed:?}");
+    }
+}
+
+/// Issue 12, item 7: the identifier integrates eq. (11) over each step with the
+/// regressor of the previous sample at the start and the new one at the end. With an
+/// attitude that turns fast between samples, its Riccati state equals a structured
+/// Riccati stepped with (previous, new) and differs from one stepped with the new
+/// regressor alone.
+#[test]
+fn the_identifier_steps_the_riccati_equation_from_the_previous_to_the_new_regressor() {
+    let hex = presets::paper_hexarotor();
+    let model = RigidBodyModel::from_airframe(&hex).unwrap();
+    let params = RiccatiParams::default();
+    let mut id = Identifier::new(model.clone(), params).unwrap();
+    let mut both = StructuredRiccati::for_inertia(params, model.inertia_inverse()).unwrap();
+    let mut end_only = both.clone();
+    let h = 0.01;
+    let rotation = |k: usize| rotor_ftc::geometry::exp_so3(&Vector3::new(0.3 * k as f64, -0.2 * k as f64, 0.1));
+    let (w, v) = (Vector3::new(0.01, 0.0, 0.0), Vector3::zeros());
+    id.step(h, &w, &v, &rotation(0)).unwrap();
+    let mut previous = model.regressor(&rotation(0));
+    for k in 1..20 {
+        let r = rotation(k);
+        id.step(h, &w, &v, &r).unwrap();
+        let a = model.regressor(&r);
+        both.step(h, &previous, &a).unwrap();
+        end_only.step(h, &a, &a).unwrap();
+        previous = a;
+    }
+    let got = id.riccati().coupling();
+    let diff_both = (got - both.coupling()).abs().max();
+    let diff_end = (got - end_only.coupling()).abs().max();
+    let scale = got.abs().max();
+    assert!(diff_both <= 1e-12 * scale, "identifier vs (previous, new): {diff_both}");
+    assert!(diff_end >= 1e-4 * scale, "the test must tell the two wirings apart: {diff_end} vs scale {scale}");
+}
