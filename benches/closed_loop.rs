@@ -41,7 +41,7 @@ fn closed_loop(c: &mut Criterion) {
     parts.bench_function("plant_rkmk4_step", |b| {
         b.iter(|| rkmk4_step(&body, black_box(&x), &w, &w, &Disturbance::default(), 1e-3))
     });
-    let mut sensors = Sensors::new(NoiseLevels::PAPER, Delays::PAPER, 1e-3, 1);
+    let mut sensors = Sensors::new(NoiseLevels::PAPER, Delays::PAPER, 1e-3, 1).expect("valid sensors");
     parts.bench_function("sensors_measure", |b| b.iter(|| sensors.measure(0.0, black_box(&x))));
     let mut controller = fresh.controller().clone();
     let m = *fresh.measurement();

@@ -112,7 +112,7 @@ fn an_exact_reconstruction_at_the_fault_keeps_case_1_within_a_metre() {
     let s = Scenario::load("paper-case1").unwrap();
     let mut sim = s.build(OracleReconstruction::for_scenario(&s)).unwrap();
     let options = RecordOptions { duration: s.duration, output_rate: 100.0, flight_log: false, alpha_window: 5.0 };
-    let rec = record::run(&mut sim, &options, ("oracle", true, 1), &mut |_| {}).unwrap();
+    let rec = record::run(&mut sim, &options, &record::RunLabels { scenario: "oracle", ftc: true, seed: 1 }, &mut |_| {}).unwrap();
     assert!(!rec.summary.diverged);
     assert!(rec.summary.max_pos_err_after_fault_m.unwrap() < 1.0, "{:?}", rec.summary);
 }

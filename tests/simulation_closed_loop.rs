@@ -19,7 +19,7 @@ fn scenario(text: &str) -> Scenario {
 fn run_with<F: FaultTolerance>(s: &Scenario, ftc: F) -> (Record, F) {
     let mut sim = s.build(ftc).unwrap();
     let options = RecordOptions { duration: s.duration, output_rate: 100.0, flight_log: true, alpha_window: 5.0 };
-    let rec = record::run(&mut sim, &options, (&s.name, false, s.seed), &mut |_| {}).unwrap();
+    let rec = record::run(&mut sim, &options, &record::RunLabels { scenario: &s.name, ftc: false, seed: s.seed }, &mut |_| {}).unwrap();
     (rec, sim.into_fault_tolerance())
 }
 
@@ -227,7 +227,7 @@ fn fault_tolerance_hook_installs_a_new_allocation() {
     // And through the recorder: summary fields come from the hook.
     let (rec, _) = run_with(&s, Oracle { installed: false, calls: 0, ..oracle });
     assert!(!rec.summary.diverged);
-    assert_eq!(rec.summary.isolated_rotor, Some(1));
+    assert_eq!(rec.summary.isolated_rotor, Some(0)); // 0-based in the library (1-based in summary.json)
     let alpha = rec.summary.alpha_hat.as_ref().unwrap();
     assert_eq!(alpha[0], 0.3);
     assert_eq!(alpha[1], 1.0);

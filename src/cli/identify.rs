@@ -5,11 +5,20 @@
 //! EST.csv has one row per log row, `t,tau_x,tau_y,tau_z,thrust,fault_rotor,alpha`:
 //! the wrench estimate after that row (empty for a skipped row), the last declared
 //! rotor (1-based, `0` while none) and its running fault factor (empty while none).
-//! Rows are written as they are computed, so when a later row turns out to be bad
-//! (exit 2) every row before it is already in EST.csv.
+//! Rows are written as they are computed into a temporary file beside EST.csv, renamed
+//! into place at the end ([`rotor_ftc::files::AtomicFile`]): a killed run leaves the
+//! previous EST.csv (or none); when a later row turns out to be bad (exit 2) the rows
+//! before it are kept (the file is renamed into place with them). EST.csv may not be
+//! the log or the airframe file (also through a link): exit 2.
+//!
+//! Ranges (exit 2 outside them): `--gamma` in (0, 1e6], `--q0` in [1e-15, 10] (larger
+//! values make eq. (11) too stiff to integrate at a log's step), `--kkt` in [0, 1e6],
+//! `--constant-q` in [0, 1e6]; the log's time step at most [`MAX_LOG_STEP_S`] (a longer
+//! one is a gap the identifier cannot integrate over). Settings that defeat the
+//! decision rule (`--hold-time 0`, `--min-confidence 0`) are accepted with a warning.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,6 +26,7 @@ use clap::Args;
 
 use super::{CliError, CliResult};
 use rotor_ftc::airframe::Airframe;
+use rotor_ftc::files::{AtomicFile, Inputs};
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
@@ -66,6 +76,24 @@ pub struct IdentifyArgs {
     pub hold_time: f64,
 }
 
+/// The longest time step between two used log rows, s: a longer one is a gap.
+pub const MAX_LOG_STEP_S: f64 = 0.1;
+
+/// `value` of `--option` in `[low, high]` (`low` excluded when `open_low`).
+fn in_range(option: &str, value: f64, low: f64, open_low: bool, high: f64, why: &str) -> Result<(), CliError> {
+    let low_ok = if open_low { value > low } else { value >= low };
+    if value.is_finite() && low_ok && value <= high {
+        return Ok(());
+    }
+    let bracket = if open_low { "(" } else { "[" };
+    Err(CliError(format!(
+        "--{option}: is {}, expected a number in {bracket}{}, {}]{why}",
+        super::number(value),
+        super::number(low),
+        super::number(high)
+    )))
+}
+
 fn riccati_params(args: &IdentifyArgs) -> Result<RiccatiParams, CliError> {
     let eye = nalgebra::Matrix4::identity();
     let weight = match args.constant_q {
@@ -86,20 +114,33 @@ fn riccati_params(args: &IdentifyArgs) -> Result<RiccatiParams, CliError> {
         }
         other => CliError(other.to_string()),
     })?;
+    in_range("gamma", args.gamma, 0.0, true, 1e6, "")?;
+    in_range(
+        "q0",
+        args.q0,
+        1e-15,
+        false,
+        10.0,
+        " (Q0 = q0 I weighs the initial wrench error; larger values make eq. (11) too stiff to integrate at a log's step)",
+    )?;
+    in_range("kkt", args.kkt, 0.0, false, 1e6, "")?;
+    if let Some(q) = args.constant_q {
+        in_range("constant-q", q, 0.0, false, 1e6, "")?;
+    }
     Ok(params)
 }
 
-/// How the EST file is written.
+/// How the EST file is written (atomically, see the module docs).
 struct Est {
     path: String,
-    w: BufWriter<File>,
+    w: AtomicFile,
 }
 
 impl Est {
-    fn create(path: &std::path::Path) -> Result<Est, CliError> {
+    fn create(path: &std::path::Path, inputs: &Inputs) -> Result<Est, CliError> {
         let shown = path.display().to_string();
-        let file = File::create(path).map_err(|e| CliError(format!("{shown}: cannot create: {e}")))?;
-        let mut est = Est { path: shown, w: BufWriter::new(file) };
+        let file = AtomicFile::create(path, inputs)?;
+        let mut est = Est { path: shown, w: file };
         est.line(format_args!("t,tau_x,tau_y,tau_z,thrust,fault_rotor,alpha"))?;
         Ok(est)
     }
@@ -108,13 +149,17 @@ impl Est {
         writeln!(self.w, "{args}").map_err(|e| CliError(format!("{}: cannot write: {e}", self.path)))
     }
 
-    fn flush(&mut self) -> Result<(), CliError> {
-        self.w.flush().map_err(|e| CliError(format!("{}: cannot write: {e}", self.path)))
+    fn commit(self) -> Result<(), CliError> {
+        self.w.commit()?;
+        Ok(())
     }
 }
 
 /// Run `identify`: exit 0 (fault or not, reported), 2 on bad input.
 pub fn run(args: &IdentifyArgs) -> CliResult {
+    let inputs = Inputs::new(&[args.log.as_str(), args.airframe.as_str()]);
+    // Refuse an input as output before reading anything.
+    inputs.check(&args.out)?;
     let airframe = Airframe::load(&args.airframe)?;
     let params = riccati_params(args)?;
     let mut identifier =
@@ -145,15 +190,37 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         None
     };
 
-    let mut est = Est::create(&args.out)?;
+    warn_about_decision_rule(&config, monitor.is_some());
+    let mut est = Est::create(&args.out, &inputs)?;
     let result = process(args, &mut log, &mut identifier, monitor.as_mut(), &mut est);
-    est.flush()?;
+    est.commit()?;
     let stats = result?;
     if stats.samples < 2 {
         return Err(CliError(format!("{}: {} usable rows; expected at least two samples", args.log, stats.samples)));
     }
     summary(args, &airframe, &identifier, monitor.as_ref(), &stats, log.has_commands());
     Ok(ExitCode::SUCCESS)
+}
+
+/// A warning on stderr for each setting that makes the decision rule declare faults on
+/// noise alone (accepted: someone may want to see the raw evidence).
+fn warn_about_decision_rule(config: &MonitorConfig, isolating: bool) {
+    if !isolating {
+        return;
+    }
+    if config.hold_time == 0.0 {
+        eprintln!(
+            "warning: --hold-time 0: a single sample of evidence declares a fault, so sensor noise alone will \
+             declare faults on a healthy flight (default {} s)",
+            MonitorConfig::default().hold_time
+        );
+    }
+    if config.min_confidence == 0.0 {
+        eprintln!(
+            "warning: --min-confidence 0: any rotor may be named, however ambiguous the deficit (default {})",
+            MonitorConfig::default().min_confidence
+        );
+    }
 }
 
 struct Stats {
@@ -192,12 +259,28 @@ fn process(
             }
             Row::Sample { t, omega, velocity, rotation } => {
                 let dt = previous.map_or(0.0, |p| t - p);
+                if dt > MAX_LOG_STEP_S {
+                    return Err(CliError(format!(
+                        "{}: line {}, column `t`: a time step of {dt} s after t = {} s; expected at most {MAX_LOG_STEP_S} s \
+                         between rows (a gap in the log: the identifier integrates eq. (11) across each step)",
+                        args.log,
+                        log.line(),
+                        previous.unwrap_or(f64::NAN)
+                    )));
+                }
                 let wrench = *identifier.step(dt, &omega, &velocity, &rotation).map_err(|e| {
                     let hint = match e {
-                        IdentificationError::Riccati(RiccatiError::NotPositiveDefinite { .. }) => {
-                            " (try a larger --gamma, or drop --constant-q)"
+                        IdentificationError::Riccati(RiccatiError::NotPositiveDefinite { .. })
+                            if args.gamma < 1.0 || args.constant_q.is_some() =>
+                        {
+                            " (try a larger --gamma, or drop --constant-q)".to_string()
                         }
-                        _ => "",
+                        IdentificationError::Riccati(RiccatiError::NotPositiveDefinite { .. }) => format!(
+                            " (gamma >= 1 with the paper's weight is attainable, so eq. (11) could not be integrated over \
+                             this step of {dt} s with --q0 {} and --kkt {}: try values nearer the paper's, {PAPER_Q0} and {PAPER_KKT})",
+                            args.q0, args.kkt
+                        ),
+                        _ => String::new(),
                     };
                     CliError(format!("{}: line {} (t = {t} s): {e}{hint}", args.log, log.line()))
                 })?;

@@ -1,5 +1,11 @@
 //! `rotor-ftc isolate AIRFRAME --commanded W1,...,Wn --wrench TX,TY,TZ,T [--json]`:
 //! Algorithm 1 on one (commanded effect, identified wrench) pair.
+//!
+//! Inputs are refused (exit 2) when an entry is not a finite number, when a commanded
+//! effect is negative (it is a squared speed), or when a nonzero entry's magnitude is
+//! outside `[1e-100, 1e100]` ([`MIN_MAGNITUDE`], [`MAX_MAGNITUDE`]): beyond those the
+//! sums of squares in eqs. (29)–(31) overflow or underflow. An answer with a
+//! non-finite number in it is never printed (exit 2 naming the overflow).
 
 use std::process::ExitCode;
 
@@ -28,6 +34,11 @@ pub struct IsolateArgs {
     pub json: bool,
 }
 
+/// Smallest magnitude of a nonzero entry (its square must be a normal number).
+pub const MIN_MAGNITUDE: f64 = 1e-100;
+/// Largest magnitude of an entry (its square, times the allocation's entries, must stay finite).
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 /// Parse a comma-separated list of `expected` finite numbers given to `--option`.
 fn parse_list(option: &str, text: &str, expected: usize, what: &str) -> Result<Vec<f64>, CliError> {
     let entries: Vec<&str> = text.split(',').map(str::trim).collect();
@@ -41,7 +52,18 @@ fn parse_list(option: &str, text: &str, expected: usize, what: &str) -> Result<V
         .iter()
         .enumerate()
         .map(|(k, e)| match e.parse::<f64>() {
+            Ok(v) if v.is_finite() && v != 0.0 && !(MIN_MAGNITUDE..=MAX_MAGNITUDE).contains(&v.abs()) => {
+                Err(CliError(format!(
+                    "--{option}: entry {} is {v:e}, expected 0 or a magnitude from {MIN_MAGNITUDE:e} to {MAX_MAGNITUDE:e} \
+                     (beyond them the isolator's sums of squares {})",
+                    k + 1,
+                    if v.abs() > MAX_MAGNITUDE { "overflow" } else { "underflow" }
+                )))
+            }
             Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) if !e.to_ascii_lowercase().contains("inf") && !e.to_ascii_lowercase().contains("nan") => {
+                Err(CliError(format!("--{option}: entry {} is '{e}', which overflows: expected a finite number", k + 1)))
+            }
             Ok(v) => Err(CliError(format!("--{option}: entry {} is {v}, expected a finite number", k + 1))),
             Err(_) => Err(CliError(format!("--{option}: entry {} is '{e}', expected a number", k + 1))),
         })
@@ -54,17 +76,51 @@ pub fn run(args: &IsolateArgs) -> CliResult {
     let a = airframe.allocation_matrix();
     let n = a.rotor_count();
     let commanded = parse_list("commanded", &args.commanded, n, &format!("one per rotor of {}", airframe.name()))?;
+    if let Some((k, w)) = commanded.iter().enumerate().find(|(_, w)| **w < 0.0) {
+        return Err(CliError(format!(
+            "--commanded: entry {} is {w}, expected an effect >= 0 (a squared rotor speed, rad^2/s^2)",
+            k + 1
+        )));
+    }
     let wrench = parse_list("wrench", &args.wrench, 4, "tau_x, tau_y, tau_z in N m and thrust in N")?;
     let wrench = [wrench[0], wrench[1], wrench[2], wrench[3]];
     let isolator = Isolator::new(&a)?;
     let mut out = isolator.new_result();
     isolator.isolate(&commanded, &wrench, &mut out)?;
+    check_finite(&out)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&to_json(airframe.name(), &isolator, &commanded, &out))?);
     } else {
         print_table(airframe.name(), &isolator, &commanded, &out);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Refuse an answer with a non-finite number in it (the inputs overflowed on the way).
+fn check_finite(out: &Isolation) -> Result<(), CliError> {
+    let alpha = match out.outcome {
+        Outcome::Isolated { alpha, .. } => alpha,
+        _ => 0.0,
+    };
+    let vectors: [(&str, &[f64]); 5] = [
+        ("residuals", &out.residuals),
+        ("alphas", &out.alphas),
+        ("effect", &out.effect),
+        ("factors", &out.factors),
+        ("deficit", &out.deficit),
+    ];
+    let scalars = [("confidence", out.confidence), ("deficit_norm", out.deficit_norm), ("alpha", alpha)];
+    let bad = vectors
+        .iter()
+        .find_map(|(name, v)| v.iter().find(|x| !x.is_finite()).map(|x| (*name, *x)))
+        .or_else(|| scalars.iter().find(|(_, x)| !x.is_finite()).copied());
+    match bad {
+        Some((name, value)) => Err(CliError(format!(
+            "the isolator's {name} came out {value}: the commanded effects and the wrench overflow together \
+             (their products with the allocation matrix are too large); give values in the airframe's units"
+        ))),
+        None => Ok(()),
+    }
 }
 
 fn outcome_name(o: &Outcome) -> &'static str {

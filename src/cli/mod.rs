@@ -44,3 +44,12 @@ pub fn end_progress() {
         eprintln!();
     }
 }
+
+/// A number for a message: plain for ordinary magnitudes, `1e308` style otherwise.
+pub fn number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}

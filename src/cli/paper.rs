@@ -10,6 +10,7 @@ use std::time::Duration;
 use clap::Args;
 
 use super::CliResult;
+use rotor_ftc::files::{Inputs, OutputDir};
 use rotor_ftc::ftc::paper::{self, Progress, CASES};
 
 /// Arguments of `rotor-ftc paper`.
@@ -18,10 +19,15 @@ pub struct PaperArgs {
     /// Output directory.
     #[arg(long, default_value = "out/paper")]
     pub out: PathBuf,
+    /// Write into output folders even if they hold files rotor-ftc did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Run `paper`.
 pub fn run(args: &PaperArgs) -> CliResult {
+    // Checked before the four runs: lock, foreign files, writable.
+    let dir = OutputDir::prepare(&args.out, Inputs::default(), args.force)?;
     let progress = Progress::default();
     let done = std::sync::atomic::AtomicBool::new(false);
     let result = std::thread::scope(|scope| {
@@ -37,7 +43,7 @@ pub fn run(args: &PaperArgs) -> CliResult {
                 super::progress(&format!("paper: {}", parts.join(" | ")));
             }
         });
-        let r = paper::run_all(&args.out, 2, &progress);
+        let r = paper::run_all_into(dir, 2, &progress, args.force);
         done.store(true, Ordering::Relaxed);
         r
     });

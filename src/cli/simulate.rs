@@ -1,9 +1,17 @@
-//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR]`: run a scenario in closed loop
-//! and write `timeseries.csv`, `flight_log.csv`, `summary.json` and the SVG plots.
+//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR] [--force]`: run a scenario in
+//! closed loop and write `timeseries.csv`, `flight_log.csv`, `summary.json` and the SVG
+//! plots.
 //!
 //! Exit status 0 when the run completes, 1 when it diverged (the files are still
 //! written, up to where it stopped), 2 for bad input. A scenario with `[ftc] enabled =
 //! true` runs the fault-tolerant loop of Figure 1 ([`rotor_ftc::ftc`]) unless `--no-ftc`.
+//!
+//! The output folder is prepared before the run ([`rotor_ftc::files::OutputDir`]):
+//! created, locked (a second run into it exits 2 naming the holder), refused if it
+//! holds files rotor-ftc did not write (unless `--force`) or if an output is one of the
+//! inputs. The CSV files are streamed to temporary files during the run and every file
+//! is renamed into place at the end, so memory stays flat and an interrupted run leaves
+//! the previous run's files intact.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,9 +21,10 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use super::{CliError, CliResult};
+use rotor_ftc::files::{Inputs, OutputDir};
 use rotor_ftc::ftc::FaultTolerantLoop;
-use rotor_ftc::simulation::output;
-use rotor_ftc::simulation::record::{self, RecordOptions, Summary};
+use rotor_ftc::simulation::output::{self, StreamedFiles};
+use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels, Summary};
 use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance};
 use rotor_ftc::simulation::scenario::Scenario;
 
@@ -30,30 +39,56 @@ pub struct SimulateArgs {
     /// Output directory (default `out/<scenario name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write into an output folder even if it holds files rotor-ftc did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
     let scenario = Scenario::load(&args.scenario)?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+    let mut dir = prepare_output(&out, &scenario_inputs(&args.scenario), args.force)?;
     let summary = if scenario.ftc.enabled && !args.no_ftc {
-        run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &out)?
+        run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &mut dir)?
     } else {
-        run_scenario(&scenario, NoFaultTolerance, false, &out)?
+        run_scenario(&scenario, NoFaultTolerance, false, &mut dir)?
     };
     Ok(exit_status(&scenario, &summary))
 }
 
+/// The files a scenario run reads: the scenario file and, if it names one, the
+/// airframe file (presets and built-ins are not files and are skipped).
+pub fn scenario_inputs(scenario: &str) -> Vec<PathBuf> {
+    let path = Path::new(scenario);
+    let mut inputs = vec![path.to_path_buf()];
+    if let Ok(text) = std::fs::read_to_string(path) {
+        if let Some(name) = text.parse::<toml::Table>().ok().and_then(|t| t.get("airframe")?.as_str().map(String::from))
+        {
+            inputs.push(path.parent().unwrap_or(Path::new("")).join(name));
+        }
+    }
+    inputs
+}
+
+/// Prepare `out` for a run's files ([`OutputDir::prepare`]) and refuse now any output
+/// that is one of `inputs`.
+pub fn prepare_output(out: &Path, inputs: &[PathBuf], force: bool) -> Result<OutputDir, CliError> {
+    let dir = OutputDir::prepare(out, Inputs::new(inputs), force)?;
+    dir.check_names(&output::RUN_FILES)?;
+    Ok(dir)
+}
+
 /// Run `scenario` in closed loop with the fault-tolerance hook `ftc` (`ftc_on` labels the
-/// summary), write every output file into `out`, and print a one-line report and the
-/// paths. The place where the fault-tolerance loop of issue 6 plugs in: pass its
+/// summary), stream every output file into `dir`, and print a one-line report and the
+/// paths. The place where the fault-tolerance loop plugs in: pass its
 /// [`rotor_ftc::simulation::runner::FaultTolerance`] implementation instead of
 /// `NoFaultTolerance`.
 pub fn run_scenario<F: FaultTolerance>(
     scenario: &Scenario,
     ftc: F,
     ftc_on: bool,
-    out: &Path,
+    dir: &mut OutputDir,
 ) -> Result<Summary, CliError> {
     let mut sim = scenario.build(ftc)?;
     let options = RecordOptions {
@@ -72,12 +107,15 @@ pub fn run_scenario<F: FaultTolerance>(
         last_print = Some(now);
         super::progress(&format!("simulate {}: t = {:6.2} / {:.2} s", scenario.name, t, scenario.duration));
     };
-    let record = record::run(&mut sim, &options, (&scenario.name, ftc_on, scenario.seed), &mut progress)?;
+    let n = scenario.airframe.rotor_count();
+    let mut files = StreamedFiles::create(dir, &record::timeseries_columns(n), Some(&record::flight_log_columns(n)))?;
+    let labels = RunLabels { scenario: &scenario.name, ftc: ftc_on, seed: scenario.seed };
+    let record = record::stream(&mut sim, &options, &labels, &mut files, &mut progress)
+        .map_err(|e| CliError(format!("{}: {e}", dir.path().display())))?;
     if last_print.is_some() {
         super::end_progress();
     }
-    let written = output::write_record(out, &record)?;
-    let written_plots = output::write_plots(out, &record, scenario)?;
+    let written = files.finish(dir, &record, scenario)?;
     let s = &record.summary;
     // Writes to stdout ignore a closed pipe (`| head`): the files are what matters.
     let mut stdout = std::io::stdout().lock();
@@ -92,7 +130,7 @@ pub fn run_scenario<F: FaultTolerance>(
         s.pos_rmse_m,
         s.pos_rmse_after_fault_m.map(|e| format!(", after the fault {e:.3} m")).unwrap_or_default()
     );
-    for p in written.iter().chain(&written_plots) {
+    for p in &written {
         let _ = writeln!(stdout, "wrote {}", p.display());
     }
     Ok(record.summary)

@@ -29,7 +29,8 @@ use crate::allocation::AllocationMatrix;
 use crate::isolation::monitor::Declaration;
 use crate::simulation::output::{self, OutputError};
 use crate::simulation::plots::{self, PlotError, Series};
-use crate::simulation::record::{self, Record, RecordOptions};
+use crate::files::{FilesError, Inputs, OutputDir};
+use crate::simulation::record::{self, Record, RecordOptions, RunLabels};
 use crate::simulation::runner::{AllocationUpdate, FaultTolerance, NoFaultTolerance, SimulationError};
 use crate::simulation::scenario::{Scenario, ScenarioError};
 use crate::simulation::sensors::Measurement;
@@ -193,7 +194,7 @@ pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64
         flight_log: false,
         alpha_window: FINAL_WINDOW_S,
     };
-    let labels = (scenario.name.as_str(), ftc, scenario.seed);
+    let labels = &RunLabels { scenario: &scenario.name, ftc, seed: scenario.seed };
     if ftc {
         let mut fl = FaultTolerantLoop::for_scenario(scenario)?;
         fl.collect_statistics_from(scenario.duration - FINAL_WINDOW_S);
@@ -616,10 +617,6 @@ pub fn run_folder(case: &PaperCase, ftc: bool) -> String {
     format!("{}-{}", case.key, if ftc { "ftc" } else { "no-ftc" })
 }
 
-fn write(path: &Path, text: &str) -> Result<(), PaperError> {
-    std::fs::write(path, text)
-        .map_err(|e| PaperError::Write { path: path.display().to_string(), message: e.to_string() })
-}
 
 /// Live progress of the four runs (simulated milliseconds per run), for a progress line.
 #[derive(Debug, Default)]
@@ -628,13 +625,34 @@ pub struct Progress {
     pub millis: [AtomicU64; 4],
 }
 
-/// Run the four simulations on `threads` threads (rayon), write each run's outputs
-/// (`timeseries.csv`, `summary.json`, SVG plots) into `out/<case>-<ftc|no-ftc>/`, the
-/// comparison figures, `report.md` and `report.json`. `progress` is updated as they go.
+/// [`run_all_into`] a folder prepared with [`OutputDir::prepare`] (no `--force`).
 pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(PaperReport, Vec<PathBuf>), PaperError> {
+    let dir = OutputDir::prepare(out, Inputs::default(), false).map_err(OutputError::from)?;
+    run_all_into(dir, threads, progress, false)
+}
+
+/// Run the four simulations on `threads` threads (rayon), write each run's outputs
+/// (`timeseries.csv`, `summary.json`, SVG plots) into `<case>-<ftc|no-ftc>/` of `dir`,
+/// the comparison figures, `report.md` and `report.json`, every file atomically
+/// ([`crate::files`]; `force` lets the run folders hold foreign files). `progress` is
+/// updated as they go.
+pub fn run_all_into(
+    mut dir: OutputDir,
+    threads: usize,
+    progress: &Progress,
+    force: bool,
+) -> Result<(PaperReport, Vec<PathBuf>), PaperError> {
     use rayon::prelude::*;
-    std::fs::create_dir_all(out)
-        .map_err(|e| PaperError::Write { path: out.display().to_string(), message: e.to_string() })?;
+    let out = dir.path().to_path_buf();
+    let out = out.as_path();
+    let files = |e: FilesError| PaperError::Output(OutputError::from(e));
+    let mut run_dirs = Vec::new();
+    for case in &CASES {
+        for ftc in [true, false] {
+            run_dirs.push(dir.subdir(&run_folder(case, ftc), force).map_err(files)?);
+        }
+    }
+    dir.check_names(&["report.md", "report.json"]).map_err(files)?;
     let mut scenarios = Vec::new();
     for case in &CASES {
         scenarios.push(Scenario::load(case.scenario)?);
@@ -667,7 +685,7 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
                     flight_log: false,
                     alpha_window: FINAL_WINDOW_S,
                 };
-                let record = record::run(&mut sim, &options, (s.name.as_str(), true, s.seed), &mut |_| {})?;
+                let record = record::run(&mut sim, &options, &RunLabels { scenario: &s.name, ftc: true, seed: s.seed }, &mut |_| {})?;
                 let run = CaseRun::without_loop_data(true, record);
                 Ok(metrics(s, &run))
             })
@@ -679,23 +697,25 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
             .map(|&(c, slot, ftc)| {
                 let mut report = |t: f64| progress.millis[slot].store((t * 1000.0) as u64, Ordering::Relaxed);
                 let run = run_scenario(&scenarios[c], ftc, &mut report)?;
-                let dir = out.join(run_folder(&CASES[c], ftc));
-                output::write_record(&dir, &run.record)?;
-                output::write_plots(&dir, &run.record, &scenarios[c])?;
                 progress.millis[slot].store((scenarios[c].duration * 1000.0) as u64, Ordering::Relaxed);
                 Ok(run)
             })
             .collect()
     });
     let mut runs = runs.into_iter().collect::<Result<Vec<_>, _>>()?;
+    for (&(c, slot, _), run) in jobs.iter().zip(&runs) {
+        let run_dir = &mut run_dirs[slot];
+        output::write_record(run_dir, &run.record)?;
+        output::write_plots(run_dir, &run.record, &scenarios[c])?;
+    }
     let mut cases = Vec::new();
     let mut written = Vec::new();
     for (c, case) in CASES.iter().enumerate().rev() {
         let without = runs.pop().ok_or_else(|| missing(out))?;
         let with = runs.pop().ok_or_else(|| missing(out))?;
-        let p = out.join(format!("{}_position_error.svg", case.key));
-        comparison_plot(&p, case, &with, &without)?;
-        written.push(p);
+        let f = dir.create(&format!("{}_position_error.svg", case.key)).map_err(files)?;
+        comparison_plot(f.temp_path(), case, &with, &without)?;
+        written.push(dir.commit(f).map_err(files)?);
         let (mw, mo) = (metrics(&scenarios[c], &with), metrics(&scenarios[c], &without));
         let mut report = case_report(case, &scenarios[c], mw, mo);
         let free = &fault_free[c];
@@ -706,12 +726,12 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
     }
     cases.reverse();
     let report = PaperReport { cases };
-    let md = out.join("report.md");
-    write(&md, &markdown(&report))?;
-    let js = out.join("report.json");
-    let json = serde_json::to_string_pretty(&report)
-        .map_err(|e| PaperError::Write { path: js.display().to_string(), message: e.to_string() })?;
-    write(&js, &(json + "\n"))?;
+    let md = dir.write("report.md", markdown(&report).as_bytes()).map_err(files)?;
+    let json = serde_json::to_string_pretty(&report).map_err(|e| PaperError::Write {
+        path: out.join("report.json").display().to_string(),
+        message: e.to_string(),
+    })?;
+    let js = dir.write("report.json", (json + "\n").as_bytes()).map_err(files)?;
     written.push(md);
     written.push(js);
     Ok((report, written))

@@ -16,12 +16,23 @@
 //! `NaN` or infinite value makes the row *missing* (skipped and counted, the
 //! estimator waits for the next good row); `R` must be orthonormal to
 //! [`ROTATION_TOLERANCE`] (which also catches degrees or a transposed layout);
-//! commanded speeds must be `≥ 0`; time must increase strictly.
+//! commanded speeds must be in `[0, 1e6]` rad/s ([`MAX_ROTOR_SPEED`]), body rates and
+//! velocities within `±1e6` ([`MAX_RATE_OR_SPEED`]); a number that overflows `f64`
+//! (`1e400`, unlike a spelt-out `inf`) is an error naming its line and column; time
+//! must increase strictly.
 
 use std::io::Read;
 
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
+
+/// Largest logged body rate (rad/s) or velocity component (m/s): beyond it the
+/// identifier's products (`ω × Jω`, `a(y) χ`) lose all precision.
+pub const MAX_RATE_OR_SPEED: f64 = 1e6;
+
+/// Largest commanded rotor speed, rad/s (its square, the effect, must stay finite and
+/// meaningful).
+pub const MAX_ROTOR_SPEED: f64 = 1e6;
 
 /// `max |RᵀR − I|` allowed for a logged attitude.
 pub const ROTATION_TOLERANCE: f64 = 1e-3;
@@ -320,6 +331,10 @@ impl<R: Read> LogReader<R> {
         let mut s = [0.0; 15];
         for k in 0..15 {
             match self.value(self.columns.state[k], "a number")? {
+                Some(v) if k < 6 && v.abs() > MAX_RATE_OR_SPEED => {
+                    let expected = if k < 3 { "a body rate within ±1e6 rad/s" } else { "a velocity within ±1e6 m/s" };
+                    return Err(self.bad(self.columns.state[k], expected));
+                }
                 Some(v) => s[k] = v,
                 None => return Ok(Some(Row::Missing { t, column: STATE_COLUMNS[k].into() })),
             }
@@ -328,6 +343,9 @@ impl<R: Read> LogReader<R> {
             match self.value(self.columns.commanded[k], "a rotor speed in rad/s")? {
                 Some(v) if v < 0.0 => {
                     return Err(self.bad(self.columns.commanded[k], "a rotor speed >= 0 rad/s"));
+                }
+                Some(v) if v > MAX_ROTOR_SPEED => {
+                    return Err(self.bad(self.columns.commanded[k], "a rotor speed of at most 1e6 rad/s"));
                 }
                 Some(v) => self.commanded[k] = v * v,
                 None => return Ok(Some(Row::Missing { t, column: format!("cmd{}", k + 1) })),
@@ -374,6 +392,11 @@ impl<R: Read> LogReader<R> {
         }
         match text.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(Some(v)),
+            // A number written out that does not fit in f64 (`1e400`) is an error; only a
+            // spelt-out `inf`/`infinity`/`NaN` marks a missing value.
+            Ok(_) if !text.to_ascii_lowercase().contains("inf") && !text.to_ascii_lowercase().contains("nan") => {
+                Err(self.bad(index, "a number within the range of f64 (this one overflows)"))
+            }
             Ok(_) => Ok(None),
             Err(_) => Err(self.bad(index, expected)),
         }
@@ -430,6 +453,21 @@ mod tests {
         let bad = format!("{HEADER}\n0,abc,0,0,1,2,3,{id}\n");
         let e = reader(&bad, 6).unwrap().next_row().unwrap_err();
         assert_eq!(e.to_string(), "log.csv: line 2, column `wx`: expected a number, got `abc`");
+        let huge = format!("{HEADER}\n0,1e400,0,0,1,2,3,{id}\n");
+        let e = reader(&huge, 6).unwrap().next_row().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "log.csv: line 2, column `wx`: expected a number within the range of f64 (this one overflows), got `1e400`"
+        );
+        let fast = format!("{HEADER}\n0,0,0,0,2e6,2,3,{id}\n");
+        let e = reader(&fast, 6).unwrap().next_row().unwrap_err();
+        assert!(e.to_string().contains("line 2, column `vx`: expected a velocity within ±1e6 m/s"), "{e}");
+        let cmd = format!("{HEADER},cmd1,cmd2\n0,0,0,0,1,2,3,{id},400,1e200\n");
+        let e = reader(&cmd, 2).unwrap().next_row().unwrap_err();
+        assert!(
+            e.to_string().contains("line 2, column `cmd2`: expected a rotor speed of at most 1e6 rad/s, got `1e200`"),
+            "{e}"
+        );
         let degrees = format!("{HEADER}\n0,0,0,0,0,0,0,90,0,0,0,1,0,0,0,1\n");
         let e = reader(&degrees, 6).unwrap().next_row().unwrap_err();
         assert!(e.to_string().contains("line 2, column `r11`: expected r11..r33 to form a rotation"), "{e}");

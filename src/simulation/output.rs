@@ -1,16 +1,18 @@
 //! Writing a run's files: `timeseries.csv`, `flight_log.csv`, `summary.json` (and the
-//! SVG plots, through [`super::plots`]). Numbers are written with Rust's shortest
-//! round-trip formatting, so equal runs give byte-identical files; a missing value is
-//! `NaN`.
+//! SVG plots, through [`super::plots`]), each under a temporary name in an
+//! [`OutputDir`] and renamed into place when complete ([`crate::files`]). Numbers are
+//! written with Rust's shortest round-trip formatting, so equal runs give
+//! byte-identical files; a missing value is `NaN`.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::files::{AtomicFile, FilesError, OutputDir};
+
 use super::plots::{self, Panel, PlotError, Series, ZAxis};
-use super::record::Record;
+use super::record::{Record, RecordSink};
 use super::scenario::Scenario;
 
 /// Why an output file could not be written.
@@ -25,6 +27,10 @@ pub enum OutputError {
         /// The system's error.
         source: std::io::Error,
     },
+    /// The output folder or a file in it was refused or failed (lock, foreign files,
+    /// an input as output, ...).
+    #[error(transparent)]
+    Files(#[from] FilesError),
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -42,52 +48,141 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io { path: path.display().to_string(), source }
 }
 
-/// Write `columns` and the row-major `data` as CSV to `path`.
-pub fn write_csv(path: &Path, columns: &[String], data: &[f64]) -> Result<(), OutputError> {
-    let mut w = BufWriter::with_capacity(1 << 20, File::create(path).map_err(io(path))?);
-    writeln!(w, "{}", columns.join(",")).map_err(io(path))?;
-    for row in data.chunks_exact(columns.len()) {
-        for (i, v) in row.iter().enumerate() {
-            if i > 0 {
-                w.write_all(b",").map_err(io(path))?;
-            }
-            write!(w, "{v}").map_err(io(path))?;
+/// The names of the files a simulate run writes (all in one folder).
+pub const RUN_FILES: [&str; 7] = [
+    "timeseries.csv",
+    "flight_log.csv",
+    "summary.json",
+    "path_3d.svg",
+    "position.svg",
+    "fault_factors.svg",
+    "rotor_speeds.svg",
+];
+
+fn write_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
+    writeln!(w, "{}", columns.join(","))
+}
+
+fn write_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+    for (i, v) in row.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
         }
-        w.write_all(b"\n").map_err(io(path))?;
+        write!(w, "{v}")?;
     }
-    w.flush().map_err(io(path))
+    w.write_all(b"\n")
 }
 
-/// Write `timeseries.csv`, `flight_log.csv` (if recorded) and `summary.json` into
-/// `dir` (created if needed); returns the paths written.
-pub fn write_record(dir: &Path, record: &Record) -> Result<Vec<PathBuf>, OutputError> {
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let mut written = Vec::new();
-    let ts = dir.join("timeseries.csv");
-    write_csv(&ts, &record.timeseries_columns, &record.timeseries)?;
-    written.push(ts);
-    if !record.flight_log.is_empty() {
-        let fl = dir.join("flight_log.csv");
-        write_csv(&fl, &record.flight_log_columns, &record.flight_log)?;
-        written.push(fl);
+/// Write `columns` and the row-major `data` as CSV to `w`.
+pub fn write_csv(w: &mut impl Write, columns: &[String], data: &[f64]) -> std::io::Result<()> {
+    write_header(w, columns)?;
+    for row in data.chunks_exact(columns.len().max(1)) {
+        write_row(w, row)?;
     }
-    let summary = dir.join("summary.json");
+    w.flush()
+}
+
+/// The CSV files of a run being streamed ([`super::record::stream`]): rows go to
+/// temporary files in the output folder, renamed into place by [`StreamedFiles::finish`]
+/// together with the summary and the plots (a killed run leaves the previous files).
+#[derive(Debug)]
+pub struct StreamedFiles {
+    timeseries: AtomicFile,
+    flight_log: Option<AtomicFile>,
+}
+
+impl StreamedFiles {
+    /// Start `timeseries.csv` (and `flight_log.csv` when `flight_log` gives its
+    /// columns) in `dir`, headers written.
+    pub fn create(
+        dir: &mut OutputDir,
+        timeseries_columns: &[String],
+        flight_log: Option<&[String]>,
+    ) -> Result<StreamedFiles, OutputError> {
+        let mut timeseries = dir.create("timeseries.csv")?;
+        write_header(&mut timeseries, timeseries_columns).map_err(io(timeseries.target()))?;
+        let flight_log = match flight_log {
+            Some(columns) => {
+                let mut f = dir.create("flight_log.csv")?;
+                write_header(&mut f, columns).map_err(io(f.target()))?;
+                Some(f)
+            }
+            None => None,
+        };
+        Ok(StreamedFiles { timeseries, flight_log })
+    }
+
+    /// Write `summary.json` and the plots from `record` (its decimated time series),
+    /// then rename every file into place; returns the paths, in [`RUN_FILES`] order.
+    pub fn finish(
+        self,
+        dir: &mut OutputDir,
+        record: &Record,
+        scenario: &Scenario,
+    ) -> Result<Vec<PathBuf>, OutputError> {
+        let mut files = vec![self.timeseries];
+        files.extend(self.flight_log);
+        files.push(summary_file(dir, record)?);
+        files.extend(plot_files(dir, record, scenario)?);
+        commit_all(dir, files)
+    }
+}
+
+impl RecordSink for StreamedFiles {
+    fn timeseries_row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        write_row(&mut self.timeseries, row)
+    }
+
+    fn flight_log_row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        match &mut self.flight_log {
+            Some(f) => write_row(f, row),
+            None => Ok(()),
+        }
+    }
+}
+
+fn commit_all(dir: &mut OutputDir, files: Vec<AtomicFile>) -> Result<Vec<PathBuf>, OutputError> {
+    files.into_iter().map(|f| dir.commit(f).map_err(OutputError::from)).collect()
+}
+
+fn summary_file(dir: &mut OutputDir, record: &Record) -> Result<AtomicFile, OutputError> {
+    let mut f = dir.create("summary.json")?;
     let text = serde_json::to_string_pretty(&record.summary)
-        .map_err(|source| OutputError::Json { path: summary.display().to_string(), source })?;
-    std::fs::write(&summary, text + "\n").map_err(io(&summary))?;
-    written.push(summary);
-    Ok(written)
+        .map_err(|source| OutputError::Json { path: f.target().display().to_string(), source })?;
+    f.write_all((text + "\n").as_bytes()).map_err(io(f.target()))?;
+    Ok(f)
 }
 
-/// Write the SVG plots into `dir` and return the paths written:
+/// Write `timeseries.csv`, `flight_log.csv` (if recorded) and `summary.json` of an
+/// in-memory record into `dir`, each atomically; returns the paths written.
+pub fn write_record(dir: &mut OutputDir, record: &Record) -> Result<Vec<PathBuf>, OutputError> {
+    let mut files = Vec::new();
+    let mut ts = dir.create("timeseries.csv")?;
+    write_csv(&mut ts, &record.timeseries_columns, &record.timeseries).map_err(io(ts.target()))?;
+    files.push(ts);
+    if !record.flight_log.is_empty() {
+        let mut fl = dir.create("flight_log.csv")?;
+        write_csv(&mut fl, &record.flight_log_columns, &record.flight_log).map_err(io(fl.target()))?;
+        files.push(fl);
+    }
+    files.push(summary_file(dir, record)?);
+    commit_all(dir, files)
+}
+
+/// Write the SVG plots into `dir` (each atomically) and return the paths written:
 ///
 /// - `path_3d.svg`: the 3-D path against the reference, height up (Figures 3, 4, 8, 9);
 /// - `position.svg`: x, y, z against time with the reference (Figure 5);
 /// - `fault_factors.svg`: the true `α_i` and, when a fault-tolerance loop provides them,
 ///   the estimates `α̂_i` (Figures 6, 10);
 /// - `rotor_speeds.svg`: the actual rotor speeds (Figure 11).
-pub fn write_plots(dir: &Path, record: &Record, scenario: &Scenario) -> Result<Vec<PathBuf>, OutputError> {
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+pub fn write_plots(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Result<Vec<PathBuf>, OutputError> {
+    let files = plot_files(dir, record, scenario)?;
+    commit_all(dir, files)
+}
+
+/// The plots rendered into temporary files in `dir`, not yet in place.
+fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Result<Vec<AtomicFile>, OutputError> {
     let col = |name: &str| record.timeseries_column(name).unwrap_or_default();
     let n = scenario.airframe.rotor_count();
     let t = col("t");
@@ -98,7 +193,8 @@ pub fn write_plots(dir: &Path, record: &Record, scenario: &Scenario) -> Result<V
     let name = &scenario.name;
     let mut written = Vec::new();
 
-    let p = dir.join("path_3d.svg");
+    let f = dir.create("path_3d.svg")?;
+    let p = f.temp_path().to_path_buf();
     plots::path_3d(
         &p,
         &format!("{name}: 3-D path"),
@@ -106,9 +202,10 @@ pub fn write_plots(dir: &Path, record: &Record, scenario: &Scenario) -> Result<V
         &xyz("x_ref", "y_ref", "z_ref"),
         ZAxis::Down,
     )?;
-    written.push(p);
+    written.push(f);
 
-    let p = dir.join("position.svg");
+    let f = dir.create("position.svg")?;
+    let p = f.temp_path().to_path_buf();
     let axes = [("x", "x_ref", "x (m)"), ("y", "y_ref", "y (m)"), ("z", "z_ref", "z (m, down)")];
     let data: Vec<(Vec<f64>, Vec<f64>)> = axes.iter().map(|(a, r, _)| (col(a), col(r))).collect();
     let series: Vec<[Series; 2]> = data
@@ -118,9 +215,10 @@ pub fn write_plots(dir: &Path, record: &Record, scenario: &Scenario) -> Result<V
     let panels: Vec<Panel> =
         axes.iter().zip(&series).map(|((title, _, label), s)| Panel { title, y_label: label, series: s }).collect();
     plots::stacked_line_charts(&p, &format!("{name}: position"), "t (s)", &panels)?;
-    written.push(p);
+    written.push(f);
 
-    let p = dir.join("fault_factors.svg");
+    let f = dir.create("fault_factors.svg")?;
+    let p = f.temp_path().to_path_buf();
     let truth: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("alpha_{i}"))).collect();
     let estimates: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("alpha_hat_{i}"))).collect();
     let labels: Vec<(String, String)> =
@@ -133,13 +231,14 @@ pub fn write_plots(dir: &Path, record: &Record, scenario: &Scenario) -> Result<V
         }
     }
     plots::line_chart(&p, &format!("{name}: fault factors"), "t (s)", "fault factor", &series)?;
-    written.push(p);
+    written.push(f);
 
-    let p = dir.join("rotor_speeds.svg");
+    let f = dir.create("rotor_speeds.svg")?;
+    let p = f.temp_path().to_path_buf();
     let speeds: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("speed_{i}"))).collect();
     let labels: Vec<String> = (1..=n).map(|i| format!("rotor {i}")).collect();
     let series: Vec<Series> = (0..n).map(|i| Series { label: &labels[i], x: &t, y: &speeds[i] }).collect();
     plots::line_chart(&p, &format!("{name}: rotor speeds"), "t (s)", "rotor speed (rad/s)", &series)?;
-    written.push(p);
+    written.push(f);
     Ok(written)
 }

@@ -1,15 +1,62 @@
 //! Running a [`Simulation`] for a duration while recording what the outputs need:
 //! the time series (at the output rate), the flight log (every step, in the
-//! identifier's log format) and the summary metrics. Rows go into buffers reserved
-//! before the loop, so recording does not allocate per step; files are written after
-//! the run ([`super::output`]).
+//! identifier's log format) and the summary metrics, all in one pass.
+//!
+//! Two ways: [`run`] keeps every row in memory (buffers reserved before the loop, for
+//! tests and the paper's metrics); [`stream`] hands each row to a [`RecordSink`] (the
+//! CSV files of [`super::output`]) and keeps only a decimated copy of the time series
+//! (at most [`MAX_PLOT_ROWS`] rows, for the plots) and the last `alpha_window` seconds
+//! of `α̂`, so its memory does not grow with the flight. Neither allocates per step.
 
 use std::time::Instant;
 
 use nalgebra::Matrix3;
 use serde::Serialize;
 
+use thiserror::Error;
+
 use super::runner::{FaultTolerance, Outcome, Reference, Simulation, SimulationError};
+
+/// Most rows of the decimated time series [`stream`] keeps for the plots.
+pub const MAX_PLOT_ROWS: usize = 10_000;
+
+/// What labels a run's summary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunLabels<'a> {
+    /// Scenario name.
+    pub scenario: &'a str,
+    /// Whether the fault-tolerance loop runs.
+    pub ftc: bool,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+}
+
+/// Where [`stream`] sends the rows as they are recorded.
+pub trait RecordSink {
+    /// One time-series row ([`timeseries_columns`]).
+    fn timeseries_row(&mut self, row: &[f64]) -> std::io::Result<()>;
+    /// One flight-log row ([`flight_log_columns`]; only if `RecordOptions::flight_log`).
+    fn flight_log_row(&mut self, row: &[f64]) -> std::io::Result<()>;
+}
+
+/// Why a streamed run stopped.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum RecordError {
+    /// The simulation could not go on.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The sink could not take a row (e.g. the disk is full).
+    #[error("cannot write a recorded row: {0}")]
+    Sink(#[from] std::io::Error),
+}
+
+fn one_based<S: serde::Serializer>(rotor: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
+    match rotor {
+        Some(r) => s.serialize_some(&(r + 1)),
+        None => s.serialize_none(),
+    }
+}
 
 /// How to run and what to record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,7 +71,8 @@ pub struct RecordOptions {
     pub alpha_window: f64,
 }
 
-/// The summary of a run (`summary.json`). Rotor numbers are 1-based.
+/// The summary of a run (`summary.json`). Rotor numbers are 0-based here and 1-based
+/// in the JSON.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// Scenario name.
@@ -41,7 +89,9 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// Time of the first injected fault, s (null without faults).
     pub fault_time_s: Option<f64>,
-    /// Rotor the fault-tolerance loop isolated, 1-based (null if none or no FTC).
+    /// Rotor the fault-tolerance loop isolated, 0-based (1-based in `summary.json`;
+    /// null if none or no FTC).
+    #[serde(serialize_with = "one_based")]
     pub isolated_rotor: Option<usize>,
     /// Mean `α̂_i` per rotor over the last `alpha_window` seconds (null without FTC).
     pub alpha_hat: Option<Vec<f64>>,
@@ -155,6 +205,107 @@ pub fn euler_deg(r: &Matrix3<f64>) -> [f64; 3] {
     [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]
 }
 
+/// Where the rows of a run go: everything into memory, or to a sink.
+enum Rows<'a> {
+    Memory { timeseries: &'a mut Vec<f64>, flight_log: &'a mut Vec<f64> },
+    Sink { sink: &'a mut dyn RecordSink, row: Vec<f64>, plot: &'a mut Vec<f64>, keep_every: u64, last_kept: bool },
+}
+
+impl Rows<'_> {
+    fn timeseries<R: Reference, F: FaultTolerance>(
+        &mut self,
+        sim: &Simulation<R, F>,
+        index: u64,
+        window: &mut AlphaWindow,
+    ) -> std::io::Result<()> {
+        match self {
+            Rows::Memory { timeseries, .. } => {
+                let start = timeseries.len();
+                push_timeseries_row(sim, timeseries);
+                window.push(&timeseries[start..]);
+            }
+            Rows::Sink { sink, row, plot, keep_every, last_kept } => {
+                row.clear();
+                push_timeseries_row(sim, row);
+                window.push(row);
+                sink.timeseries_row(row)?;
+                *last_kept = index.is_multiple_of(*keep_every);
+                if *last_kept {
+                    plot.extend_from_slice(row);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn flight_log<R: Reference, F: FaultTolerance>(&mut self, sim: &Simulation<R, F>) -> std::io::Result<()> {
+        match self {
+            Rows::Memory { flight_log, .. } => push_flight_log_row(sim, flight_log),
+            Rows::Sink { sink, row, .. } => {
+                row.clear();
+                push_flight_log_row(sim, row);
+                sink.flight_log_row(row)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The decimated copy always ends with the last row.
+    fn finish(&mut self) {
+        if let Rows::Sink { row, plot, last_kept: false, .. } = self {
+            plot.extend_from_slice(row);
+        }
+    }
+}
+
+/// The `α̂` columns of the time-series rows of the last `alpha_window` seconds (a ring
+/// sized once: the rows are `every · h` apart).
+struct AlphaWindow {
+    first: usize,
+    n: usize,
+    capacity: usize,
+    /// `(t, α̂_1..n)` per row.
+    rows: Vec<f64>,
+    next: usize,
+    len: usize,
+}
+
+impl AlphaWindow {
+    fn new(first: usize, n: usize, capacity: usize) -> Self {
+        AlphaWindow { first, n, capacity, rows: vec![0.0; capacity * (n + 1)], next: 0, len: 0 }
+    }
+
+    fn push(&mut self, row: &[f64]) {
+        let w = self.n + 1;
+        let slot = &mut self.rows[self.next * w..(self.next + 1) * w];
+        slot[0] = row[0];
+        slot[1..].copy_from_slice(&row[self.first..self.first + self.n]);
+        self.next = (self.next + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Mean of the finite `α̂_i` per rotor over rows with `t ≥ from` (NaN if none).
+    fn means(&self, from: f64) -> Vec<f64> {
+        let w = self.n + 1;
+        (0..self.n)
+            .map(|i| {
+                let (mut sum, mut count) = (0.0, 0u64);
+                for r in self.rows.chunks_exact(w).take(self.len) {
+                    if r[0] >= from && r[1 + i].is_finite() {
+                        sum += r[1 + i];
+                        count += 1;
+                    }
+                }
+                if count == 0 {
+                    f64::NAN
+                } else {
+                    sum / count as f64
+                }
+            })
+            .collect()
+    }
+}
+
 fn push_timeseries_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, out: &mut Vec<f64>) {
     let n = sim.motors().len();
     let t = sim.time();
@@ -192,28 +343,92 @@ fn push_flight_log_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, 
     out.extend(sim.controller().commanded_speed());
 }
 
-/// Run `sim` for `options.duration`, recording; `progress(t)` is called every 1000
-/// steps with the simulated time. Stops early when the run diverges
-/// ([`Simulation::divergence`]). `scenario`, `ftc` and `seed` only label the summary.
+/// Run `sim` for `options.duration`, keeping every row in memory; `progress(t)` is
+/// called every 1000 steps with the simulated time. Stops early when the run diverges
+/// ([`Simulation::divergence`]). `labels` only label the summary.
 pub fn run<R: Reference, F: FaultTolerance>(
     sim: &mut Simulation<R, F>,
     options: &RecordOptions,
-    labels: (&str, bool, u64),
+    labels: &RunLabels<'_>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Record, SimulationError> {
     let n = sim.motors().len();
-    let h = sim.step_size();
-    let total_steps = (options.duration / h).round().max(0.0) as u64;
-    let every = ((1.0 / (options.output_rate * h)).round() as u64).max(1);
+    let (total_steps, every) = schedule(sim, options);
     let ts_cols = timeseries_columns(n);
     let fl_cols = flight_log_columns(n);
     let mut timeseries = Vec::with_capacity((total_steps / every + 2) as usize * ts_cols.len());
     let mut flight_log =
         Vec::with_capacity(if options.flight_log { (total_steps as usize + 1) * fl_cols.len() } else { 0 });
+    let rows = Rows::Memory { timeseries: &mut timeseries, flight_log: &mut flight_log };
+    let summary = drive(sim, options, labels, rows, progress).map_err(|e| match e {
+        RecordError::Simulation(e) => e,
+        // Invariant: memory rows never fail (a Vec push aborts on exhaustion instead).
+        RecordError::Sink(_) => unreachable!("rows kept in memory cannot fail to be written"),
+    })?;
+    Ok(Record { timeseries_columns: ts_cols, timeseries, flight_log_columns: fl_cols, flight_log, summary })
+}
+
+/// Run `sim` like [`run`], sending every row to `sink` as it is recorded. The returned
+/// [`Record`] holds the summary, an empty flight log and a **decimated** time series
+/// (every `k`-th row so that at most [`MAX_PLOT_ROWS`] are kept, and always the last
+/// one), for the plots. Memory stays flat whatever the duration.
+pub fn stream<R: Reference, F: FaultTolerance>(
+    sim: &mut Simulation<R, F>,
+    options: &RecordOptions,
+    labels: &RunLabels<'_>,
+    sink: &mut dyn RecordSink,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Record, RecordError> {
+    let n = sim.motors().len();
+    let (total_steps, every) = schedule(sim, options);
+    let ts_cols = timeseries_columns(n);
+    let fl_cols = flight_log_columns(n);
+    let rows_total = total_steps / every + 2;
+    let keep_every = rows_total.div_ceil(MAX_PLOT_ROWS as u64 - 1).max(1);
+    let mut plot = Vec::with_capacity((rows_total / keep_every + 2) as usize * ts_cols.len());
+    let row = Vec::with_capacity(ts_cols.len().max(fl_cols.len()));
+    let rows = Rows::Sink { sink, row, plot: &mut plot, keep_every, last_kept: true };
+    let summary = drive(sim, options, labels, rows, progress)?;
+    Ok(Record {
+        timeseries_columns: ts_cols,
+        timeseries: plot,
+        flight_log_columns: fl_cols,
+        flight_log: Vec::new(),
+        summary,
+    })
+}
+
+/// `(steps to run, steps between time-series rows)`.
+fn schedule<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, options: &RecordOptions) -> (u64, u64) {
+    let h = sim.step_size();
+    let total_steps = (options.duration / h).round().max(0.0) as u64;
+    let every = ((1.0 / (options.output_rate * h)).round() as u64).max(1);
+    (total_steps, every)
+}
+
+/// The one pass: step, record, accumulate the summary.
+fn drive<R: Reference, F: FaultTolerance>(
+    sim: &mut Simulation<R, F>,
+    options: &RecordOptions,
+    labels: &RunLabels<'_>,
+    mut rows: Rows<'_>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Summary, RecordError> {
+    let n = sim.motors().len();
+    let h = sim.step_size();
+    let (total_steps, every) = schedule(sim, options);
+    let ts_cols = timeseries_columns(n);
+    let first_alpha = ts_cols.iter().position(|c| c == "alpha_hat_1").unwrap_or(0);
+    // Rows in the window are `every · h` apart: at most window / (every h) + 1 of them,
+    // and the extra row of a divergence.
+    let span = (options.alpha_window.max(0.0) / (every as f64 * h)).floor();
+    let capacity = if span.is_finite() { (span as u64).min(total_steps / every + 2) + 3 } else { 3 };
+    let mut window = AlphaWindow::new(first_alpha, n, capacity as usize);
     let fault_time = sim.motors().faults().first().map(|f| f.time);
 
     let start = Instant::now();
-    push_timeseries_row(sim, &mut timeseries);
+    let mut index = 0u64;
+    rows.timeseries(sim, index, &mut window)?;
     let (mut sum_sq, mut max_err, mut count) = (0.0, 0.0f64, 0u64);
     let (mut sum_sq_after, mut max_after, mut count_after) = (0.0, 0.0f64, 0u64);
     let mut outcome = Outcome::Completed;
@@ -221,7 +436,7 @@ pub fn run<R: Reference, F: FaultTolerance>(
         let t = sim.time();
         sim.step()?;
         if options.flight_log {
-            push_flight_log_row(sim, &mut flight_log);
+            rows.flight_log(sim)?;
         }
         let e = sim.position_error();
         sum_sq += e * e;
@@ -234,48 +449,34 @@ pub fn run<R: Reference, F: FaultTolerance>(
         }
         if let Some(o) = sim.divergence() {
             outcome = o;
-            push_timeseries_row(sim, &mut timeseries);
+            index += 1;
+            rows.timeseries(sim, index, &mut window)?;
             break;
         }
         if (k + 1) % every == 0 {
-            push_timeseries_row(sim, &mut timeseries);
+            index += 1;
+            rows.timeseries(sim, index, &mut window)?;
         }
         if (k + 1) % 1000 == 0 {
             progress(sim.time());
         }
     }
+    rows.finish();
     let wall = start.elapsed().as_secs_f64();
 
     let ftc = sim.fault_tolerance();
-    let w = ts_cols.len();
     let t_last = sim.time();
-    let alpha_hat = ftc.fault_factors().map(|_| {
-        let first = ts_cols.iter().position(|c| c == "alpha_hat_1").unwrap_or(0);
-        (0..n)
-            .map(|i| {
-                let vals: Vec<f64> = timeseries
-                    .chunks_exact(w)
-                    .filter(|r| r[0] >= t_last - options.alpha_window && r[first + i].is_finite())
-                    .map(|r| r[first + i])
-                    .collect();
-                if vals.is_empty() {
-                    f64::NAN
-                } else {
-                    vals.iter().sum::<f64>() / vals.len() as f64
-                }
-            })
-            .collect()
-    });
+    let alpha_hat = ftc.fault_factors().map(|_| window.means(t_last - options.alpha_window));
     let rms = |s: f64, c: u64| if c > 0 { (s / c as f64).sqrt() } else { 0.0 };
-    let summary = Summary {
-        scenario: labels.0.to_string(),
-        ftc: labels.1,
-        seed: labels.2,
+    Ok(Summary {
+        scenario: labels.scenario.to_string(),
+        ftc: labels.ftc,
+        seed: labels.seed,
         steps: sim.steps(),
         sim_time_s: t_last,
         wall_time_s: wall,
         fault_time_s: fault_time,
-        isolated_rotor: ftc.isolated_rotor().map(|i| i + 1),
+        isolated_rotor: ftc.isolated_rotor(),
         alpha_hat,
         detection_time_s: ftc.detection_time(),
         pos_rmse_m: rms(sum_sq, count),
@@ -287,6 +488,5 @@ pub fn run<R: Reference, F: FaultTolerance>(
             Outcome::Diverged { time } => Some(time),
             Outcome::Completed => None,
         },
-    };
-    Ok(Record { timeseries_columns: ts_cols, timeseries, flight_log_columns: fl_cols, flight_log, summary })
+    })
 }

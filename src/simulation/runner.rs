@@ -117,6 +117,32 @@ pub enum Outcome {
     },
 }
 
+/// What a [`Simulation`] is made of (named, for [`Simulation::new`]).
+#[derive(Debug, Clone)]
+pub struct SimulationParts<R: Reference, F: FaultTolerance> {
+    /// The true rigid body (mass, inertia).
+    pub body: RigidBody,
+    /// The plant's `A_true` (true coefficients); the controller carries its own
+    /// (mismatched) model.
+    pub true_allocation: AllocationMatrix,
+    /// The motor bank (with the injected faults).
+    pub motors: Motors,
+    /// The sensors.
+    pub sensors: Sensors,
+    /// The controller.
+    pub controller: Controller,
+    /// The reference.
+    pub reference: R,
+    /// The fault-tolerance hook.
+    pub ftc: F,
+    /// Constant disturbance.
+    pub disturbance: Disturbance,
+    /// Fixed step `h`, s.
+    pub step: f64,
+    /// Initial true state.
+    pub initial: State,
+}
+
 /// The whole closed loop: true plant, motors, sensors, controller, reference and the
 /// fault-tolerance hook.
 #[derive(Debug, Clone)]
@@ -140,23 +166,22 @@ pub struct Simulation<R: Reference, F: FaultTolerance> {
 }
 
 impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
-    /// Assemble a loop. `true_allocation` is the plant's `A_true` (true coefficients);
-    /// the controller carries its own (mismatched) model. The motors start at rest at
-    /// the speeds the controller commands for a noise-free reading of `initial`, so a
+    /// Assemble a loop from its [`SimulationParts`]. The motors start at rest at the
+    /// speeds the controller commands for a noise-free reading of `initial`, so a
     /// vehicle that starts on its reference starts in equilibrium.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        body: RigidBody,
-        true_allocation: &AllocationMatrix,
-        mut motors: Motors,
-        sensors: Sensors,
-        mut controller: Controller,
-        reference: R,
-        ftc: F,
-        disturbance: Disturbance,
-        h: f64,
-        initial: State,
-    ) -> Self {
+    pub fn new(parts: SimulationParts<R, F>) -> Self {
+        let SimulationParts {
+            body,
+            true_allocation,
+            mut motors,
+            sensors,
+            mut controller,
+            reference,
+            ftc,
+            disturbance,
+            step: h,
+            initial,
+        } = parts;
         let n = true_allocation.rotor_count();
         let true_columns: Vec<[f64; 4]> = (0..n).map(|i| true_allocation.column(i)).collect();
         let target = reference.target(0.0);

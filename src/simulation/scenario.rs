@@ -52,7 +52,7 @@ use thiserror::Error;
 use super::controller::{Controller, Gains, Target};
 use super::motors::{Fault, MotorError, Motors, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use super::plant::{Disturbance, RigidBody, State};
-use super::runner::{FaultTolerance, Reference, Simulation};
+use super::runner::{FaultTolerance, Reference, Simulation, SimulationParts};
 use super::sensors::{Delays, NoiseLevels, Sensors};
 use super::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
 use crate::airframe::{Airframe, AirframeError};
@@ -296,6 +296,53 @@ fn v3(a: V3) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
+/// Limits every scenario is held to (a file or [`Scenario::builder`]), so that no run
+/// can allocate without bound, loop for days or feed the models numbers they cannot
+/// represent. The README lists them with their reasons.
+pub mod limits {
+    /// Longest simulated duration, s (about 28 h).
+    pub const MAX_DURATION_S: f64 = 1e5;
+    /// Smallest step, s (100 kHz; the motor model's fastest mode is at 30 rad/s).
+    pub const MIN_STEP_S: f64 = 1e-5;
+    /// Largest step, s (the loop runs at 100 Hz or faster).
+    pub const MAX_STEP_S: f64 = 0.01;
+    /// Most steps in one run, `duration / step`: 1e7 is 2.8 h at 1 kHz, a flight log of
+    /// about 5 GB and a few minutes of computing.
+    pub const MAX_STEPS: f64 = 1e7;
+    /// Longest sensor delay, s (each delay line holds `delay / step + 1 ≤ 1e5 + 1`
+    /// samples, at most 7.2 MB for the attitude).
+    pub const MAX_DELAY_S: f64 = 1.0;
+    /// Most time-series rows per simulated second (and at most one per step).
+    pub const MAX_OUTPUT_RATE: f64 = 1000.0;
+    /// Most rotors on a simulated airframe.
+    pub const MAX_ROTORS: usize = 64;
+    /// Largest coordinate of a position (initial, trajectory), m.
+    pub const MAX_POSITION_M: f64 = 1e5;
+    /// Largest velocity component (initial), m/s.
+    pub const MAX_VELOCITY: f64 = 1e3;
+    /// Largest body-rate component (initial), rad/s.
+    pub const MAX_ANGULAR_VELOCITY: f64 = 1e3;
+    /// Largest angle in degrees (attitude, yaw, phase).
+    pub const MAX_ANGLE_DEG: f64 = 3600.0;
+    /// Noise standard deviations: body rates (rad/s), attitude (rad), velocity (m/s),
+    /// position (m).
+    pub const MAX_NOISE: [f64; 4] = [100.0, std::f64::consts::PI, 100.0, 1000.0];
+    /// Largest mismatch factor.
+    pub const MAX_MISMATCH: f64 = 10.0;
+    /// Largest motor `2ζ`.
+    pub const MAX_TWO_ZETA: f64 = 100.0;
+    /// Largest motor natural frequency, rad/s.
+    pub const MAX_NATURAL_FREQUENCY: f64 = 1e4;
+    /// Largest controller gain (and `max_error_speed`, m/s).
+    pub const MAX_GAIN: f64 = 1e6;
+    /// Largest disturbance component, N or N m.
+    pub const MAX_DISTURBANCE: f64 = 1e6;
+    /// Longest scenario name, characters.
+    pub const MAX_NAME_LEN: usize = 100;
+}
+
+use limits::*;
+
 struct Checker<'a> {
     origin: &'a str,
 }
@@ -305,40 +352,242 @@ impl Checker<'_> {
         ScenarioError::Field { origin: self.origin.to_string(), field: field.into(), expected: expected.into() }
     }
 
-    fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && v > 0.0 {
+    /// `v` finite and in `(0, max]` (`lo_open`) or `[0, max]`.
+    fn range(&self, field: &str, v: f64, zero_allowed: bool, max: f64, unit: &str) -> Result<f64, ScenarioError> {
+        let low_ok = if zero_allowed { v >= 0.0 } else { v > 0.0 };
+        if v.is_finite() && low_ok && v <= max {
             Ok(v)
         } else {
-            Err(self.err(field, format!("a finite number > 0, got {v}")))
+            let low = if zero_allowed { ">= 0" } else { "> 0" };
+            Err(self.err(field, format!("a finite number {low} and at most {}{unit}, got {}", num(max), num(v))))
         }
     }
 
-    fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
+    /// Each component finite with `|x| ≤ max`.
+    fn bounded(&self, field: &str, v: &Vector3<f64>, max: f64, unit: &str) -> Result<(), ScenarioError> {
+        if v.iter().all(|x| x.is_finite() && x.abs() <= max) {
+            Ok(())
         } else {
-            Err(self.err(field, format!("a finite number >= 0, got {v}")))
+            Err(self.err(
+                field,
+                format!("3 finite numbers within ±{}{unit}, got [{}, {}, {}]", num(max), num(v.x), num(v.y), num(v.z)),
+            ))
         }
     }
 
-    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.err(field, format!("a finite number, got {v}")))
-        }
+    fn vector(&self, field: &str, v: V3, max: f64, unit: &str) -> Result<Vector3<f64>, ScenarioError> {
+        let v = v3(v);
+        self.bounded(field, &v, max, unit)?;
+        Ok(v)
     }
 
-    fn vector(&self, field: &str, v: V3) -> Result<Vector3<f64>, ScenarioError> {
-        if v.iter().all(|x| x.is_finite()) {
-            Ok(v3(v))
+    fn angle(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v.abs() <= MAX_ANGLE_DEG {
+            Ok(v)
         } else {
-            Err(self.err(field, format!("3 finite numbers, got {v:?}")))
+            Err(self.err(field, format!("a finite angle within ±{MAX_ANGLE_DEG} degrees, got {}", num(v))))
         }
     }
 }
 
+/// Builds a [`Scenario`] in code with the same validation as a file
+/// ([`Scenario::validate`]): a value a file may not hold is refused with the same
+/// message. Unset values take the file's defaults; `airframe`, `trajectory` and
+/// `duration` are required.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use rotor_ftc::airframe::presets;
+/// use rotor_ftc::simulation::scenario::Scenario;
+/// use rotor_ftc::simulation::trajectory::Trajectory;
+/// let hover = Trajectory::hover(Vector3::new(0.0, 0.0, -5.0), 0.0).unwrap();
+/// let s = Scenario::builder("hover")
+///     .airframe(presets::paper_hexarotor())
+///     .trajectory(hover.clone())
+///     .duration(2.0)
+///     .build()
+///     .unwrap();
+/// assert_eq!(s.step, 0.001);
+/// let e = Scenario::builder("hover")
+///     .airframe(presets::paper_hexarotor())
+///     .trajectory(hover)
+///     .duration(2.0)
+///     .step(0.5)
+///     .build()
+///     .unwrap_err();
+/// assert!(e.to_string().contains("`step`: expected"), "{e}");
+/// ```
+#[derive(Debug, Clone)]
+pub struct ScenarioBuilder {
+    name: String,
+    origin: String,
+    airframe: Option<Airframe>,
+    trajectory: Option<Trajectory>,
+    duration: Option<f64>,
+    step: f64,
+    seed: u64,
+    output_rate: f64,
+    initial: Option<State>,
+    noise: NoiseLevels,
+    delays: Delays,
+    mismatch: f64,
+    motor_two_zeta: f64,
+    motor_natural_frequency: f64,
+    gains: Gains,
+    disturbance: Disturbance,
+    ftc: FtcSettings,
+    faults: Vec<Fault>,
+}
+
+impl ScenarioBuilder {
+    /// Where the scenario comes from, for messages (default `scenario NAME (built in code)`).
+    pub fn origin(mut self, origin: &str) -> Self {
+        self.origin = origin.to_string();
+        self
+    }
+    /// The true airframe (it must give mass and inertia).
+    pub fn airframe(mut self, airframe: Airframe) -> Self {
+        self.airframe = Some(airframe);
+        self
+    }
+    /// The reference.
+    pub fn trajectory(mut self, trajectory: Trajectory) -> Self {
+        self.trajectory = Some(trajectory);
+        self
+    }
+    /// Simulated duration, s.
+    pub fn duration(mut self, duration: f64) -> Self {
+        self.duration = Some(duration);
+        self
+    }
+    /// Fixed step, s (default 0.001).
+    pub fn step(mut self, step: f64) -> Self {
+        self.step = step;
+        self
+    }
+    /// Sensor-noise seed (default 1).
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Time-series rows per second (default 100).
+    pub fn output_rate(mut self, rate: f64) -> Self {
+        self.output_rate = rate;
+        self
+    }
+    /// Initial true state (default: at rest on the reference at `t = 0`, level, with its yaw).
+    pub fn initial(mut self, state: State) -> Self {
+        self.initial = Some(state);
+        self
+    }
+    /// Sensor noise (default §4's).
+    pub fn noise(mut self, noise: NoiseLevels) -> Self {
+        self.noise = noise;
+        self
+    }
+    /// Sensor delays (default §4's).
+    pub fn delays(mut self, delays: Delays) -> Self {
+        self.delays = delays;
+        self
+    }
+    /// Mismatch factor of the controller's model (default 0.8).
+    pub fn mismatch(mut self, factor: f64) -> Self {
+        self.mismatch = factor;
+        self
+    }
+    /// Motor model `2ζ` and `ω_n` (rad/s) (defaults 1.414, 30).
+    pub fn motor(mut self, two_zeta: f64, natural_frequency: f64) -> Self {
+        self.motor_two_zeta = two_zeta;
+        self.motor_natural_frequency = natural_frequency;
+        self
+    }
+    /// Controller gains (default [`Gains::NOTES`]).
+    pub fn gains(mut self, gains: Gains) -> Self {
+        self.gains = gains;
+        self
+    }
+    /// Constant disturbance (default none).
+    pub fn disturbance(mut self, disturbance: Disturbance) -> Self {
+        self.disturbance = disturbance;
+        self
+    }
+    /// Fault-tolerance settings (default off, from 0 s).
+    pub fn ftc(mut self, ftc: FtcSettings) -> Self {
+        self.ftc = ftc;
+        self
+    }
+    /// Add an injected fault (rotor 0-based).
+    pub fn fault(mut self, fault: Fault) -> Self {
+        self.faults.push(fault);
+        self
+    }
+
+    /// The scenario, validated ([`Scenario::validate`]).
+    pub fn build(self) -> Result<Scenario, ScenarioError> {
+        let c = Checker { origin: &self.origin };
+        let airframe = self.airframe.ok_or_else(|| c.err("airframe", "an airframe (required)"))?;
+        let trajectory = self.trajectory.ok_or_else(|| c.err("trajectory", "a trajectory (required)"))?;
+        let duration = self.duration.ok_or_else(|| c.err("duration", "a duration in s (required)"))?;
+        let initial = self.initial.unwrap_or_else(|| {
+            let start = trajectory.sample(0.0);
+            State {
+                position: start.position,
+                velocity: Vector3::zeros(),
+                attitude: Rotation3::from_euler_angles(0.0, 0.0, start.yaw).into_inner(),
+                angular_velocity: Vector3::zeros(),
+            }
+        });
+        let s = Scenario {
+            name: self.name,
+            origin: self.origin,
+            airframe,
+            trajectory,
+            duration,
+            step: self.step,
+            seed: self.seed,
+            output_rate: self.output_rate,
+            initial,
+            noise: self.noise,
+            delays: self.delays,
+            mismatch: self.mismatch,
+            motor_two_zeta: self.motor_two_zeta,
+            motor_natural_frequency: self.motor_natural_frequency,
+            gains: self.gains,
+            disturbance: self.disturbance,
+            ftc: self.ftc,
+            faults: self.faults,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+}
+
 impl Scenario {
+    /// A builder for a scenario named `name` (a plain name: it names the output folder),
+    /// with the file's defaults and validation.
+    pub fn builder(name: &str) -> ScenarioBuilder {
+        ScenarioBuilder {
+            name: name.to_string(),
+            origin: format!("scenario {name} (built in code)"),
+            airframe: None,
+            trajectory: None,
+            duration: None,
+            step: 0.001,
+            seed: 1,
+            output_rate: 100.0,
+            initial: None,
+            noise: NoiseLevels::PAPER,
+            delays: Delays::PAPER,
+            mismatch: 0.8,
+            motor_two_zeta: MOTOR_TWO_ZETA,
+            motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
+            gains: Gains::NOTES,
+            disturbance: Disturbance { force: Vector3::zeros(), torque: Vector3::zeros() },
+            ftc: FtcSettings { enabled: false, start_time: 0.0 },
+            faults: Vec::new(),
+        }
+    }
+
     /// Load a built-in scenario by name ([`BUILT_IN`]) or a file.
     pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
         let path = Path::new(name_or_path);
@@ -359,7 +608,9 @@ impl Scenario {
     }
 
     /// Parse and validate a scenario. `origin` names it in messages; `default_name`
-    /// is used without a `name` key; `dir` resolves a relative airframe path.
+    /// is used without a `name` key; `dir` resolves a relative airframe path. The
+    /// values go through [`ScenarioBuilder::build`], so a file and code are held to the
+    /// same limits with the same messages.
     pub fn from_toml_str(text: &str, origin: &str, default_name: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text)
             .map_err(|e| ScenarioError::Syntax { origin: origin.to_string(), message: one_line(text, &e) })?;
@@ -370,18 +621,25 @@ impl Scenario {
         if airframe.mass().is_none() || airframe.inertia().is_none() {
             return Err(c.err("airframe", format!("an airframe with mass and inertia; `{}` lacks them", file.airframe)));
         }
-        let duration = c.positive("duration", file.duration)?;
-        let step = c.positive("step", file.step.unwrap_or(0.001))?;
-        if step > 0.01 {
-            return Err(c.err("step", format!("at most 0.01 s (the loop runs at 100 Hz or faster), got {step}")));
-        }
-        let output_rate = c.positive("output_rate", file.output_rate.unwrap_or(100.0))?;
         let trajectory = build_trajectory(&c, &file.trajectory)?;
+        let mut b = Scenario::builder(file.name.as_deref().unwrap_or(default_name))
+            .origin(origin)
+            .airframe(airframe)
+            .duration(file.duration);
+        if let Some(step) = file.step {
+            b = b.step(step);
+        }
+        if let Some(seed) = file.seed {
+            b = b.seed(seed);
+        }
+        if let Some(rate) = file.output_rate {
+            b = b.output_rate(rate);
+        }
 
         let i = &file.initial;
         let start = trajectory.sample(0.0);
         let position = match i.position {
-            Some(p) => c.vector("initial.position", p)?,
+            Some(p) => c.vector("initial.position", p, MAX_POSITION_M, " m")?,
             None => start.position,
         };
         let attitude = match (i.attitude_deg, i.rotation) {
@@ -389,15 +647,14 @@ impl Scenario {
                 return Err(c.err("initial.rotation", "either `attitude_deg` or `rotation`, not both"));
             }
             (Some(a), None) => {
-                let a = c.vector("initial.attitude_deg", a)?;
-                Rotation3::from_euler_angles(a.x.to_radians(), a.y.to_radians(), a.z.to_radians()).into_inner()
+                for (k, axis) in ["roll", "pitch", "yaw"].iter().enumerate() {
+                    c.angle(&format!("initial.attitude_deg ({axis})"), a[k])?;
+                }
+                Rotation3::from_euler_angles(a[0].to_radians(), a[1].to_radians(), a[2].to_radians()).into_inner()
             }
             (None, Some(rows)) => {
                 let m = Matrix3::from_row_slice(&rows.concat());
-                if !m.iter().all(|x| x.is_finite())
-                    || (m.transpose() * m - Matrix3::identity()).abs().max() > 1e-6
-                    || (m.determinant() - 1.0).abs() > 1e-6
-                {
+                if !is_rotation(&m) {
                     return Err(c.err("initial.rotation", "a rotation matrix (orthonormal to 1e-6, determinant +1)"));
                 }
                 // Numbers typed with a few digits: put them exactly on SO(3) once, at
@@ -406,101 +663,206 @@ impl Scenario {
             }
             (None, None) => Rotation3::from_euler_angles(0.0, 0.0, start.yaw).into_inner(),
         };
-        let initial = State {
+        b = b.trajectory(trajectory).initial(State {
             position,
-            velocity: c.vector("initial.velocity", i.velocity.unwrap_or([0.0; 3]))?,
+            velocity: v3(i.velocity.unwrap_or([0.0; 3])),
             attitude,
-            angular_velocity: c.vector("initial.angular_velocity", i.angular_velocity.unwrap_or([0.0; 3]))?,
-        };
+            angular_velocity: v3(i.angular_velocity.unwrap_or([0.0; 3])),
+        });
 
         let n = &file.noise;
         let d = NoiseLevels::PAPER;
-        let noise = NoiseLevels {
-            angular_velocity: c
-                .non_negative("noise.angular_velocity", n.angular_velocity.unwrap_or(d.angular_velocity))?,
-            attitude: c.non_negative("noise.attitude", n.attitude.unwrap_or(d.attitude))?,
-            velocity: c.non_negative("noise.velocity", n.velocity.unwrap_or(d.velocity))?,
-            position: c.non_negative("noise.position", n.position.unwrap_or(d.position))?,
-        };
+        b = b.noise(NoiseLevels {
+            angular_velocity: n.angular_velocity.unwrap_or(d.angular_velocity),
+            attitude: n.attitude.unwrap_or(d.attitude),
+            velocity: n.velocity.unwrap_or(d.velocity),
+            position: n.position.unwrap_or(d.position),
+        });
         let dl = &file.delays;
         let dd = Delays::PAPER;
-        let delays = Delays {
-            angular_velocity: c
-                .non_negative("delays.angular_velocity", dl.angular_velocity.unwrap_or(dd.angular_velocity))?,
-            attitude: c.non_negative("delays.attitude", dl.attitude.unwrap_or(dd.attitude))?,
-            velocity: c.non_negative("delays.velocity", dl.velocity.unwrap_or(dd.velocity))?,
-            position: c.non_negative("delays.position", dl.position.unwrap_or(dd.position))?,
-        };
-        let mismatch = c.positive("mismatch.factor", file.mismatch.factor.unwrap_or(0.8))?;
-        let motor_two_zeta = c.positive("motor.two_zeta", file.motor.two_zeta.unwrap_or(MOTOR_TWO_ZETA))?;
-        let motor_natural_frequency =
-            c.positive("motor.natural_frequency", file.motor.natural_frequency.unwrap_or(MOTOR_NATURAL_FREQUENCY))?;
+        b = b.delays(Delays {
+            angular_velocity: dl.angular_velocity.unwrap_or(dd.angular_velocity),
+            attitude: dl.attitude.unwrap_or(dd.attitude),
+            velocity: dl.velocity.unwrap_or(dd.velocity),
+            position: dl.position.unwrap_or(dd.position),
+        });
+        b = b.mismatch(file.mismatch.factor.unwrap_or(0.8)).motor(
+            file.motor.two_zeta.unwrap_or(MOTOR_TWO_ZETA),
+            file.motor.natural_frequency.unwrap_or(MOTOR_NATURAL_FREQUENCY),
+        );
         let g = &file.gains;
         let gd = Gains::NOTES;
-        let gains = Gains {
-            position: c.positive("gains.position", g.position.unwrap_or(gd.position))?,
-            velocity: c.positive("gains.velocity", g.velocity.unwrap_or(gd.velocity))?,
-            attitude: c.positive("gains.attitude", g.attitude.unwrap_or(gd.attitude))?,
-            rate: c.positive("gains.rate", g.rate.unwrap_or(gd.rate))?,
-            max_acceleration_g: c
-                .positive("gains.max_acceleration_g", g.max_acceleration_g.unwrap_or(gd.max_acceleration_g))?,
-            max_error_speed: c.positive("gains.max_error_speed", g.max_error_speed.unwrap_or(gd.max_error_speed))?,
-            min_thrust_fraction: c
-                .non_negative("gains.min_thrust_fraction", g.min_thrust_fraction.unwrap_or(gd.min_thrust_fraction))?,
-        };
-        if gains.min_thrust_fraction >= 1.0 {
+        b = b.gains(Gains {
+            position: g.position.unwrap_or(gd.position),
+            velocity: g.velocity.unwrap_or(gd.velocity),
+            attitude: g.attitude.unwrap_or(gd.attitude),
+            rate: g.rate.unwrap_or(gd.rate),
+            max_acceleration_g: g.max_acceleration_g.unwrap_or(gd.max_acceleration_g),
+            max_error_speed: g.max_error_speed.unwrap_or(gd.max_error_speed),
+            min_thrust_fraction: g.min_thrust_fraction.unwrap_or(gd.min_thrust_fraction),
+        });
+        b = b.disturbance(Disturbance {
+            force: v3(file.disturbance.force.unwrap_or([0.0; 3])),
+            torque: v3(file.disturbance.torque.unwrap_or([0.0; 3])),
+        });
+        b = b.ftc(FtcSettings {
+            enabled: file.ftc.enabled.unwrap_or(false),
+            start_time: file.ftc.start_time.unwrap_or(0.0),
+        });
+        for (k, f) in file.fault.iter().enumerate() {
+            if f.rotor == 0 {
+                let rotors = b.airframe.as_ref().map_or(0, Airframe::rotor_count);
+                return Err(
+                    c.err(format!("fault[{}].rotor", k + 1), format!("a rotor number from 1 to {rotors}, got 0"))
+                );
+            }
+            b = b.fault(Fault { rotor: f.rotor - 1, alpha: f.alpha, time: f.time });
+        }
+        b.build()
+    }
+
+    /// Check every value against [`limits`] and the models' own conditions; an error
+    /// names the field as a scenario file spells it. [`ScenarioBuilder::build`] and
+    /// [`Scenario::build`] call it, so a scenario changed in code after loading is
+    /// checked again before it runs.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let c = Checker { origin: &self.origin };
+        if self.name.chars().count() > MAX_NAME_LEN || !crate::files::is_plain_name(&self.name) {
             return Err(c.err(
-                "gains.min_thrust_fraction",
-                format!("below 1 (a fraction of the weight), got {}", gains.min_thrust_fraction),
+                "name",
+                format!(
+                    "a plain name of at most {MAX_NAME_LEN} characters (it names the output folder: no `/`, `\\`, `..` or leading `.`), got \"{}\"",
+                    self.name.escape_debug()
+                ),
             ));
         }
-        if gains.max_acceleration_g >= 1.0 {
+        if self.airframe.mass().is_none() || self.airframe.inertia().is_none() {
+            return Err(self.missing_body());
+        }
+        let rotors = self.airframe.rotor_count();
+        if rotors > MAX_ROTORS {
+            return Err(c.err("airframe", format!("at most {MAX_ROTORS} rotors, got {rotors}")));
+        }
+        let duration = c.range("duration", self.duration, false, MAX_DURATION_S, " s")?;
+        let step = self.step;
+        if !(step.is_finite() && (MIN_STEP_S..=MAX_STEP_S).contains(&step)) {
+            return Err(c.err(
+                "step",
+                format!(
+                    "a step from {} to {MAX_STEP_S} s (the loop runs at 100 Hz to 100 kHz), got {}",
+                    num(MIN_STEP_S),
+                    num(step)
+                ),
+            ));
+        }
+        if duration < step {
+            return Err(c.err("duration", format!("at least one step ({} s), got {} s", num(step), num(duration))));
+        }
+        if duration / step > MAX_STEPS {
+            return Err(c.err(
+                "duration",
+                format!(
+                    "at most {MAX_STEPS:e} steps (duration / step), got {} s / {} s = {:.3e}",
+                    num(duration),
+                    num(step),
+                    duration / step
+                ),
+            ));
+        }
+        let max_rate = MAX_OUTPUT_RATE.min(1.0 / step);
+        if !(self.output_rate.is_finite() && self.output_rate > 0.0 && self.output_rate <= max_rate * (1.0 + 1e-9)) {
+            return Err(c.err(
+                "output_rate",
+                format!(
+                    "a rate > 0 and at most {} rows/s ({MAX_OUTPUT_RATE} and one row per step), got {}",
+                    num(max_rate),
+                    num(self.output_rate)
+                ),
+            ));
+        }
+        self.validate_trajectory(&c)?;
+        let x = &self.initial;
+        c.bounded("initial.position", &x.position, MAX_POSITION_M, " m")?;
+        c.bounded("initial.velocity", &x.velocity, MAX_VELOCITY, " m/s")?;
+        c.bounded("initial.angular_velocity", &x.angular_velocity, MAX_ANGULAR_VELOCITY, " rad/s")?;
+        if !is_rotation(&x.attitude) {
+            return Err(c.err("initial.rotation", "a rotation matrix (orthonormal to 1e-6, determinant +1)"));
+        }
+        let n = &self.noise;
+        let noise = [n.angular_velocity, n.attitude, n.velocity, n.position];
+        let d = &self.delays;
+        let delays = [d.angular_velocity, d.attitude, d.velocity, d.position];
+        let channels = ["angular_velocity", "attitude", "velocity", "position"];
+        let units = [" rad/s", " rad", " m/s", " m"];
+        for k in 0..4 {
+            c.range(&format!("noise.{}", channels[k]), noise[k], true, MAX_NOISE[k], units[k])?;
+        }
+        let max_delay = MAX_DELAY_S.min(duration);
+        for k in 0..4 {
+            c.range(&format!("delays.{}", channels[k]), delays[k], true, max_delay, " s (and at most the duration)")?;
+        }
+        c.range("mismatch.factor", self.mismatch, false, MAX_MISMATCH, "")?;
+        c.range("motor.two_zeta", self.motor_two_zeta, false, MAX_TWO_ZETA, "")?;
+        c.range("motor.natural_frequency", self.motor_natural_frequency, false, MAX_NATURAL_FREQUENCY, " rad/s")?;
+        let g = &self.gains;
+        for (key, v) in [
+            ("position", g.position),
+            ("velocity", g.velocity),
+            ("attitude", g.attitude),
+            ("rate", g.rate),
+            ("max_error_speed", g.max_error_speed),
+        ] {
+            c.range(&format!("gains.{key}"), v, false, MAX_GAIN, "")?;
+        }
+        if !(g.max_acceleration_g.is_finite() && g.max_acceleration_g > 0.0 && g.max_acceleration_g < 1.0) {
             return Err(c.err(
                 "gains.max_acceleration_g",
-                format!("below 1 (the thrust must keep pointing up), got {}", gains.max_acceleration_g),
+                format!("a number > 0 and below 1 (the thrust must keep pointing up), got {}", g.max_acceleration_g),
             ));
         }
-        let disturbance = Disturbance {
-            force: c.vector("disturbance.force", file.disturbance.force.unwrap_or([0.0; 3]))?,
-            torque: c.vector("disturbance.torque", file.disturbance.torque.unwrap_or([0.0; 3]))?,
-        };
-        let ftc = FtcSettings {
-            enabled: file.ftc.enabled.unwrap_or(false),
-            start_time: c.non_negative("ftc.start_time", file.ftc.start_time.unwrap_or(0.0))?,
-        };
-        let rotors = airframe.rotor_count();
-        let mut faults = Vec::with_capacity(file.fault.len());
-        for (k, f) in file.fault.iter().enumerate() {
+        if !(g.min_thrust_fraction.is_finite() && g.min_thrust_fraction >= 0.0 && g.min_thrust_fraction < 1.0) {
+            return Err(c.err(
+                "gains.min_thrust_fraction",
+                format!("a number >= 0 and below 1 (a fraction of the weight), got {}", g.min_thrust_fraction),
+            ));
+        }
+        c.bounded("disturbance.force", &self.disturbance.force, MAX_DISTURBANCE, " N")?;
+        c.bounded("disturbance.torque", &self.disturbance.torque, MAX_DISTURBANCE, " N m")?;
+        c.range("ftc.start_time", self.ftc.start_time, true, MAX_DURATION_S, " s")?;
+        for (k, f) in self.faults.iter().enumerate() {
             let field = |x: &str| format!("fault[{}].{x}", k + 1);
-            if f.rotor == 0 || f.rotor > rotors {
-                return Err(c.err(field("rotor"), format!("a rotor number from 1 to {rotors}, got {}", f.rotor)));
+            if f.rotor >= rotors {
+                return Err(c.err(
+                    field("rotor"),
+                    format!("a rotor number from 1 to {rotors}, got {}", f.rotor.saturating_add(1)),
+                ));
             }
             if !(0.0..=1.0).contains(&f.alpha) {
-                return Err(c.err(field("alpha"), format!("a fault factor in [0, 1], got {}", f.alpha)));
+                return Err(c.err(field("alpha"), format!("a fault factor in [0, 1], got {}", num(f.alpha))));
             }
-            let time = c.non_negative(&field("time"), f.time)?;
-            faults.push(Fault { rotor: f.rotor - 1, alpha: f.alpha, time });
+            c.range(&field("time"), f.time, true, MAX_DURATION_S, " s")?;
         }
-        Ok(Scenario {
-            name: file.name.unwrap_or_else(|| default_name.to_string()),
-            origin: origin.to_string(),
-            airframe,
-            trajectory,
-            duration,
-            step,
-            seed: file.seed.unwrap_or(1),
-            output_rate,
-            initial,
-            noise,
-            delays,
-            mismatch,
-            motor_two_zeta,
-            motor_natural_frequency,
-            gains,
-            disturbance,
-            ftc,
-            faults,
-        })
+        Ok(())
+    }
+
+    /// The reference must stay finite and within [`MAX_POSITION_M`] (sampled at the
+    /// start, every tenth of the run and the end).
+    fn validate_trajectory(&self, c: &Checker<'_>) -> Result<(), ScenarioError> {
+        for k in 0..=10 {
+            let t = self.duration * k as f64 / 10.0;
+            let r = self.trajectory.sample(t);
+            let finite = r.position.iter().chain(r.velocity.iter()).chain(r.acceleration.iter()).all(|x| x.is_finite());
+            if !finite || r.position.amax() > MAX_POSITION_M || !r.yaw.is_finite() {
+                return Err(c.err(
+                    "trajectory",
+                    format!(
+                        "a reference within ±{MAX_POSITION_M} m; at t = {t} s it is at [{}, {}, {}]",
+                        r.position.x, r.position.y, r.position.z
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The airframe as the controller (and the identifier) believe it:
@@ -509,15 +871,17 @@ impl Scenario {
         self.airframe.scaled(self.mismatch)
     }
 
-    /// Assemble the closed loop with the fault-tolerance hook `ftc`.
+    /// Assemble the closed loop with the fault-tolerance hook `ftc`, after
+    /// [`validate`](Self::validate) (the fields are public, so they are checked again).
     pub fn build<F: FaultTolerance>(&self, ftc: F) -> Result<Simulation<Trajectory, F>, ScenarioError> {
+        self.validate()?;
         let origin = self.origin.clone();
         let field = |e: MotorError| ScenarioError::Field {
             origin: origin.clone(),
             field: "motor".into(),
             expected: e.to_string(),
         };
-        // Invariant: `from_toml_str` refused airframes without mass and inertia, and
+        // Invariant: `validate` refused airframes without mass and inertia, and
         // `Airframe::new` guarantees a positive mass and a positive definite inertia.
         let (mass, inertia) = match (self.airframe.mass(), self.airframe.inertia()) {
             (Some(m), Some(j)) => (m, j),
@@ -539,19 +903,21 @@ impl Scenario {
         .map_err(field)?;
         let controller = Controller::new(model_mass, model_inertia, model.allocation_matrix(), &min, &max, self.gains)
             .map_err(|source| ScenarioError::Allocation { origin: self.origin.clone(), source })?;
-        let sensors = Sensors::new(self.noise, self.delays, self.step, self.seed);
-        Ok(Simulation::new(
+        let sensors = Sensors::new(self.noise, self.delays, self.step, self.seed).map_err(|e| {
+            ScenarioError::Field { origin: self.origin.clone(), field: "delays".into(), expected: e.to_string() }
+        })?;
+        Ok(Simulation::new(SimulationParts {
             body,
-            &self.airframe.allocation_matrix(),
+            true_allocation: self.airframe.allocation_matrix(),
             motors,
             sensors,
             controller,
-            self.trajectory.clone(),
+            reference: self.trajectory.clone(),
             ftc,
-            self.disturbance,
-            self.step,
-            self.initial,
-        ))
+            disturbance: self.disturbance,
+            step: self.step,
+            initial: self.initial,
+        }))
     }
 
     fn missing_body(&self) -> ScenarioError {
@@ -561,6 +927,22 @@ impl Scenario {
             expected: "an airframe with a positive mass and a positive definite inertia".into(),
         }
     }
+}
+
+/// A number for a message: plain for ordinary magnitudes, `1e-300` style otherwise.
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Finite, orthonormal to 1e-6 and of determinant +1.
+fn is_rotation(m: &Matrix3<f64>) -> bool {
+    m.iter().all(|x| x.is_finite())
+        && (m.transpose() * m - Matrix3::identity()).abs().max() <= 1e-6
+        && (m.determinant() - 1.0).abs() <= 1e-6
 }
 
 /// The parser's message on one line, with the line number and the offending line:
@@ -620,26 +1002,36 @@ fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, S
             ));
         }
     }
-    let yaw = c.finite("trajectory.yaw_deg", t.yaw_deg.unwrap_or(0.0))?.to_radians();
+    let yaw = c.angle("trajectory.yaw_deg", t.yaw_deg.unwrap_or(0.0))?.to_radians();
     let traj_err = |field: &str, e: TrajectoryError| c.err(format!("trajectory.{field}"), e.to_string());
     let need = |key: &str| c.err(format!("trajectory.{key}"), format!("a value (required for kind = \"{}\")", t.kind));
     match t.kind.as_str() {
         "hover" => {
-            let p = c.vector("trajectory.position", t.position.ok_or_else(|| need("position"))?)?;
+            let p =
+                c.vector("trajectory.position", t.position.ok_or_else(|| need("position"))?, MAX_POSITION_M, " m")?;
             Trajectory::hover(p, yaw).map_err(|e| traj_err("position", e))
         }
         "circle" => {
-            let center = c.vector("trajectory.center", t.center.unwrap_or([0.0; 3]))?;
-            let radius = t.radius.ok_or_else(|| need("radius"))?;
+            let center = c.vector("trajectory.center", t.center.unwrap_or([0.0; 3]), MAX_POSITION_M, " m")?;
+            let radius =
+                c.range("trajectory.radius", t.radius.ok_or_else(|| need("radius"))?, true, MAX_POSITION_M, " m")?;
             let rate = t.angular_rate.ok_or_else(|| need("angular_rate"))?;
-            let phase = c.finite("trajectory.phase_deg", t.phase_deg.unwrap_or(0.0))?.to_radians();
+            if !(rate.is_finite() && rate.abs() <= MAX_ANGULAR_VELOCITY) {
+                return Err(c.err(
+                    "trajectory.angular_rate",
+                    format!("a finite rate within ±{MAX_ANGULAR_VELOCITY} rad/s, got {}", num(rate)),
+                ));
+            }
+            let phase = c.angle("trajectory.phase_deg", t.phase_deg.unwrap_or(0.0))?.to_radians();
             Circle::new(center, radius, rate, phase, yaw)
                 .map(Trajectory::Circle)
                 .map_err(|e| traj_err("radius/angular_rate", e))
         }
         "minimum-snap" => {
-            let w: Vec<Vector3<f64>> =
-                t.waypoints.as_ref().ok_or_else(|| need("waypoints"))?.iter().map(|&a| v3(a)).collect();
+            let mut w: Vec<Vector3<f64>> = Vec::new();
+            for (k, &p) in t.waypoints.as_ref().ok_or_else(|| need("waypoints"))?.iter().enumerate() {
+                w.push(c.vector(&format!("trajectory.waypoints[{}]", k + 1), p, MAX_POSITION_M, " m")?);
+            }
             let path = match (&t.segment_times, t.total_time) {
                 (Some(_), Some(_)) => {
                     return Err(c.err("trajectory.total_time", "either `segment_times` or `total_time`, not both"))

@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
+use thiserror::Error;
 
 use super::plant::State;
 use crate::geometry::exp_so3;
@@ -119,28 +120,67 @@ pub struct Sensors {
     position: DelayLine<Vector3<f64>>,
 }
 
+/// The longest delay line, in steps (1 s at 100 kHz, the scenario limits' corner).
+pub const MAX_DELAY_STEPS: usize = 100_000;
+
 /// `round(d / h)` steps for a delay `d ≥ 0` (negative or non-finite count as 0; the
-/// scenario validation refuses them before they get here).
+/// scenario validation refuses them before they get here). Saturates at
+/// [`MAX_DELAY_STEPS`]` + 1` (so a caller's `+ 1` cannot overflow; [`Sensors::new`]
+/// refuses such a delay).
 pub fn delay_steps(d: f64, h: f64) -> usize {
-    if d.is_finite() && d > 0.0 {
-        (d / h).round() as usize
+    let k = d / h;
+    if d.is_finite() && d > 0.0 && k.is_finite() {
+        k.round().min((MAX_DELAY_STEPS + 1) as f64) as usize
+    } else if d.is_finite() && d > 0.0 {
+        MAX_DELAY_STEPS + 1
     } else {
         0
     }
 }
 
+/// Why a sensor suite could not be built.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SensorError {
+    /// The step is not a finite positive number.
+    #[error("the step must be a finite number > 0, got {0}")]
+    Step(f64),
+    /// A delay needs more than [`MAX_DELAY_STEPS`] steps (or is not finite and ≥ 0).
+    #[error("delay `{channel}` of {delay} s at a step of {step} s needs more than {MAX_DELAY_STEPS} steps (or is not a finite number >= 0)")]
+    Delay {
+        /// The channel.
+        channel: &'static str,
+        /// The delay, s.
+        delay: f64,
+        /// The step, s.
+        step: f64,
+    },
+}
+
 impl Sensors {
     /// Sensors with noise levels `noise`, delays `delays` at step `h`, seeded by `seed`.
-    pub fn new(noise: NoiseLevels, delays: Delays, h: f64, seed: u64) -> Self {
+    /// Each delay line holds `round(d / h) + 1` samples, at most [`MAX_DELAY_STEPS`]` + 1`.
+    pub fn new(noise: NoiseLevels, delays: Delays, h: f64, seed: u64) -> Result<Self, SensorError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(SensorError::Step(h));
+        }
+        let steps = |channel: &'static str, delay: f64| {
+            let k = delay_steps(delay, h);
+            if !(delay.is_finite() && delay >= 0.0) || k > MAX_DELAY_STEPS {
+                Err(SensorError::Delay { channel, delay, step: h })
+            } else {
+                Ok(k)
+            }
+        };
         let z = Vector3::zeros();
-        Sensors {
+        Ok(Sensors {
             rng: StdRng::seed_from_u64(seed),
             noise,
-            omega: DelayLine::new(delay_steps(delays.angular_velocity, h), z),
-            attitude: DelayLine::new(delay_steps(delays.attitude, h), Matrix3::identity()),
-            velocity: DelayLine::new(delay_steps(delays.velocity, h), z),
-            position: DelayLine::new(delay_steps(delays.position, h), z),
-        }
+            omega: DelayLine::new(steps("angular_velocity", delays.angular_velocity)?, z),
+            attitude: DelayLine::new(steps("attitude", delays.attitude)?, Matrix3::identity()),
+            velocity: DelayLine::new(steps("velocity", delays.velocity)?, z),
+            position: DelayLine::new(steps("position", delays.position)?, z),
+        })
     }
 
     fn gaussian(&mut self, sigma: f64) -> Vector3<f64> {
@@ -189,11 +229,23 @@ mod tests {
         assert_eq!(delay_steps(0.1, 1e-3), 100);
         assert_eq!(delay_steps(0.0, 1e-3), 0);
         assert_eq!(delay_steps(-1.0, 1e-3), 0);
+        // The step of issue 11 (5e-324): d / h overflows; saturated, then refused.
+        assert_eq!(delay_steps(0.02, 5e-324), MAX_DELAY_STEPS + 1);
+        assert_eq!(delay_steps(1e20, 1e-3), MAX_DELAY_STEPS + 1);
+        let e = Sensors::new(NoiseLevels::PAPER, Delays::PAPER, 5e-324, 1).unwrap_err();
+        assert!(matches!(e, SensorError::Delay { channel: "angular_velocity", .. }), "{e}");
+        let d = Delays { velocity: 1e20, ..Delays::PAPER };
+        assert!(matches!(
+            Sensors::new(NoiseLevels::PAPER, d, 1e-3, 1),
+            Err(SensorError::Delay { channel: "velocity", .. })
+        ));
+        assert!(Sensors::new(NoiseLevels::PAPER, Delays { velocity: 100.0, ..Delays::PAPER }, 1e-3, 1).is_ok());
+        assert!(Sensors::new(NoiseLevels::PAPER, Delays { velocity: 100.002, ..Delays::PAPER }, 1e-3, 1).is_err());
     }
 
     #[test]
     fn noise_has_the_requested_spread_and_attitude_stays_a_rotation() {
-        let mut s = Sensors::new(NoiseLevels::PAPER, Delays::NONE, 1e-3, 7);
+        let mut s = Sensors::new(NoiseLevels::PAPER, Delays::NONE, 1e-3, 7).unwrap();
         let x = State::at_rest(Vector3::zeros());
         let n = 20_000;
         let (mut sw, mut sp) = (0.0, 0.0);
