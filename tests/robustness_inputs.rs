@@ -149,8 +149,10 @@ proptest! {
     }
 }
 
+/// `identify` with its EST written into a scratch folder (never beside a committed log).
 fn identify(log: &Path, extra: &[&str]) -> Output {
-    let out = log.with_extension("est.csv");
+    let name = log.file_name().unwrap().to_string_lossy().into_owned();
+    let out = std::env::temp_dir().join(format!("rotor-ftc-robust-inputs-{}-{name}.est.csv", std::process::id()));
     bin().args(["identify", "paper-hexarotor"]).arg(log).arg("--out").arg(out).args(extra).output().unwrap()
 }
 
