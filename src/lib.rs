@@ -14,6 +14,7 @@
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
 //! | [`simulation`] | plant (1), motors, sensors, controller, trajectories, scenarios | eq. (1), §4 |
 //! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
+//! | [`campaign`] | fault campaigns: every rotor × α × onset × seed, the rows and their statistics | §4 generalised |
 //!
 //! Conventions: world frame z down (gravity `+z`), body frame front-right-down,
 //! SI units, actuator effect `W_i` = squared rotor speed (rad²/s²).
@@ -24,6 +25,7 @@ pub const GRAVITY: f64 = 9.80665;
 
 pub mod airframe;
 pub mod allocation;
+pub mod campaign;
 pub mod ftc;
 pub mod geometry;
 pub mod identification;

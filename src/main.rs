@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, identify, isolate, paper, simulate, CliResult};
+use rotor_ftc_cli::{campaign, check, identify, isolate, paper, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -33,6 +33,11 @@ enum Command {
     /// Reproduce the paper's two cases with and without the fault-tolerant loop and
     /// write `report.md`, `report.json` and every run's outputs (default `out/paper`).
     Paper(paper::PaperArgs),
+    /// Fly every rotor × fault factor × onset × seed of a scenario (plus fault-free runs),
+    /// in parallel, resumable and shardable; write runs.csv and the report.
+    Campaign(campaign::CampaignArgs),
+    /// Merge campaign folders (shards, or campaigns with and without FTC) and write the report.
+    CampaignReport(campaign::CampaignReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +48,8 @@ fn main() -> ExitCode {
         Command::Identify(a) => identify::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
+        Command::Campaign(a) => campaign::run(a),
+        Command::CampaignReport(a) => campaign::run_report(a),
     };
     match result {
         Ok(code) => code,

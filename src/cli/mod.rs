@@ -3,6 +3,7 @@
 //! airframe), 2 for bad input (with a message naming the file, field and what was
 //! expected).
 
+pub mod campaign;
 pub mod check;
 pub mod identify;
 pub mod isolate;

@@ -1,4 +1,4 @@
-//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR]`: run a scenario in closed loop
+//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR] [--set KEY=VALUE]...`: run a scenario in closed loop
 //! and write `timeseries.csv`, `flight_log.csv`, `summary.json` and the SVG plots.
 //!
 //! Exit status 0 when the run completes, 1 when it diverged (the files are still
@@ -30,11 +30,15 @@ pub struct SimulateArgs {
     /// Output directory (default `out/<scenario name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Override a scenario key, validated as in the file (`--set noise.velocity=0.04`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
-    let scenario = Scenario::load(&args.scenario)?;
+    let overrides = args.set.iter().map(|s| super::campaign::parse_set(s)).collect::<Result<Vec<_>, _>>()?;
+    let scenario = Scenario::load_with_overrides(&args.scenario, &overrides)?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
     let summary = if scenario.ftc.enabled && !args.no_ftc {
         run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &out)?

@@ -118,6 +118,16 @@ pub enum ScenarioError {
         /// Why.
         source: AllocationError,
     },
+    /// A `--set KEY=VALUE` override made the scenario invalid (the error it caused).
+    #[error("--set {key}={value}: {source}")]
+    Override {
+        /// The dotted key (or every override, when only their combination fails).
+        key: String,
+        /// The value as given.
+        value: String,
+        /// The error the scenario gave with the override applied.
+        source: Box<ScenarioError>,
+    },
 }
 
 type V3 = [f64; 3];
@@ -341,20 +351,39 @@ impl Checker<'_> {
 impl Scenario {
     /// Load a built-in scenario by name ([`BUILT_IN`]) or a file.
     pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
-        let path = Path::new(name_or_path);
-        if path.exists() {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| ScenarioError::Io { origin: name_or_path.to_string(), message: e.to_string() })?;
-            let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            return Scenario::from_toml_str(&text, name_or_path, &stem, &dir);
+        let source = ScenarioSource::locate(name_or_path)?;
+        Scenario::from_toml_str(&source.text, &source.origin, &source.default_name, &source.dir)
+    }
+
+    /// Load like [`Scenario::load`] with `overrides` (`(dotted key, value)` pairs, the
+    /// command line's `--set KEY=VALUE`) applied to the file's TOML first, then the same
+    /// strict reading and validation as the file: a bad override fails exactly as a bad
+    /// file does, and the error ([`ScenarioError::Override`]) names the override. A key is
+    /// dotted (`noise.velocity`, `mismatch.factor`; `fault[2].alpha` for the second
+    /// `[[fault]]`); a value is read as a TOML value (`0.04`, `true`, `[1, 2, 3]`,
+    /// `[{rotor = 1, alpha = 0.3, time = 10.0}]`), or else taken as a string.
+    pub fn load_with_overrides(name_or_path: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+        let source = ScenarioSource::locate(name_or_path)?;
+        // The file on its own first: its own errors are reported as they are.
+        let plain = Scenario::from_toml_str(&source.text, &source.origin, &source.default_name, &source.dir)?;
+        if overrides.is_empty() {
+            return Ok(plain);
         }
-        match BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
-            Some((name, text)) => Scenario::from_toml_str(text, &format!("built-in {name}"), name, Path::new("")),
-            None => Err(ScenarioError::Unknown {
-                name: name_or_path.to_string(),
-                names: BUILT_IN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
-            }),
+        match source.with_overrides(overrides) {
+            Ok(s) => Ok(s),
+            Err(e) => {
+                // Name the override responsible: the first that fails on its own.
+                for o in overrides {
+                    if let Err(single) = source.with_overrides(std::slice::from_ref(o)) {
+                        return Err(override_error(&o.0, &o.1, single));
+                    }
+                }
+                // Only the combination fails: name every override.
+                let (last, rest) = overrides.split_last().unwrap_or((&overrides[0], &[]));
+                let mut key: String = rest.iter().map(|(k, v)| format!("{k}={v} --set ")).collect();
+                key.push_str(&last.0);
+                Err(override_error(&key, &last.1, e))
+            }
         }
     }
 
@@ -561,6 +590,115 @@ impl Scenario {
             expected: "an airframe with a positive mass and a positive definite inertia".into(),
         }
     }
+}
+
+/// A scenario's text and where it came from (a file or a built-in).
+struct ScenarioSource {
+    text: String,
+    origin: String,
+    default_name: String,
+    dir: PathBuf,
+}
+
+impl ScenarioSource {
+    fn locate(name_or_path: &str) -> Result<ScenarioSource, ScenarioError> {
+        let path = Path::new(name_or_path);
+        if path.exists() {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| ScenarioError::Io { origin: name_or_path.to_string(), message: e.to_string() })?;
+            let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            return Ok(ScenarioSource { text, origin: name_or_path.to_string(), default_name: stem, dir });
+        }
+        match BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
+            Some((name, text)) => Ok(ScenarioSource {
+                text: text.to_string(),
+                origin: format!("built-in {name}"),
+                default_name: name.to_string(),
+                dir: PathBuf::new(),
+            }),
+            None => Err(ScenarioError::Unknown {
+                name: name_or_path.to_string(),
+                names: BUILT_IN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+            }),
+        }
+    }
+
+    /// The text with `overrides` set, read and validated as a file (its line numbers are
+    /// those of the edited text, so the origin says so).
+    fn with_overrides(&self, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+        let syntax = |message: String| ScenarioError::Syntax { origin: self.origin.clone(), message };
+        let mut table: toml::Table = toml::from_str(&self.text).map_err(|e| syntax(one_line(&self.text, &e)))?;
+        for (key, value) in overrides {
+            set_dotted(&mut table, key, override_value(value))
+                .map_err(|message| ScenarioError::Field { origin: self.origin.clone(), field: key.clone(), expected: message })?;
+        }
+        let edited = toml::to_string(&table).map_err(|e| syntax(e.to_string()))?;
+        let origin = format!("{} with the overrides", self.origin);
+        Scenario::from_toml_str(&edited, &origin, &self.default_name, &self.dir)
+    }
+}
+
+fn override_error(key: &str, value: &str, source: ScenarioError) -> ScenarioError {
+    ScenarioError::Override { key: key.to_string(), value: value.to_string(), source: Box::new(source) }
+}
+
+/// An override's value: a TOML value if it reads as one (`0.04`, `true`, `[1, 2]`,
+/// `{ x = 1 }`), otherwise the text as a string.
+fn override_value(text: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut t) if t.len() == 1 => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string())),
+        _ => toml::Value::String(text.to_string()),
+    }
+}
+
+/// Set the dotted `key` (`a.b.c`, `fault[2].alpha` with a 1-based index into an array of
+/// tables) in `table`, creating missing tables; `Err` says why the key cannot be set.
+fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.trim().is_empty()) {
+        return Err(format!("a dotted key such as `noise.velocity`, got `{key}`"));
+    }
+    let mut here = table;
+    for (k, part) in parts.iter().enumerate() {
+        let (name, index) = match part.split_once('[') {
+            Some((name, rest)) => {
+                let i: usize = rest
+                    .strip_suffix(']')
+                    .and_then(|n| n.parse().ok())
+                    .filter(|&i| i >= 1)
+                    .ok_or_else(|| format!("an index from 1 in `{part}`"))?;
+                (name, Some(i))
+            }
+            None => (*part, None),
+        };
+        let last = k + 1 == parts.len();
+        let slot = match index {
+            None if last => {
+                here.insert(name.to_string(), value);
+                return Ok(());
+            }
+            None => here.entry(name.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            Some(i) => {
+                let list = match here.get_mut(name) {
+                    Some(toml::Value::Array(list)) => list,
+                    _ => return Err(format!("a list `{name}` in the scenario (there is none)")),
+                };
+                let len = list.len();
+                let item = list.get_mut(i - 1).ok_or_else(|| format!("an existing entry, but `{name}` has {len} entries, no [{i}]"))?;
+                if last {
+                    *item = value;
+                    return Ok(());
+                }
+                item
+            }
+        };
+        here = match slot {
+            toml::Value::Table(t) => t,
+            _ => return Err(format!("a key inside a table, but `{}` is not a table", parts[..=k].join("."))),
+        };
+    }
+    Ok(())
 }
 
 /// The parser's message on one line, with the line number and the offending line:

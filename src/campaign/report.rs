@@ -1,0 +1,291 @@
+//! A campaign's report from its statistics: `summary.json` (every number of
+//! [`CampaignStats`]), `report.md` (tables for people, the figures by relative link) and
+//! per FTC group the SVG figures `accuracy_G.svg` (isolation accuracy per rotor × α, a
+//! heat map), `latency_G.svg` and `alpha_error_G.svg` (histograms), `G` the group's
+//! number in the report. Every file is written under a temporary name and renamed.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use super::files::{write_atomically, FilesError};
+use super::run::RunRow;
+use super::stats::{self, CampaignStats, Distribution, GroupStats, Rate};
+
+fn plot_error(path: &Path, e: impl std::fmt::Display) -> FilesError {
+    FilesError::Io { path: path.display().to_string(), message: format!("cannot draw: {e}") }
+}
+
+/// Render an SVG in memory with `draw`, then write it atomically.
+fn svg(path: &Path, size: (u32, u32), draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>) -> Result<(), FilesError> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        draw(&root).map_err(|e| plot_error(path, e))?;
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    write_atomically(path, text.as_bytes())
+}
+
+/// Colour of an accuracy `rate` in `[0, 1]`: red (0) through yellow to green (1).
+fn rate_colour(rate: f64) -> RGBColor {
+    let r = rate.clamp(0.0, 1.0);
+    let (lo, mid, hi) = ((215.0, 48.0, 39.0), (254.0, 224.0, 139.0), (26.0, 152.0, 80.0));
+    let mix = |a: (f64, f64, f64), b: (f64, f64, f64), t: f64| {
+        RGBColor((a.0 + t * (b.0 - a.0)) as u8, (a.1 + t * (b.1 - a.1)) as u8, (a.2 + t * (b.2 - a.2)) as u8)
+    };
+    if r < 0.5 {
+        mix(lo, mid, 2.0 * r)
+    } else {
+        mix(mid, hi, 2.0 * r - 1.0)
+    }
+}
+
+/// The heat map of isolation accuracy: one cell per rotor × α, coloured by the share of
+/// correct isolations and labelled `correct/runs`.
+pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> {
+    let mut rotors: Vec<usize> = g.accuracy.iter().map(|c| c.rotor).collect();
+    rotors.dedup();
+    let mut alphas: Vec<f64> = g.accuracy.iter().map(|c| c.alpha).collect();
+    alphas.sort_by(f64::total_cmp);
+    alphas.dedup();
+    let (na, nr) = (alphas.len().max(1), rotors.len().max(1));
+    let title = format!("{}: isolation accuracy per rotor and fault factor", g.scenario);
+    svg(path, (160 + 110 * na as u32, 150 + 60 * nr as u32), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(&title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..na as f64, 0.0..nr as f64)
+            .map_err(|e| e.to_string())?;
+        let alpha_label = |v: &f64| {
+            let i = v.floor() as usize;
+            if (v - i as f64 - 0.5).abs() < 1e-9 && i < alphas.len() {
+                format!("α = {}", alphas[i])
+            } else {
+                String::new()
+            }
+        };
+        let rotor_label = |v: &f64| {
+            let i = v.floor() as usize;
+            if (v - i as f64 - 0.5).abs() < 1e-9 && i < rotors.len() {
+                format!("rotor {}", rotors[i] + 1)
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(2 * na + 1)
+            .y_labels(2 * nr + 1)
+            .x_label_formatter(&alpha_label)
+            .y_label_formatter(&rotor_label)
+            .x_desc("fault factor α (1 = healthy)")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for c in &g.accuracy {
+            let (Some(i), Some(j)) = (alphas.iter().position(|&a| a == c.alpha), rotors.iter().position(|&r| r == c.rotor))
+            else {
+                continue;
+            };
+            let rate = c.correct.rate.unwrap_or(0.0);
+            let (x, y) = (i as f64, j as f64);
+            chart
+                .draw_series([Rectangle::new([(x + 0.03, y + 0.05), (x + 0.97, y + 0.95)], rate_colour(rate).filled())])
+                .map_err(|e| e.to_string())?;
+            let label = format!("{}/{}", c.correct.count, c.correct.runs);
+            chart
+                .draw_series([Text::new(label, (x + 0.38, y + 0.6), ("sans-serif", 15).into_font().color(&BLACK))])
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
+
+/// A histogram of `values` (finite ones) in `bins` equal bins.
+pub fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64], bins: usize) -> Result<(), FilesError> {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = if v.is_empty() { (0.0, 1.0) } else if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) };
+    let bins = bins.max(1);
+    let width = (hi - lo) / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for x in &v {
+        counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.1;
+    svg(path, (800, 450), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(55)
+            .build_cartesian_2d(lo..hi, 0.0..top)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc("runs")
+            .label_style(("sans-serif", 13))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let bars = counts.iter().enumerate().map(|(k, &c)| {
+            let x0 = lo + k as f64 * width;
+            Rectangle::new([(x0, 0.0), (x0 + width, c as f64)], RGBColor(31, 119, 180).filled())
+        });
+        chart.draw_series(bars).map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+fn rate(r: &Rate) -> String {
+    match r.rate {
+        Some(x) => format!("{:.1} % ({}/{})", 100.0 * x, r.count, r.runs),
+        None => "—".into(),
+    }
+}
+
+fn dist(d: &Option<Distribution>, unit: &str, digits: usize) -> String {
+    match d {
+        Some(d) => format!(
+            "median {:.digits$} {unit}, 95th percentile {:.digits$} {unit}, max {:.digits$} {unit} (n = {})",
+            d.median, d.p95, d.max, d.count
+        ),
+        None => "— (none)".into(),
+    }
+}
+
+fn loss(x: Option<f64>) -> String {
+    x.map_or("—".into(), |l| format!("{:.0} % (α = {})", 100.0 * l, round(1.0 - l)))
+}
+
+fn round(x: f64) -> f64 {
+    (x * 1e9).round() / 1e9
+}
+
+/// The markdown report of `stats` (figures named by `figures`, one entry per group).
+pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[String]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Fault campaign report\n");
+    let _ = writeln!(md, "{} runs from {}.\n", stats.runs, sources.join(", "));
+    for (k, g) in stats.groups.iter().enumerate() {
+        let settings = if g.settings.is_empty() { "scenario as is".to_string() } else { format!("`{}`", g.settings) };
+        let _ = writeln!(
+            md,
+            "## Group {}: {}, {}, FTC {}\n",
+            k + 1,
+            g.scenario,
+            settings,
+            if g.ftc { "on" } else { "off" }
+        );
+        let fa = &g.false_alarms;
+        let _ = writeln!(md, "| | |\n|---|---|");
+        let _ = writeln!(md, "| runs (faulty + fault-free) | {} ({} + {}) |", g.runs, g.faulty_runs, fa.fault_free_runs);
+        let _ = writeln!(md, "| correct isolation (first declaration names the faulty rotor, none before the onset) | {} |", rate(&g.detection));
+        let _ = writeln!(md, "| detection latency | {} |", dist(&g.latency_s, "s", 3));
+        let _ = writeln!(md, "| α̂ − α (installed factor, correct isolations) | {} |", dist(&g.alpha_error, "", 4));
+        let _ = writeln!(md, "| \\|α̂ − α\\| | {} |", dist(&g.alpha_abs_error, "", 4));
+        let _ = writeln!(
+            md,
+            "| false alarms in fault-free flight | {} declarations in {} runs, {:.3} flight hours ({:.3} h with the loop able to declare): {} per flight hour, 95 % upper bound {} per hour |",
+            fa.declarations,
+            fa.fault_free_runs,
+            fa.fault_free_flight_h,
+            fa.monitored_h,
+            fa.per_flight_hour.map_or("—".into(), |x| format!("{x:.3}")),
+            fa.upper_95_per_flight_hour.map_or("—".into(), |x| format!("{x:.2}")),
+        );
+        let _ = writeln!(md, "| faulty runs with a declaration before the onset | {} |", fa.faulty_runs_with_early_declaration);
+        let _ = writeln!(
+            md,
+            "| wrong-rotor declarations | {} (in {} runs) |",
+            g.wrong_declarations, g.runs_with_wrong_declarations
+        );
+        let _ = writeln!(md, "| survival (no divergence) among faulty runs | {} |", rate(&g.survival));
+        let _ = writeln!(md, "| smallest loss detected in every run / in some run | {} / {} |", loss(g.smallest_loss_always_detected), loss(g.smallest_loss_ever_detected));
+        let _ = writeln!(md, "| largest loss survived in every run | {} |", loss(g.largest_loss_always_survived));
+        if g.failures > 0 {
+            let _ = writeln!(md, "| runs stopped for another reason (see `failure` in runs.csv) | {} |", g.failures);
+        }
+        let _ = writeln!(md, "\n| α | correct isolation | survival |\n|---|---|---|");
+        for (d, s) in g.detection_by_alpha.iter().zip(&g.survival_by_alpha) {
+            let _ = writeln!(md, "| {} | {} | {} |", d.alpha, rate(&d.share), rate(&s.share));
+        }
+        if let Some(f) = figures.get(k) {
+            let _ = writeln!(md);
+            for name in f {
+                let _ = writeln!(md, "![{name}]({name})\n");
+            }
+        }
+    }
+    if !stats.comparisons.is_empty() {
+        let _ = writeln!(md, "## Survival with and without FTC\n");
+        for c in &stats.comparisons {
+            let settings = if c.settings.is_empty() { String::new() } else { format!(", `{}`", c.settings) };
+            let _ = writeln!(md, "{}{}: with FTC {}, without {}.\n", c.scenario, settings, rate(&c.with_ftc), rate(&c.without_ftc));
+            let _ = writeln!(md, "| α | with FTC | without FTC |\n|---|---|---|");
+            for (a, w, o) in &c.by_alpha {
+                let _ = writeln!(md, "| {a} | {} | {} |", rate(w), rate(o));
+            }
+            let _ = writeln!(md);
+        }
+    }
+    let _ = writeln!(
+        md,
+        "Definitions: `src/campaign/stats.rs` (percentiles nearest-rank; the false-alarm bound is the exact Poisson one, `proofs/campaign_poisson_upper_bound.md`)."
+    );
+    md
+}
+
+/// Compute the statistics of `rows` and write `summary.json`, `report.md` and the
+/// figures into `out`; returns the statistics and the files written. `sources` names
+/// where the rows came from (for the report).
+pub fn write_report(out: &Path, rows: &[RunRow], sources: &[String]) -> Result<(CampaignStats, Vec<PathBuf>), FilesError> {
+    std::fs::create_dir_all(out).map_err(|e| FilesError::Io { path: out.display().to_string(), message: e.to_string() })?;
+    let stats = stats::statistics(rows);
+    let mut written = Vec::new();
+    let mut figures = Vec::new();
+    for (k, g) in stats.groups.iter().enumerate() {
+        let mut names = Vec::new();
+        if g.faulty_runs == 0 {
+            figures.push(names);
+            continue;
+        }
+        let group_rows: Vec<&RunRow> =
+            rows.iter().filter(|r| r.scenario == g.scenario && r.settings == g.settings && r.ftc == g.ftc).collect();
+        let n = k + 1;
+        if g.ftc {
+            let name = format!("accuracy_{n}.svg");
+            accuracy_heat_map(&out.join(&name), g)?;
+            names.push(name);
+            let latency: Vec<f64> = group_rows.iter().filter_map(|r| r.verdict.latency_s).collect();
+            let name = format!("latency_{n}.svg");
+            histogram(&out.join(&name), &format!("{}: detection latency", g.scenario), "latency (s)", &latency, 20)?;
+            names.push(name);
+            let errors: Vec<f64> = group_rows
+                .iter()
+                .filter(|r| stats::correct(r))
+                .filter_map(|r| Some(r.verdict.alpha_hat? - r.fault?.alpha))
+                .collect();
+            let name = format!("alpha_error_{n}.svg");
+            histogram(&out.join(&name), &format!("{}: installed factor error", g.scenario), "α̂ − α", &errors, 20)?;
+            names.push(name);
+        }
+        written.extend(names.iter().map(|n| out.join(n)));
+        figures.push(names);
+    }
+    let json = serde_json::to_string_pretty(&stats).unwrap_or_default() + "\n";
+    let p = out.join("summary.json");
+    write_atomically(&p, json.as_bytes())?;
+    written.push(p);
+    let p = out.join("report.md");
+    write_atomically(&p, markdown(&stats, &figures, sources).as_bytes())?;
+    written.push(p);
+    Ok((stats, written))
+}
