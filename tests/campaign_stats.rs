@@ -75,6 +75,10 @@ fn group_statistics_match_the_hand_computed_figures() {
     assert_eq!(e.count, 2);
     assert!((e.mean - (0.02 - 0.05) / 2.0).abs() < 1e-12);
     assert!((g.alpha_abs_error.as_ref().unwrap().max - 0.05).abs() < 1e-12);
+    // The 0.55 run diverged: among survivors only 0.02 is left.
+    let survived = g.alpha_abs_error_survived.as_ref().unwrap();
+    assert_eq!(survived.count, 1);
+    assert!((survived.max - 0.02).abs() < 1e-12);
     // False alarms: 1 declaration in 70 s of monitored fault-free flight.
     let fa = &g.false_alarms;
     assert_eq!((fa.fault_free_runs, fa.declarations, fa.runs_with_false_alarm), (2, 1, 1));

@@ -154,7 +154,7 @@ fn rate(r: &Rate) -> String {
 fn dist(d: &Option<Distribution>, unit: &str, digits: usize) -> String {
     match d {
         Some(d) => format!(
-            "median {:.digits$} {unit}, 95th percentile {:.digits$} {unit}, max {:.digits$} {unit} (n = {})",
+            "median {:.digits$}{unit}, 95th percentile {:.digits$}{unit}, max {:.digits$}{unit} (n = {})",
             d.median, d.p95, d.max, d.count
         ),
         None => "— (none)".into(),
@@ -188,9 +188,10 @@ pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[Strin
         let _ = writeln!(md, "| | |\n|---|---|");
         let _ = writeln!(md, "| runs (faulty + fault-free) | {} ({} + {}) |", g.runs, g.faulty_runs, fa.fault_free_runs);
         let _ = writeln!(md, "| correct isolation (first declaration names the faulty rotor, none before the onset) | {} |", rate(&g.detection));
-        let _ = writeln!(md, "| detection latency | {} |", dist(&g.latency_s, "s", 3));
+        let _ = writeln!(md, "| detection latency | {} |", dist(&g.latency_s, " s", 3));
         let _ = writeln!(md, "| α̂ − α (installed factor, correct isolations) | {} |", dist(&g.alpha_error, "", 4));
         let _ = writeln!(md, "| \\|α̂ − α\\| | {} |", dist(&g.alpha_abs_error, "", 4));
+        let _ = writeln!(md, "| \\|α̂ − α\\|, runs that did not diverge | {} |", dist(&g.alpha_abs_error_survived, "", 4));
         let _ = writeln!(
             md,
             "| false alarms in fault-free flight | {} declarations in {} runs, {:.3} flight hours ({:.3} h with the loop able to declare): {} per flight hour, 95 % upper bound {} per hour |",

@@ -200,6 +200,9 @@ pub struct GroupStats {
     pub alpha_error: Option<Distribution>,
     /// `|α̂ − α|` over correct isolations.
     pub alpha_abs_error: Option<Distribution>,
+    /// `|α̂ − α|` over correct isolations of runs that did not diverge (a diverging
+    /// vehicle's last installed factor says little about the detector).
+    pub alpha_abs_error_survived: Option<Distribution>,
     /// False alarms.
     pub false_alarms: FalseAlarms,
     /// Declarations naming a healthy rotor, in all runs.
@@ -294,11 +297,10 @@ fn group(rows: &[&RunRow]) -> GroupStats {
     }
     let detection_by_alpha = by_alpha(&faulty, correct);
     let survival_by_alpha = by_alpha(&faulty, |r| !r.diverged);
-    let errors: Vec<f64> = faulty
-        .iter()
-        .filter(|r| correct(r))
-        .filter_map(|r| Some(r.verdict.alpha_hat? - r.fault?.alpha))
-        .collect();
+    let error = |r: &&RunRow| Some(r.verdict.alpha_hat? - r.fault?.alpha);
+    let errors: Vec<f64> = faulty.iter().filter(|r| correct(r)).filter_map(error).collect();
+    let errors_survived: Vec<f64> =
+        faulty.iter().filter(|r| correct(r) && !r.diverged).filter_map(error).map(f64::abs).collect();
     let monitored_h = clean.iter().map(|r| r.monitored_s).sum::<f64>() / 3600.0;
     let declarations: usize = clean.iter().map(|r| r.verdict.declarations).sum();
     let false_alarms = FalseAlarms {
@@ -334,6 +336,7 @@ fn group(rows: &[&RunRow]) -> GroupStats {
         latency_s: distribution(faulty.iter().filter_map(|r| r.verdict.latency_s)),
         alpha_error: distribution(errors.iter().copied()),
         alpha_abs_error: distribution(errors.iter().map(|e| e.abs())),
+        alpha_abs_error_survived: distribution(errors_survived),
         false_alarms,
         wrong_declarations: rows.iter().map(|r| r.verdict.wrong_declarations).sum(),
         runs_with_wrong_declarations: rows.iter().filter(|r| r.verdict.wrong_declarations > 0).count(),
