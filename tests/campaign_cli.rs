@@ -186,11 +186,21 @@ fn jobs_and_shards_do_not_change_the_rows() {
     ok(&["campaign-report", a.to_str().unwrap(), b.to_str().unwrap(), "--out", dir.join("ab").to_str().unwrap()]);
     assert_eq!(rows(&dir.join("ab")), reference);
     let text = std::fs::read_to_string(b.join("runs.csv")).unwrap();
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let mut f: Vec<String> = lines[1].split(',').map(str::to_string).collect();
-    f[10] = "123.5".into(); // max_err_m
-    lines[1] = f.join(",");
-    std::fs::write(b.join("runs.csv"), lines.join("\n") + "\n").unwrap();
+    let with_max_err = |value: &str| {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut f: Vec<String> = lines[1].split(',').map(str::to_string).collect();
+        f[10] = value.into(); // max_err_m
+        lines[1] = f.join(",");
+        lines.join("\n") + "\n"
+    };
+    // The same run with a NaN metric (a run stopped before its onset) in two folders merges.
+    for d in ["n1", "n2"] {
+        std::fs::create_dir_all(dir.join(d)).unwrap();
+        std::fs::write(dir.join(d).join("runs.csv"), with_max_err("NaN")).unwrap();
+    }
+    ok(&["campaign-report", dir.join("n1").to_str().unwrap(), dir.join("n2").to_str().unwrap(), "--out", dir.join("n").to_str().unwrap()]);
+    assert_eq!(rows(&dir.join("n")).len(), 18);
+    std::fs::write(b.join("runs.csv"), with_max_err("123.5")).unwrap();
     let out = run(&["campaign-report", a.to_str().unwrap(), b.to_str().unwrap(), "--out", dir.join("x").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("different results"));
@@ -295,5 +305,32 @@ fn bad_campaign_arguments_exit_2_and_say_what_is_wrong() {
         assert!(stderr.contains(needle) && stderr.starts_with("error: "), "{args:?}: {stderr}");
     }
     assert!(!out.join("runs.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--keep-runs` writes each run's `simulate` files and changes no row.
+#[test]
+fn keep_runs_writes_each_runs_files_and_the_same_rows() {
+    let dir = temp_dir("keep");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let args = ["campaign", "paper-case1", "--set", "duration=11", "--rotors", "2", "--alpha", "0.3", "--out"];
+    let with = |out: &Path, extra: &[&str]| {
+        let mut v: Vec<&str> = args.to_vec();
+        v.push(out.to_str().unwrap());
+        v.extend(extra);
+        ok(&v)
+    };
+    with(&a, &[]);
+    with(&b, &["--keep-runs"]);
+    assert!(!a.join("runs").exists(), "no per-run files without --keep-runs");
+    assert_eq!(rows(&a), rows(&b));
+    for run in ["seed1-fault-free", "seed1-rotor2-alpha0.3-onset10"] {
+        for f in ["timeseries.csv", "flight_log.csv", "summary.json", "path_3d.svg"] {
+            assert!(b.join("runs").join(run).join(f).exists(), "{run}/{f}");
+        }
+    }
+    let s = json(&b.join("runs/seed1-rotor2-alpha0.3-onset10/summary.json"));
+    assert_eq!(s["fault_time_s"], 10.0);
+    assert_eq!(s["seed"], 1);
     let _ = std::fs::remove_dir_all(&dir);
 }

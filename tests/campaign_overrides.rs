@@ -51,7 +51,8 @@ fn an_override_equals_the_file_with_that_value() {
 
 #[test]
 fn a_bad_override_fails_as_the_file_would_and_names_the_key() {
-    let cases: [(&[(&str, &str)], &str, &[&str]); 7] = [
+    type Case<'a> = (&'a [(&'a str, &'a str)], &'a str, &'a [&'a str]);
+    let cases: [Case; 7] = [
         (&[("noise.velocity", "-1")], "noise.velocity", &["--set noise.velocity=-1", "`noise.velocity`", ">= 0"]),
         (&[("noise.velocty", "0.04")], "noise.velocty", &["unknown field `velocty`"]),
         (&[("duration", "abc")], "duration", &["duration", "string"]),

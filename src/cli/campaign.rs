@@ -337,9 +337,10 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
             let key = row.key();
             match seen.get(&key) {
                 Some((i, other)) => {
+                    // Compare as written (NaN equals NaN there), all but `wall_s`.
                     let mut a = merged[*i].clone();
                     a.wall_s = row.wall_s;
-                    if a != row {
+                    if files::row_line(&a) != files::row_line(&row) {
                         return Err(CliError(format!(
                             "run {key} is in {} and in {} with different results",
                             other.display(),
