@@ -30,8 +30,20 @@ fn ok(args: &[&str]) -> Output {
 
 /// The campaign of most tests: 12 s of case 1, rotors 1 and 2, α 0.3 and 0.6, onsets 8 and
 /// 10 s, seeds 1 and 2: 2 × (1 + 8) = 18 runs.
-const SMALL: [&str; 12] =
-    ["campaign", "paper-case1", "--set", "duration=12", "--rotors", "1,2", "--alpha", "0.3,0.6", "--onset", "8,10", "--seeds", "2"];
+const SMALL: [&str; 12] = [
+    "campaign",
+    "paper-case1",
+    "--set",
+    "duration=12",
+    "--rotors",
+    "1,2",
+    "--alpha",
+    "0.3,0.6",
+    "--onset",
+    "8,10",
+    "--seeds",
+    "2",
+];
 
 fn small(dir: &Path, extra: &[&str]) -> Output {
     let mut args: Vec<&str> = SMALL.to_vec();
@@ -87,9 +99,32 @@ fn num(s: &str) -> Option<f64> {
 fn campaign_rows_equal_single_simulate_runs() {
     let dir = temp_dir("rows");
     let c = dir.join("ftc");
-    ok(&["campaign", "paper-case1", "--set", "duration=15", "--rotors", "1,4", "--alpha", "0,0.6", "--out", c.to_str().unwrap()]);
+    ok(&[
+        "campaign",
+        "paper-case1",
+        "--set",
+        "duration=15",
+        "--rotors",
+        "1,4",
+        "--alpha",
+        "0,0.6",
+        "--out",
+        c.to_str().unwrap(),
+    ]);
     let n = dir.join("noftc");
-    ok(&["campaign", "paper-case1", "--set", "duration=12", "--rotors", "1", "--alpha", "0.3", "--no-ftc", "--out", n.to_str().unwrap()]);
+    ok(&[
+        "campaign",
+        "paper-case1",
+        "--set",
+        "duration=12",
+        "--rotors",
+        "1",
+        "--alpha",
+        "0.3",
+        "--no-ftc",
+        "--out",
+        n.to_str().unwrap(),
+    ]);
     let mut checked = (0, 0, 0);
     for (folder, duration, no_ftc) in [(&c, "15", false), (&n, "12", true)] {
         let text = std::fs::read_to_string(folder.join("runs.csv")).unwrap();
@@ -133,8 +168,11 @@ fn campaign_rows_equal_single_simulate_runs() {
             assert_eq!(status.status.code(), Some(if diverged { 1 } else { 0 }));
             let isolated: usize = field(&header, &row, "isolated_rotor").parse().unwrap();
             assert_eq!(s["isolated_rotor"].as_u64().unwrap_or(0) as usize, isolated, "{line}");
-            let (max_key, rmse_key) =
-                if rotor == 0 { ("max_pos_err_m", "pos_rmse_m") } else { ("max_pos_err_after_fault_m", "pos_rmse_after_fault_m") };
+            let (max_key, rmse_key) = if rotor == 0 {
+                ("max_pos_err_m", "pos_rmse_m")
+            } else {
+                ("max_pos_err_after_fault_m", "pos_rmse_after_fault_m")
+            };
             assert_eq!(raw(&text, max_key), num(field(&header, &row, "max_err_m")), "{line}");
             assert_eq!(raw(&text, rmse_key), num(field(&header, &row, "rmse_after_m")), "{line}");
             assert_eq!(raw(&text, "sim_time_s"), num(field(&header, &row, "flight_s")), "{line}");
@@ -198,10 +236,17 @@ fn jobs_and_shards_do_not_change_the_rows() {
         std::fs::create_dir_all(dir.join(d)).unwrap();
         std::fs::write(dir.join(d).join("runs.csv"), with_max_err("NaN")).unwrap();
     }
-    ok(&["campaign-report", dir.join("n1").to_str().unwrap(), dir.join("n2").to_str().unwrap(), "--out", dir.join("n").to_str().unwrap()]);
+    ok(&[
+        "campaign-report",
+        dir.join("n1").to_str().unwrap(),
+        dir.join("n2").to_str().unwrap(),
+        "--out",
+        dir.join("n").to_str().unwrap(),
+    ]);
     assert_eq!(rows(&dir.join("n")).len(), 18);
     std::fs::write(b.join("runs.csv"), with_max_err("123.5")).unwrap();
-    let out = run(&["campaign-report", a.to_str().unwrap(), b.to_str().unwrap(), "--out", dir.join("x").to_str().unwrap()]);
+    let out =
+        run(&["campaign-report", a.to_str().unwrap(), b.to_str().unwrap(), "--out", dir.join("x").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("different results"));
     let _ = std::fs::remove_dir_all(&dir);

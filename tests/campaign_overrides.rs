@@ -13,7 +13,9 @@ fn set(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
 #[test]
 fn an_override_equals_the_file_with_that_value() {
     let plain = Scenario::load("paper-case1").unwrap();
-    let s = Scenario::load_with_overrides("paper-case1", &set(&[("noise.velocity", "0.04"), ("mismatch.factor", "0.9")])).unwrap();
+    let s =
+        Scenario::load_with_overrides("paper-case1", &set(&[("noise.velocity", "0.04"), ("mismatch.factor", "0.9")]))
+            .unwrap();
     assert_eq!(s.noise.velocity, 0.04);
     assert_eq!(s.mismatch, 0.9);
     assert_eq!(s.noise.position, plain.noise.position);
@@ -26,7 +28,8 @@ fn an_override_equals_the_file_with_that_value() {
     assert_eq!(format!("{:?}", s.noise), format!("{:?}", by_hand.noise));
     assert_eq!(s.mismatch, by_hand.mismatch);
     // Integers are numbers, indexed faults, whole fault lists, new tables.
-    let s = Scenario::load_with_overrides("paper-case1", &set(&[("duration", "12"), ("fault[1].alpha", "0.5")])).unwrap();
+    let s =
+        Scenario::load_with_overrides("paper-case1", &set(&[("duration", "12"), ("fault[1].alpha", "0.5")])).unwrap();
     assert_eq!(s.duration, 12.0);
     assert_eq!(s.faults, vec![Fault { rotor: 0, alpha: 0.5, time: 10.0 }]);
     let s = Scenario::load_with_overrides(

@@ -7,7 +7,14 @@ use rotor_ftc::campaign::grid::GridFault;
 use rotor_ftc::campaign::run::{RunRow, Verdict};
 use rotor_ftc::campaign::stats::{distribution, percentile, poisson_upper_bound, statistics};
 
-fn row(fault: Option<(usize, f64)>, ftc: bool, decl: &[(usize, bool)], latency: Option<f64>, alpha_hat: Option<f64>, diverged: bool) -> RunRow {
+fn row(
+    fault: Option<(usize, f64)>,
+    ftc: bool,
+    decl: &[(usize, bool)],
+    latency: Option<f64>,
+    alpha_hat: Option<f64>,
+    diverged: bool,
+) -> RunRow {
     // decl: (rotor, before the onset)
     let fault = fault.map(|(rotor, alpha)| GridFault { rotor, alpha, onset: 10.0 });
     let wrong = decl.iter().filter(|d| fault.map_or(true, |f| f.rotor != d.0)).count();

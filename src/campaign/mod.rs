@@ -145,11 +145,20 @@ impl Campaign {
 
     /// Fly one run of the grid and keep its full record (time series, flight log).
     pub fn run_recorded(&self, spec: &RunSpec) -> Result<(RunRow, crate::simulation::record::Record), RunError> {
-        let (row, record) =
-            run::run_one_recorded(&self.scenarios[spec.settings], &self.grid.settings[spec.settings].label, spec, self.ftc, true)?;
+        let (row, record) = run::run_one_recorded(
+            &self.scenarios[spec.settings],
+            &self.grid.settings[spec.settings].label,
+            spec,
+            self.ftc,
+            true,
+        )?;
         match record {
             Some(r) => Ok((row, r)),
-            None => Err(RunError::Stopped(format!("run {} stopped before it could be recorded: {}", row.key(), row.failure))),
+            None => Err(RunError::Stopped(format!(
+                "run {} stopped before it could be recorded: {}",
+                row.key(),
+                row.failure
+            ))),
         }
     }
 

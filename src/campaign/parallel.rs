@@ -7,8 +7,8 @@ use thiserror::Error;
 
 use super::grid::RunSpec;
 use super::run::{RunError, RunRow};
-use crate::simulation::record::Record;
 use super::Campaign;
+use crate::simulation::record::Record;
 
 /// Why the parallel driver stopped.
 #[derive(Debug, Error)]

@@ -18,7 +18,11 @@ fn plot_error(path: &Path, e: impl std::fmt::Display) -> FilesError {
 }
 
 /// Render an SVG in memory with `draw`, then write it atomically.
-fn svg(path: &Path, size: (u32, u32), draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>) -> Result<(), FilesError> {
+fn svg(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), FilesError> {
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
@@ -89,7 +93,8 @@ pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> 
             .draw()
             .map_err(|e| e.to_string())?;
         for c in &g.accuracy {
-            let (Some(i), Some(j)) = (alphas.iter().position(|&a| a == c.alpha), rotors.iter().position(|&r| r == c.rotor))
+            let (Some(i), Some(j)) =
+                (alphas.iter().position(|&a| a == c.alpha), rotors.iter().position(|&r| r == c.rotor))
             else {
                 continue;
             };
@@ -111,7 +116,13 @@ pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> 
 pub fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64], bins: usize) -> Result<(), FilesError> {
     let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-    let (lo, hi) = if v.is_empty() { (0.0, 1.0) } else if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) };
+    let (lo, hi) = if v.is_empty() {
+        (0.0, 1.0)
+    } else if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, hi + 0.5)
+    };
     let bins = bins.max(1);
     let width = (hi - lo) / bins as f64;
     let mut counts = vec![0usize; bins];
@@ -186,12 +197,18 @@ pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[Strin
         );
         let fa = &g.false_alarms;
         let _ = writeln!(md, "| | |\n|---|---|");
-        let _ = writeln!(md, "| runs (faulty + fault-free) | {} ({} + {}) |", g.runs, g.faulty_runs, fa.fault_free_runs);
-        let _ = writeln!(md, "| correct isolation (first declaration names the faulty rotor, none before the onset) | {} |", rate(&g.detection));
+        let _ =
+            writeln!(md, "| runs (faulty + fault-free) | {} ({} + {}) |", g.runs, g.faulty_runs, fa.fault_free_runs);
+        let _ = writeln!(
+            md,
+            "| correct isolation (first declaration names the faulty rotor, none before the onset) | {} |",
+            rate(&g.detection)
+        );
         let _ = writeln!(md, "| detection latency | {} |", dist(&g.latency_s, " s", 3));
         let _ = writeln!(md, "| α̂ − α (installed factor, correct isolations) | {} |", dist(&g.alpha_error, "", 4));
         let _ = writeln!(md, "| \\|α̂ − α\\| | {} |", dist(&g.alpha_abs_error, "", 4));
-        let _ = writeln!(md, "| \\|α̂ − α\\|, runs that did not diverge | {} |", dist(&g.alpha_abs_error_survived, "", 4));
+        let _ =
+            writeln!(md, "| \\|α̂ − α\\|, runs that did not diverge | {} |", dist(&g.alpha_abs_error_survived, "", 4));
         let _ = writeln!(
             md,
             "| false alarms in fault-free flight | {} declarations in {} runs, {:.3} flight hours ({:.3} h with the loop able to declare): {} per flight hour, 95 % upper bound {} per hour |",
@@ -202,14 +219,23 @@ pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[Strin
             fa.per_flight_hour.map_or("—".into(), |x| format!("{x:.3}")),
             fa.upper_95_per_flight_hour.map_or("—".into(), |x| format!("{x:.2}")),
         );
-        let _ = writeln!(md, "| faulty runs with a declaration before the onset | {} |", fa.faulty_runs_with_early_declaration);
+        let _ = writeln!(
+            md,
+            "| faulty runs with a declaration before the onset | {} |",
+            fa.faulty_runs_with_early_declaration
+        );
         let _ = writeln!(
             md,
             "| wrong-rotor declarations | {} (in {} runs) |",
             g.wrong_declarations, g.runs_with_wrong_declarations
         );
         let _ = writeln!(md, "| survival (no divergence) among faulty runs | {} |", rate(&g.survival));
-        let _ = writeln!(md, "| smallest loss detected in every run / in some run | {} / {} |", loss(g.smallest_loss_always_detected), loss(g.smallest_loss_ever_detected));
+        let _ = writeln!(
+            md,
+            "| smallest loss detected in every run / in some run | {} / {} |",
+            loss(g.smallest_loss_always_detected),
+            loss(g.smallest_loss_ever_detected)
+        );
         let _ = writeln!(md, "| largest loss survived in every run | {} |", loss(g.largest_loss_always_survived));
         if g.failures > 0 {
             let _ = writeln!(md, "| runs stopped for another reason (see `failure` in runs.csv) | {} |", g.failures);
@@ -229,7 +255,14 @@ pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[Strin
         let _ = writeln!(md, "## Survival with and without FTC\n");
         for c in &stats.comparisons {
             let settings = if c.settings.is_empty() { String::new() } else { format!(", `{}`", c.settings) };
-            let _ = writeln!(md, "{}{}: with FTC {}, without {}.\n", c.scenario, settings, rate(&c.with_ftc), rate(&c.without_ftc));
+            let _ = writeln!(
+                md,
+                "{}{}: with FTC {}, without {}.\n",
+                c.scenario,
+                settings,
+                rate(&c.with_ftc),
+                rate(&c.without_ftc)
+            );
             let _ = writeln!(md, "| α | with FTC | without FTC |\n|---|---|---|");
             for (a, w, o) in &c.by_alpha {
                 let _ = writeln!(md, "| {a} | {} | {} |", rate(w), rate(o));
@@ -247,8 +280,13 @@ pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[Strin
 /// Compute the statistics of `rows` and write `summary.json`, `report.md` and the
 /// figures into `out`; returns the statistics and the files written. `sources` names
 /// where the rows came from (for the report).
-pub fn write_report(out: &Path, rows: &[RunRow], sources: &[String]) -> Result<(CampaignStats, Vec<PathBuf>), FilesError> {
-    std::fs::create_dir_all(out).map_err(|e| FilesError::Io { path: out.display().to_string(), message: e.to_string() })?;
+pub fn write_report(
+    out: &Path,
+    rows: &[RunRow],
+    sources: &[String],
+) -> Result<(CampaignStats, Vec<PathBuf>), FilesError> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| FilesError::Io { path: out.display().to_string(), message: e.to_string() })?;
     let stats = stats::statistics(rows);
     let mut written = Vec::new();
     let mut figures = Vec::new();

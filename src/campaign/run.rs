@@ -103,7 +103,14 @@ pub fn classify(fault: Option<GridFault>, declarations: &[(f64, usize)], install
             (alpha_hat, latency, early, wrong)
         }
     };
-    Verdict { isolated_rotor, alpha_hat, latency_s, false_alarm, wrong_declarations: wrong, declarations: declarations.len() }
+    Verdict {
+        isolated_rotor,
+        alpha_hat,
+        latency_s,
+        false_alarm,
+        wrong_declarations: wrong,
+        declarations: declarations.len(),
+    }
 }
 
 /// The scenario of one run: `base` with the run's seed and its fault (or none) in place
@@ -154,10 +161,9 @@ pub fn run_one_recorded(
         Some(s) => {
             let (max, rmse) = match spec.fault {
                 None => (s.max_pos_err_m, s.pos_rmse_m),
-                Some(_) => (
-                    s.max_pos_err_after_fault_m.unwrap_or(f64::NAN),
-                    s.pos_rmse_after_fault_m.unwrap_or(f64::NAN),
-                ),
+                Some(_) => {
+                    (s.max_pos_err_after_fault_m.unwrap_or(f64::NAN), s.pos_rmse_after_fault_m.unwrap_or(f64::NAN))
+                }
             };
             (max, rmse, s.diverged, s.wall_time_s, s.sim_time_s)
         }
@@ -220,12 +226,22 @@ fn fly<F: FaultTolerance>(
 ) -> Result<(Result<Record, String>, F), ScenarioError> {
     let mut sim = scenario.build(hook)?;
     let options = if keep {
-        RecordOptions { duration: scenario.duration, output_rate: scenario.output_rate, flight_log: true, alpha_window: 5.0 }
+        RecordOptions {
+            duration: scenario.duration,
+            output_rate: scenario.output_rate,
+            flight_log: true,
+            alpha_window: 5.0,
+        }
     } else {
-        RecordOptions { duration: scenario.duration, output_rate: 1.0 / scenario.duration, flight_log: false, alpha_window: 0.0 }
+        RecordOptions {
+            duration: scenario.duration,
+            output_rate: 1.0 / scenario.duration,
+            flight_log: false,
+            alpha_window: 0.0,
+        }
     };
-    let flown =
-        record::run(&mut sim, &options, (&scenario.name, ftc_on, scenario.seed), &mut |_| {}).map_err(|e| e.to_string());
+    let flown = record::run(&mut sim, &options, (&scenario.name, ftc_on, scenario.seed), &mut |_| {})
+        .map_err(|e| e.to_string());
     Ok((flown, sim.into_fault_tolerance()))
 }
 

@@ -284,8 +284,11 @@ fn group(rows: &[&RunRow]) -> GroupStats {
     let mut accuracy = Vec::new();
     for &rotor in &rotors {
         for &alpha in &alpha_list {
-            let cell: Vec<&RunRow> =
-                faulty.iter().copied().filter(|r| r.fault.is_some_and(|f| f.rotor == rotor && f.alpha == alpha)).collect();
+            let cell: Vec<&RunRow> = faulty
+                .iter()
+                .copied()
+                .filter(|r| r.fault.is_some_and(|f| f.rotor == rotor && f.alpha == alpha))
+                .collect();
             if !cell.is_empty() {
                 accuracy.push(AccuracyCell {
                     rotor,

@@ -139,10 +139,10 @@ impl Progress {
     }
 
     fn finish(&self) {
-        match &self.bar {
-            Some(bar) => bar.finish(),
-            None => eprintln!("{}", self.line()),
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
         }
+        eprintln!("{}", self.line());
     }
 }
 
@@ -173,7 +173,10 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("campaign-{}", campaign.scenarios[0].name)));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("campaign-{}", campaign.scenarios[0].name)));
     std::fs::create_dir_all(&out).map_err(|e| CliError(format!("{}: cannot create the folder: {e}", out.display())))?;
     let g = &campaign.grid;
     let manifest = json!({
@@ -248,8 +251,12 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         Some(dir) => parallel::run_all_recorded(&campaign, &pending, jobs, &|row, spec, record| {
             let folder = dir.join(run_folder(spec, &campaign));
             output::write_record(&folder, &record).map_err(|e| e.to_string())?;
-            output::write_plots(&folder, &record, &rotor_ftc::campaign::run::run_scenario(&campaign.scenarios[spec.settings], spec))
-                .map_err(|e| e.to_string())?;
+            output::write_plots(
+                &folder,
+                &record,
+                &rotor_ftc::campaign::run::run_scenario(&campaign.scenarios[spec.settings], spec),
+            )
+            .map_err(|e| e.to_string())?;
             sink(row)
         }),
     };

@@ -630,8 +630,11 @@ impl ScenarioSource {
         let syntax = |message: String| ScenarioError::Syntax { origin: self.origin.clone(), message };
         let mut table: toml::Table = toml::from_str(&self.text).map_err(|e| syntax(one_line(&self.text, &e)))?;
         for (key, value) in overrides {
-            set_dotted(&mut table, key, override_value(value))
-                .map_err(|message| ScenarioError::Field { origin: self.origin.clone(), field: key.clone(), expected: message })?;
+            set_dotted(&mut table, key, override_value(value)).map_err(|message| ScenarioError::Field {
+                origin: self.origin.clone(),
+                field: key.clone(),
+                expected: message,
+            })?;
         }
         let edited = toml::to_string(&table).map_err(|e| syntax(e.to_string()))?;
         let origin = format!("{} with the overrides", self.origin);
@@ -685,7 +688,9 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<
                     _ => return Err(format!("a list `{name}` in the scenario (there is none)")),
                 };
                 let len = list.len();
-                let item = list.get_mut(i - 1).ok_or_else(|| format!("an existing entry, but `{name}` has {len} entries, no [{i}]"))?;
+                let item = list
+                    .get_mut(i - 1)
+                    .ok_or_else(|| format!("an existing entry, but `{name}` has {len} entries, no [{i}]"))?;
                 if last {
                     *item = value;
                     return Ok(());
