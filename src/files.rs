@@ -377,6 +377,15 @@ impl OutputDir {
         Ok(())
     }
 
+    /// Record `name` (a plain name) as rotor-ftc's in the manifest and return its path,
+    /// for a file written in place by its own writer (`campaign`'s `runs.csv`, appended
+    /// row by row) or a subfolder with its own [`OutputDir`].
+    pub fn claim(&mut self, name: &str) -> Result<PathBuf, FilesError> {
+        self.check_names(&[name])?;
+        self.record(name)?;
+        Ok(self.path.join(name))
+    }
+
     /// Start writing the file `name` in this folder (a plain name).
     pub fn create(&mut self, name: &str) -> Result<AtomicFile, FilesError> {
         self.check_names(&[name])?;

@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{check, identify, import_px4, isolate, paper, simulate, CliResult};
+use rotor_ftc_cli::{campaign, check, identify, import_px4, isolate, paper, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -36,6 +36,11 @@ enum Command {
     /// Write the native TOML airframe file of a PX4 parameter set (geometry only);
     /// exit 0, 2 bad input.
     ImportPx4(import_px4::ImportPx4Args),
+    /// Fly every rotor × fault factor × onset × seed of a scenario (plus fault-free runs),
+    /// in parallel, resumable and shardable; write runs.csv and the report.
+    Campaign(campaign::CampaignArgs),
+    /// Merge campaign folders (shards, or campaigns with and without FTC) and write the report.
+    CampaignReport(campaign::CampaignReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +52,8 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
         Command::ImportPx4(a) => import_px4::run(a),
+        Command::Campaign(a) => campaign::run(a),
+        Command::CampaignReport(a) => campaign::run_report(a),
     };
     match result {
         Ok(code) => code,

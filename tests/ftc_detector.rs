@@ -181,8 +181,8 @@ fn glr_run(s: &Scenario, faults: &[Fault], duration: f64) -> (Vec<Declaration>, 
     let mut s = s.clone();
     s.faults = faults.to_vec();
     s.duration = duration;
-    let fl = FaultTolerantLoop::for_scenario_with(&s, FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr))
-        .unwrap();
+    let fl =
+        FaultTolerantLoop::for_scenario_with(&s, FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr)).unwrap();
     let mut sim = s.build(fl).unwrap();
     let t_f = faults.first().map_or(f64::INFINITY, |f| f.time);
     let mut max_dev: f64 = 0.0;

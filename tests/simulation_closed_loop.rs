@@ -19,7 +19,13 @@ fn scenario(text: &str) -> Scenario {
 fn run_with<F: FaultTolerance>(s: &Scenario, ftc: F) -> (Record, F) {
     let mut sim = s.build(ftc).unwrap();
     let options = RecordOptions { duration: s.duration, output_rate: 100.0, flight_log: true, alpha_window: 5.0 };
-    let rec = record::run(&mut sim, &options, &record::RunLabels { scenario: &s.name, ftc: false, seed: s.seed }, &mut |_| {}).unwrap();
+    let rec = record::run(
+        &mut sim,
+        &options,
+        &record::RunLabels { scenario: &s.name, ftc: false, seed: s.seed },
+        &mut |_| {},
+    )
+    .unwrap();
     (rec, sim.into_fault_tolerance())
 }
 

@@ -101,7 +101,17 @@ const INDEPENDENT_VOLUME: f64 = 1e-7;
 
 /// `√det(G)` of the Gram matrix `G` of the columns scaled to unit length (0 for a zero column).
 fn volume(cols: &[[f64; 4]]) -> f64 {
-    let unit: Vec<[f64; 4]> = cols.iter().map(|c| { let l = norm(c); if l > 0.0 { c.map(|x| x / l) } else { [0.0; 4] } }).collect();
+    let unit: Vec<[f64; 4]> = cols
+        .iter()
+        .map(|c| {
+            let l = norm(c);
+            if l > 0.0 {
+                c.map(|x| x / l)
+            } else {
+                [0.0; 4]
+            }
+        })
+        .collect();
     let k = unit.len();
     let mut g: Vec<Vec<f64>> =
         (0..k).map(|a| (0..k).map(|b| (0..4).map(|r| unit[a][r] * unit[b][r]).sum()).collect()).collect();

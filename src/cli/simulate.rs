@@ -1,6 +1,6 @@
-//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR] [--force]`: run a scenario in
-//! closed loop and write `timeseries.csv`, `flight_log.csv`, `summary.json` and the SVG
-//! plots.
+//! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR] [--force] [--detector glr|paper]
+//! [--set KEY=VALUE]...`: run a scenario in closed loop and write `timeseries.csv`,
+//! `flight_log.csv`, `summary.json` and the SVG plots.
 //!
 //! Exit status 0 when the run completes, 1 when it diverged (the files are still
 //! written, up to where it stopped), 2 for bad input. A scenario with `[ftc] enabled =
@@ -48,11 +48,15 @@ pub struct SimulateArgs {
     /// Write into an output folder even if it holds files rotor-ftc did not write.
     #[arg(long)]
     pub force: bool,
+    /// Override a scenario key, validated as in the file (`--set noise.velocity=0.04`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
-    let mut scenario = Scenario::load(&args.scenario)?;
+    let overrides = args.set.iter().map(|s| super::campaign::parse_set(s)).collect::<Result<Vec<_>, _>>()?;
+    let mut scenario = Scenario::load_with_overrides(&args.scenario, &overrides)?;
     if let Some(kind) = args.detector.as_deref().and_then(DetectorKind::from_name) {
         scenario.ftc.detector = kind;
     }

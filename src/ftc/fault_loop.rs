@@ -48,8 +48,8 @@ use thiserror::Error;
 use crate::airframe::Airframe;
 use crate::allocation::AllocationMatrix;
 use crate::identification::{IdentificationError, Identifier, RiccatiParams};
-pub use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, SequentialDetector};
+pub use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError, SampleClass};
 use crate::isolation::Outcome;
 use crate::simulation::motors::{MotorError, Motors};
@@ -371,12 +371,12 @@ impl FaultTolerantLoop {
         };
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
         // A rotor without a top speed cannot be saturated: refuse it like a bad setting.
-        let max = model
-            .rotors()
-            .iter()
-            .map(|r| r.max_speed)
-            .collect::<Option<Vec<f64>>>()
-            .ok_or(FtcError::Setting { name: "max_speed", value: f64::NAN, expected: "every rotor's top speed (rad/s)" })?;
+        let max =
+            model.rotors().iter().map(|r| r.max_speed).collect::<Option<Vec<f64>>>().ok_or(FtcError::Setting {
+                name: "max_speed",
+                value: f64::NAN,
+                expected: "every rotor's top speed (rad/s)",
+            })?;
         let motors =
             Motors::new(min, max, timing.step, timing.motor_two_zeta, timing.motor_natural_frequency, Vec::new())?;
         let h = timing.step;

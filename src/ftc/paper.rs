@@ -26,10 +26,10 @@ use thiserror::Error;
 
 use super::fault_loop::{DetectorKind, FaultTolerantLoop, FtcError};
 use crate::allocation::AllocationMatrix;
+use crate::files::{FilesError, Inputs, OutputDir};
 use crate::isolation::monitor::Declaration;
 use crate::simulation::output::{self, OutputError};
 use crate::simulation::plots::{self, PlotError, Series};
-use crate::files::{FilesError, Inputs, OutputDir};
 use crate::simulation::record::{self, Record, RecordOptions, RunLabels};
 use crate::simulation::runner::{AllocationUpdate, FaultTolerance, NoFaultTolerance, SimulationError};
 use crate::simulation::scenario::{Scenario, ScenarioError};
@@ -207,7 +207,8 @@ pub fn run_scenario_with(
     };
     let labels = &RunLabels { scenario: &scenario.name, ftc, seed: scenario.seed };
     if let Some(kind) = detector {
-        let mut fl = FaultTolerantLoop::for_scenario_with(scenario, FaultTolerantLoop::scenario_settings(scenario, kind))?;
+        let mut fl =
+            FaultTolerantLoop::for_scenario_with(scenario, FaultTolerantLoop::scenario_settings(scenario, kind))?;
         fl.collect_statistics_from(scenario.duration - FINAL_WINDOW_S);
         let mut sim = scenario.build(fl)?;
         let record = record::run(&mut sim, &options, labels, progress)?;
@@ -635,7 +636,6 @@ pub fn run_folder(case: &PaperCase, ftc: bool) -> String {
     format!("{}-{}", case.key, if ftc { "ftc" } else { "no-ftc" })
 }
 
-
 /// Live progress of the four runs (simulated milliseconds per run), for a progress line.
 #[derive(Debug, Default)]
 pub struct Progress {
@@ -703,7 +703,12 @@ pub fn run_all_into(
                     flight_log: false,
                     alpha_window: FINAL_WINDOW_S,
                 };
-                let record = record::run(&mut sim, &options, &RunLabels { scenario: &s.name, ftc: true, seed: s.seed }, &mut |_| {})?;
+                let record = record::run(
+                    &mut sim,
+                    &options,
+                    &RunLabels { scenario: &s.name, ftc: true, seed: s.seed },
+                    &mut |_| {},
+                )?;
                 let run = CaseRun::without_loop_data(true, record);
                 Ok(metrics(s, &run))
             })

@@ -137,7 +137,12 @@ pub struct DetectorConfig {
 
 impl Default for DetectorConfig {
     fn default() -> Self {
-        DetectorConfig { gyro_noise: 0.001, threshold: 7.0, window: 0.03, isolation_margin: 25.0, isolation_time: 0.3,
+        DetectorConfig {
+            gyro_noise: 0.001,
+            threshold: 7.0,
+            window: 0.03,
+            isolation_margin: 25.0,
+            isolation_time: 0.3,
             nuisance_window: 2.0,
             nuisance_prior_sd: 0.5,
             refine_time: 0.2,
@@ -673,14 +678,8 @@ impl SequentialDetector {
         // The refinement goes on with the isolation fit of this rotor (same residual:
         // the factors held before the declaration).
         let sd = self.config.gyro_noise / fit(&self.iso_shared, &self.iso_sums[rotor]).1.sqrt();
-        self.refinement = Some(Refinement {
-            rotor,
-            start: t,
-            before,
-            shared: self.iso_shared,
-            sums: self.iso_sums[rotor],
-            sd,
-        });
+        self.refinement =
+            Some(Refinement { rotor, start: t, before, shared: self.iso_shared, sums: self.iso_sums[rotor], sd });
         d
     }
 
