@@ -9,8 +9,9 @@ mod steps;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
-use rotor_ftc::simulation::controller::Target;
-use rotor_ftc::simulation::plant::{rkmk4_step, Disturbance, RigidBody, Wrench, GRAVITY};
+use rotor_ftc::identification::RigidBodyModel;
+use rotor_ftc::simulation::plant::{rkmk4_step, Disturbance, Wrench, GRAVITY};
+use rotor_ftc::simulation::trajectory::ReferencePoint;
 use rotor_ftc::simulation::runner::{NoFaultTolerance, Reference};
 use rotor_ftc::simulation::scenario::{Scenario, BUILT_IN};
 use rotor_ftc::simulation::sensors::{Delays, NoiseLevels, Sensors};
@@ -34,7 +35,7 @@ fn closed_loop(c: &mut Criterion) {
 
     let mut parts = c.benchmark_group("closed_loop_parts");
     parts.throughput(Throughput::Elements(1));
-    let body = RigidBody::new(6.05, nalgebra::Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769)))
+    let body = RigidBodyModel::new(6.05, nalgebra::Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769)))
         .expect("valid body");
     let x = *fresh.state();
     let w = Wrench { torque: Vector3::new(0.01, -0.02, 0.001), thrust: 6.05 * GRAVITY };
@@ -45,7 +46,7 @@ fn closed_loop(c: &mut Criterion) {
     parts.bench_function("sensors_measure", |b| b.iter(|| sensors.measure(0.0, black_box(&x))));
     let mut controller = fresh.controller().clone();
     let m = *fresh.measurement();
-    let target: Target = scenario.trajectory.target(12.3);
+    let target: ReferencePoint = scenario.trajectory.target(12.3);
     parts.bench_function("controller_compute", |b| {
         b.iter(|| {
             controller.compute(black_box(&m), black_box(&target));

@@ -444,3 +444,48 @@ proptest! {
         prop_assert!((ma.row_deletion - mb.row_deletion).abs() <= tol, "{:?} {:?}", ma, mb);
     }
 }
+
+// ---------------------------------------------------------------------------------
+// The same properties on the crate's public strategies (feature `proptest`): flat,
+// tilted and coaxial airframes, near-parallel pairs, unit-scaled rows.
+// ---------------------------------------------------------------------------------
+
+fn dense(a: &AllocationMatrix) -> DMatrix<f64> {
+    let m = a.to_nalgebra();
+    DMatrix::from_fn(4, a.rotor_count(), |r, c| m[(r, c)])
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// n ≥ 5: the reference above leaves eq. (18)'s margin at 0 for n = 4 (nothing to
+    /// delete), where the checker reports the vacuous 1.
+    #[test]
+    fn public_strategy_airframes_agree_with_the_reference(a in rotor_ftc::proptest::allocation_matrix(5..=12)) {
+        agrees_with_reference(&dense(&a))?;
+    }
+
+    /// A near-parallel pair `(0, n − 1)`: the checker's pairwise margin is at most the
+    /// sine between the pair's equilibrated columns, and it agrees with the reference.
+    #[test]
+    fn near_parallel_pairs_bound_the_pairwise_margin(
+        (airframe, [i, j]) in rotor_ftc::proptest::near_parallel_airframe(5..=10, 1e-5..1e-2)
+    ) {
+        let a = airframe.allocation_matrix();
+        let report = agrees_with_reference(&dense(&a))?;
+        let d = a.row_scales();
+        let (ci, cj) = (a.column(i), a.column(j));
+        let sine = assumptions::sine_between(&[0, 1, 2, 3].map(|k| d[k] * ci[k]), &[0, 1, 2, 3].map(|k| d[k] * cj[k]));
+        prop_assert!(report.margins.pairwise <= sine * (1.0 + 1e-12), "margin {} > sine {}", report.margins.pairwise, sine);
+    }
+
+    #[test]
+    fn public_row_scaled_matrices_change_no_verdict((a, b, _s) in rotor_ftc::proptest::row_scaled(4..=12)) {
+        let (ra, rb) = (assumptions::check(&a).unwrap(), assumptions::check(&b).unwrap());
+        prop_assert_eq!(ra.rank, rb.rank);
+        prop_assert_eq!(ra.isolable, rb.isolable);
+        prop_assert_eq!(&ra.parallel_pairs, &rb.parallel_pairs);
+        prop_assert!((ra.margins.rank - rb.margins.rank).abs() <= 64.0 * f64::EPSILON);
+        prop_assert!((ra.margins.pairwise - rb.margins.pairwise).abs() <= 64.0 * f64::EPSILON);
+    }
+}

@@ -361,3 +361,99 @@ fn rotor_commanded_near_zero_is_not_identifiable() {
     assert_eq!(out.alphas[3], 1.0);
     assert!((reference.alphas[3] - 1.0).abs() < 1e-12);
 }
+
+// ---------------------------------------------------------------------------------
+// On the crate's public strategies (feature `proptest`), as a dependent would write
+// them (the README's "Using the crate" shows the first one).
+// ---------------------------------------------------------------------------------
+
+mod public_strategies {
+    use proptest::prelude::*;
+    use rotor_ftc::isolation::reconstruction::FaultModel;
+    use rotor_ftc::isolation::{Isolator, IsolatorSettings, Outcome};
+    use rotor_ftc::proptest::{commanded_effect, double_fault, isolable_airframe, single_fault, wrench_noise};
+
+    fn with_fault(w: &[f64], rotor: usize, alpha: f64) -> Vec<f64> {
+        let mut v = w.to_vec();
+        v[rotor] *= alpha;
+        v
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Every isolable airframe (flat, tilted, coaxial; n = 4..10): an exact single
+        /// fault is isolated with its rotor and α, and the reconstructed allocation
+        /// Â = A Λ̂ stays isolable (a column scaled by α > 0 keeps its direction).
+        #[test]
+        fn single_fault_is_isolated_and_the_reconstruction_stays_isolable(
+            (airframe, fault, w) in isolable_airframe(4..=10).prop_flat_map(|a| {
+                let n = a.rotor_count();
+                (Just(a), single_fault(n, 0.1..0.95), commanded_effect(n, 2e4..=2e5))
+            })
+        ) {
+            let a = airframe.allocation_matrix();
+            let iso = Isolator::new(&a).unwrap();
+            let mut out = iso.new_result();
+            iso.isolate(&w, &a.wrench(&with_fault(&w, fault.rotor, fault.alpha)), &mut out).unwrap();
+            let Outcome::Isolated { rotor, alpha } = out.outcome else {
+                return Err(TestCaseError::fail(format!("{:?} for {:?}", out.outcome, fault)));
+            };
+            prop_assert_eq!(rotor, fault.rotor);
+            prop_assert!((alpha - fault.alpha).abs() <= 1e-7, "alpha {} vs {}", alpha, fault.alpha);
+            let mut model = FaultModel::new(&a).unwrap();
+            model.apply(rotor, alpha.clamp(0.0, 1.0)).unwrap();
+            prop_assert!(model.report().isolable && model.further_fault_isolable());
+        }
+
+        /// Two sequential faults (Remark 5): after the first is reconstructed, the second
+        /// is isolated on Â with the factor relative to the model, and the cumulative
+        /// factors are the truth.
+        #[test]
+        fn sequential_double_faults_are_recovered(
+            (airframe, [f, g], w) in isolable_airframe(5..=10).prop_flat_map(|a| {
+                let n = a.rotor_count();
+                (Just(a), double_fault(n, 0.2..0.9), commanded_effect(n, 2e4..=2e5))
+            })
+        ) {
+            let a = airframe.allocation_matrix();
+            let iso = Isolator::new(&a).unwrap();
+            let mut out = iso.new_result();
+            iso.isolate(&w, &a.wrench(&with_fault(&w, f.rotor, f.alpha)), &mut out).unwrap();
+            let (r1, a1) = out.isolated().ok_or_else(|| TestCaseError::fail(format!("{:?}", out.outcome)))?;
+            prop_assert_eq!(r1, f.rotor);
+            let mut model = FaultModel::new(&a).unwrap();
+            model.apply(r1, a1).unwrap();
+            let both = with_fault(&with_fault(&w, f.rotor, f.alpha), g.rotor, g.alpha);
+            let second = model.isolator(IsolatorSettings::default()).unwrap();
+            let mut out2 = second.new_result();
+            second.isolate(&w, &a.wrench(&both), &mut out2).unwrap();
+            let (r2, a2) = out2.isolated().ok_or_else(|| TestCaseError::fail(format!("{:?}", out2.outcome)))?;
+            prop_assert_eq!(r2, g.rotor);
+            model.apply(r2, a2).unwrap();
+            prop_assert!((model.factors()[f.rotor] - f.alpha).abs() <= 1e-6);
+            prop_assert!((model.factors()[g.rotor] - g.alpha).abs() <= 1e-6);
+        }
+
+        /// Wrench noise far below the lost wrench leaves the rotor unchanged: δ of at most
+        /// 1e-6 of the lost wrench per component, on faults with α ≤ 0.7.
+        #[test]
+        fn small_wrench_noise_keeps_the_rotor(
+            (airframe, fault, w, u) in isolable_airframe(4..=10).prop_flat_map(|a| {
+                let n = a.rotor_count();
+                (Just(a), single_fault(n, 0.0..0.7), commanded_effect(n, 2e4..=2e5), wrench_noise([1.0; 4]))
+            })
+        ) {
+            let a = airframe.allocation_matrix();
+            let exact = a.wrench(&with_fault(&w, fault.rotor, fault.alpha));
+            let lost = (1.0 - fault.alpha) * w[fault.rotor];
+            let col = a.column(fault.rotor);
+            let size = 1e-6 * lost * col.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let chi = [0, 1, 2, 3].map(|k| exact[k] + size * u[k]);
+            let iso = Isolator::new(&a).unwrap();
+            let mut out = iso.new_result();
+            iso.isolate(&w, &chi, &mut out).unwrap();
+            prop_assert_eq!(out.best, fault.rotor, "{:?}", out.outcome);
+        }
+    }
+}

@@ -3,16 +3,17 @@
 
 use nalgebra::{Matrix3, Vector3};
 use rotor_ftc::geometry::{exp_so3, hat};
-use rotor_ftc::simulation::plant::{derivative, rkmk4_step, Disturbance, RigidBody, State, Wrench, GRAVITY};
+use rotor_ftc::identification::RigidBodyModel;
+use rotor_ftc::simulation::plant::{derivative, rkmk4_step, Disturbance, State, Wrench, GRAVITY};
 
-fn s900() -> RigidBody {
-    RigidBody::new(6.05, Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769))).unwrap()
+fn s900() -> RigidBodyModel {
+    RigidBodyModel::new(6.05, Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769))).unwrap()
 }
 
 /// A strongly asymmetric body with a full (non-diagonal) inertia.
-fn lopsided() -> RigidBody {
+fn lopsided() -> RigidBodyModel {
     let j = Matrix3::new(0.30, 0.02, -0.01, 0.02, 0.12, 0.015, -0.01, 0.015, 0.45);
-    RigidBody::new(2.0, j).unwrap()
+    RigidBodyModel::new(2.0, j).unwrap()
 }
 
 fn tumbling(omega: Vector3<f64>) -> State {
@@ -28,7 +29,7 @@ fn orthonormality_error(r: &Matrix3<f64>) -> f64 {
     (r.transpose() * r - Matrix3::identity()).abs().max()
 }
 
-fn run(body: &RigidBody, x0: &State, w: &Wrench, d: &Disturbance, h: f64, t: f64) -> State {
+fn run(body: &RigidBodyModel, x0: &State, w: &Wrench, d: &Disturbance, h: f64, t: f64) -> State {
     let steps = (t / h).round() as usize;
     let mut x = *x0;
     for _ in 0..steps {
@@ -38,7 +39,7 @@ fn run(body: &RigidBody, x0: &State, w: &Wrench, d: &Disturbance, h: f64, t: f64
 }
 
 /// World angular momentum `L = R M ω` of a torque-free body.
-fn momentum(body: &RigidBody, x: &State) -> Vector3<f64> {
+fn momentum(body: &RigidBodyModel, x: &State) -> Vector3<f64> {
     x.attitude * (body.inertia() * x.angular_velocity)
 }
 
@@ -100,7 +101,7 @@ fn angular_momentum_drift_is_fourth_order() {
 /// The literal equations (1) integrated by a reference method: classical RK4 on the
 /// 18 numbers (p, v, R, ω) with `Ṙ = R ω^` as a matrix ODE, at a tiny step (R drifts
 /// off SO(3) only by O(h⁴), negligible at 1e-5 s over 2 s).
-fn reference_solution(body: &RigidBody, x0: &State, w: &Wrench, d: &Disturbance, h: f64, t: f64) -> State {
+fn reference_solution(body: &RigidBodyModel, x0: &State, w: &Wrench, d: &Disturbance, h: f64, t: f64) -> State {
     let f = |x: &State| {
         let (dp, dv, om, dw) = derivative(body, x, w, d);
         (dp, dv, x.attitude * hat(&om), dw)

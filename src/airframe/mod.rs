@@ -6,11 +6,13 @@
 //! the crate can rely on finite coefficients, unit axes, positive limits and rotors
 //! at distinct positions.
 
+#[cfg(feature = "formats")]
 pub mod file;
 pub mod presets;
 pub mod px4;
 
 use nalgebra::{Matrix3, Vector3};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -20,8 +22,9 @@ use crate::allocation::AllocationMatrix;
 pub const SAME_POSITION_TOLERANCE_M: f64 = 1e-6;
 
 /// Spin direction of a rotor seen from above (against the body z axis).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Spin {
     /// Counter-clockwise seen from above: the drag torque on the body is `+k_d` about
     /// body z for a vertical rotor (PX4 `CA_ROTORn_KM > 0`).
@@ -296,10 +299,16 @@ impl Airframe {
         let text = std::fs::read_to_string(path)
             .map_err(|e| AirframeError::Io { origin: name_or_path.to_string(), message: e.to_string() })?;
         if path.extension().is_some_and(|e| e == "toml") {
-            file::from_toml_str(&text, name_or_path)
-        } else {
-            px4::from_px4_str(&text, name_or_path)
+            #[cfg(feature = "formats")]
+            return file::from_toml_str(&text, name_or_path);
+            #[cfg(not(feature = "formats"))]
+            return Err(AirframeError::Syntax {
+                origin: name_or_path.to_string(),
+                format: "TOML",
+                message: "reading TOML airframes needs rotor-ftc's `formats` feature".into(),
+            });
         }
+        px4::from_px4_str(&text, name_or_path)
     }
 }
 

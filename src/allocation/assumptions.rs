@@ -37,6 +37,7 @@
 //!   this margin vanishes exactly when columns `i, j` are dependent, and it is the same
 //!   for every invertible change of wrench coordinates, not only row scalings.
 
+#[cfg(feature = "serde")]
 use serde::Serialize;
 
 use super::{AllocationError, AllocationMatrix, RANK_TOLERANCE};
@@ -44,7 +45,9 @@ use super::{AllocationError, AllocationMatrix, RANK_TOLERANCE};
 /// How close each condition is to failing; each margin is a pure number in `[0, 1]`,
 /// invariant under row scaling of `A`, and the condition fails when it is `≤`
 /// [`RANK_TOLERANCE`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
+#[non_exhaustive]
 pub struct Margins {
     /// `σ₄(DA)/σ₁(DA)`: distance to rank loss (0 when `n < 4`).
     pub rank: f64,
@@ -62,7 +65,9 @@ pub struct Margins {
 }
 
 /// The checker's verdict on an allocation matrix.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
+#[non_exhaustive]
 pub struct AssumptionReport {
     /// Number of rotors `n`.
     pub rotors: usize,

@@ -19,6 +19,7 @@
 //! ([`assumptions`]) changes.
 
 pub mod assumptions;
+mod interop;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;

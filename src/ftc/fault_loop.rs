@@ -188,7 +188,7 @@ pub enum LoopFailure {
 /// A fixed-length delay line over vectors of `width` numbers, preallocated: `push(x)`
 /// returns the vector pushed `delay` pushes ago (the first vector pushed fills it).
 #[derive(Debug, Clone)]
-pub struct VectorDelay {
+pub(crate) struct VectorDelay {
     width: usize,
     slots: usize,
     buffer: Vec<f64>,
@@ -202,7 +202,8 @@ impl VectorDelay {
         VectorDelay { width, slots: delay + 1, buffer: vec![0.0; width * (delay + 1)], head: 0, filled: false }
     }
 
-    /// The delay in steps.
+    /// The delay in steps (used by the tests).
+    #[cfg(test)]
     pub fn delay(&self) -> usize {
         self.slots - 1
     }

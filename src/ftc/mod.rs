@@ -6,6 +6,7 @@
 //! | [`paper`] | cases 1 and 2 with and without the loop, their metrics and the report | §4.1, §4.2, Figures 3–11 |
 
 pub mod fault_loop;
+#[cfg(all(feature = "formats", feature = "plots", feature = "parallel"))]
 pub mod paper;
 
 pub use fault_loop::{tuned_monitor_config, Alignment, FaultTolerantLoop, FtcError, LoopFailure, LoopSettings, Timing};

@@ -219,6 +219,7 @@ pub fn run_scenario(scenario: &Scenario, ftc: bool, progress: &mut dyn FnMut(f64
 
 /// The metrics of one run (module docs). Rotor numbers 1-based.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct RunMetrics {
     /// With the loop.
     pub ftc: bool,
@@ -368,6 +369,7 @@ pub struct Claim {
 
 /// One case of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct CaseReport {
     /// `case1` or `case2`.
     pub case: String,
@@ -606,6 +608,7 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
 
 /// The whole report (`report.json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct PaperReport {
     /// One entry per case.
     pub cases: Vec<CaseReport>,

@@ -167,6 +167,10 @@ impl Identifier {
 /// and `y` at the end of the step, `a`, `b` the measured signals over the step (see the
 /// module docs). Works channel by channel when the Riccati state is split. `None` if a
 /// factorisation fails.
+///
+/// Not part of the stable API: public for the crate's own integration tests and benches
+/// (issue 13 item 5 wants it `pub(crate)`; those callers must move first).
+#[doc(hidden)]
 pub fn implicit_step(
     riccati: &StructuredRiccati,
     h: f64,

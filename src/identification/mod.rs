@@ -13,6 +13,7 @@
 //! as long as `Σ(t) ≻ 0`.
 
 pub mod estimator;
+#[cfg(feature = "formats")]
 pub mod log;
 pub mod model;
 pub mod reference;

@@ -179,6 +179,9 @@ impl RiccatiParams {
 /// it decouples (see [`StructuredRiccati`]) it is a rotational `Channel<3, 3>` and a
 /// translational `Channel<3, 1>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+/// Not part of the stable API: public for the crate's own integration tests and benches
+/// (issue 13 item 5 wants it `pub(crate)`; those callers must move first).
+#[doc(hidden)]
 pub struct Channel<const N: usize, const K: usize> {
     /// `Π = Σ₁⁻¹` (of this channel).
     pub pi: SMatrix<f64, N, N>,
@@ -292,6 +295,9 @@ pub(crate) enum Blocks {
 
 /// A view of the structured state, channel by channel.
 #[derive(Debug, Clone, Copy)]
+/// Not part of the stable API: public for the crate's own integration tests and benches
+/// (issue 13 item 5 wants it `pub(crate)`; those callers must move first).
+#[doc(hidden)]
 pub enum Layout<'a> {
     /// One 6×4 channel.
     Whole(&'a Channel<6, 4>),

@@ -241,6 +241,7 @@ pub enum Outcome {
 /// The output of [`Isolator::isolate`]: preallocated by [`Isolator::new_result`] and
 /// overwritten by every call. Rotor indices are 0-based.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Isolation {
     /// The decision.
     pub outcome: Outcome,
@@ -521,6 +522,7 @@ fn lost_is_defined(commanded: f64, leverage: f64) -> bool {
 
 /// The literal Algorithm 1, for checking [`Isolator`]: eqs. (16), (29)–(33) with faer.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct ReferenceIsolation {
     /// Eq. (31)'s argmin, 0-based (lowest index on a tie).
     pub rotor: usize,

@@ -129,6 +129,7 @@ pub enum MonitorError {
 
 /// A declared fault.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Declaration {
     /// 0-based rotor.
     pub rotor: usize,

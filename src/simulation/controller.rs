@@ -42,9 +42,7 @@ use super::sensors::Measurement;
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::geometry::vee;
 
-/// What the controller tracks at one instant: the trajectory's reference point
-/// (position and its derivatives up to snap, world frame z down, and yaw).
-pub type Target = super::trajectory::ReferencePoint;
+use super::trajectory::ReferencePoint;
 
 /// Gains, as multiples of the model's mass and inertia (NOTES §4 starting point:
 /// 4, 3, 36, 9.6 and a 0.5 g acceleration cap).
@@ -143,7 +141,7 @@ fn normalized_with_derivatives(
 /// [`attitude_from_thrust_direction`] from `f = g e₃ − a_r` with `ḟ = −j`, `f̈ = −s`
 /// and a constant yaw, then `Ω = (b₃·ḃ₂, b₁·ḃ₃, b₂·ḃ₁)` (the entries of `R_rᵀṘ_r`) and
 /// `Ω̇ = (ḃ₃·ḃ₂ + b₃·b̈₂, ḃ₁·ḃ₃ + b₁·b̈₃, ḃ₂·ḃ₁ + b₂·b̈₁)`.
-pub fn feedforward_rates(target: &Target) -> (Vector3<f64>, Vector3<f64>) {
+pub fn feedforward_rates(target: &ReferencePoint) -> (Vector3<f64>, Vector3<f64>) {
     let f = Vector3::new(0.0, 0.0, GRAVITY) - target.acceleration;
     if (target.jerk == Vector3::zeros() && target.snap == Vector3::zeros()) || f.norm() <= 1e-9 {
         // A constant thrust direction (or none: free fall, where the attitude of step 2
@@ -234,7 +232,7 @@ impl Controller {
 
     /// One control update from the measurement `m` towards `target`: computes the
     /// wrench `(τ̄, T̄)`, the commanded effect `W̄` (after clipping) and speeds `√W̄`.
-    pub fn compute(&mut self, m: &Measurement, target: &Target) {
+    pub fn compute(&mut self, m: &Measurement, target: &ReferencePoint) {
         let g = self.gains;
         let (mass, j) = (self.mass, &self.inertia);
         // 1. Bounded outer loop.
@@ -307,7 +305,7 @@ mod tests {
     /// The reference method: symmetric differences of the reference attitude built at
     /// `t ± δ` from the Taylor polynomial of the acceleration (O(δ²),
     /// `proofs/simulation_feedforward.md`).
-    fn feedforward_by_differences(target: &Target) -> (Vector3<f64>, Vector3<f64>) {
+    fn feedforward_by_differences(target: &ReferencePoint) -> (Vector3<f64>, Vector3<f64>) {
         let d = 1e-3;
         let g = Vector3::new(0.0, 0.0, GRAVITY);
         let f_at = |s: f64| g - (target.acceleration + target.jerk * s + target.snap * (0.5 * s * s));
@@ -322,13 +320,13 @@ mod tests {
     #[test]
     fn analytic_feedforward_matches_differences_of_the_construction() {
         let path = crate::simulation::trajectory::paper_case1();
-        let mut targets: Vec<Target> = (0..108).map(|k| Target { yaw: 0.3, ..path.sample(k as f64 * 0.37) }).collect();
-        targets.push(Target {
+        let mut targets: Vec<ReferencePoint> = (0..108).map(|k| ReferencePoint { yaw: 0.3, ..path.sample(k as f64 * 0.37) }).collect();
+        targets.push(ReferencePoint {
             acceleration: Vector3::new(3.0, -2.0, 1.0),
             jerk: Vector3::new(1.5, 2.0, -1.0),
             snap: Vector3::new(-3.0, 1.0, 2.0),
             yaw: -2.0,
-            ..Target::default()
+            ..ReferencePoint::default()
         });
         for t in &targets {
             let (om, om_dot) = feedforward_rates(t);
@@ -366,7 +364,7 @@ mod tests {
         let (rho, w) = (7.5, 0.4);
         let target_at = |t: f64| {
             let (s, c) = (w * t).sin_cos();
-            Target {
+            ReferencePoint {
                 position: Vector3::new(rho * c, rho * s, 0.0),
                 velocity: Vector3::new(-rho * w * s, rho * w * c, 0.0),
                 acceleration: Vector3::new(-rho * w * w * c, -rho * w * w * s, 0.0),
@@ -407,7 +405,7 @@ mod tests {
     fn compute_is_lees_law_near_the_reference() {
         let mut c = hexarotor_controller();
         let (m, j, g) = (c.mass(), *c.inertia(), Gains::NOTES);
-        let target = Target {
+        let target = ReferencePoint {
             position: Vector3::new(1.0, 2.0, -3.0),
             velocity: Vector3::new(0.5, -0.2, 0.1),
             acceleration: Vector3::new(0.3, 0.1, -0.2),
@@ -466,7 +464,7 @@ mod tests {
     fn outer_loop_is_bounded_and_thrust_has_a_floor() {
         let mut c = hexarotor_controller();
         let g = Gains::NOTES;
-        let target = Target::at_rest(Vector3::zeros(), 0.0);
+        let target = ReferencePoint::at_rest(Vector3::zeros(), 0.0);
         for (dp, dv, att) in [
             (Vector3::new(100.0, 0.0, 0.0), Vector3::zeros(), Vector3::zeros()),
             (Vector3::new(-30.0, 40.0, 80.0), Vector3::new(10.0, -20.0, 5.0), Vector3::new(0.5, 0.0, 0.0)),

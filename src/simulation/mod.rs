@@ -6,8 +6,10 @@
 
 pub mod controller;
 pub mod motors;
+#[cfg(all(feature = "formats", feature = "plots"))]
 pub mod output;
 pub mod plant;
+#[cfg(feature = "plots")]
 pub mod plots;
 pub mod record;
 pub mod runner;

@@ -31,9 +31,9 @@ use crate::geometry::exp_so3;
 
 pub use crate::GRAVITY;
 
-/// The rigid body's true parameters: mass `m` (kg), inertia `M` and `M⁻¹` (kg·m², body
-/// frame). The same validated type carries the identifier's model of eqs. (6)–(7).
-pub type RigidBody = crate::identification::RigidBodyModel;
+// The rigid body's true parameters (mass `m`, inertia `M` and `M⁻¹`) are the same
+// validated type as the identifier's model of eqs. (6)–(7): one name, `RigidBodyModel`.
+use crate::identification::RigidBodyModel;
 
 /// The state of eq. (1): position `p` and velocity `v` (world, m and m/s), attitude `R`
 /// (body to world) and angular velocity `ω` (body, rad/s).
@@ -100,7 +100,7 @@ pub struct Disturbance {
 
 /// `v̇` of eq. (1), from the thrust axis `R e₃` (the only part of `R` it needs).
 #[inline]
-fn linear_acceleration(body: &RigidBody, re3: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
+fn linear_acceleration(body: &RigidBodyModel, re3: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
     Vector3::new(0.0, 0.0, GRAVITY) - re3 * (w.thrust / body.mass()) - d.force / body.mass()
 }
 
@@ -130,7 +130,7 @@ fn thrust_axis(r: &Matrix3<f64>, theta: &Vector3<f64>) -> Vector3<f64> {
 
 /// `ω̇` of eq. (1).
 #[inline]
-fn angular_acceleration(body: &RigidBody, omega: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
+fn angular_acceleration(body: &RigidBodyModel, omega: &Vector3<f64>, w: &Wrench, d: &Disturbance) -> Vector3<f64> {
     body.inertia_inverse() * (w.torque - d.torque - omega.cross(&(body.inertia() * omega)))
 }
 
@@ -145,7 +145,7 @@ fn dexp_inv(theta: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
 /// rate `ω` (so that `Ṙ = R ω^`): `(ṗ, v̇, ω, ω̇)`. The literal form of the equation,
 /// for tests of the integrator.
 pub fn derivative(
-    body: &RigidBody,
+    body: &RigidBodyModel,
     x: &State,
     w: &Wrench,
     d: &Disturbance,
@@ -160,7 +160,7 @@ pub fn derivative(
 
 /// One RKMK4 step of length `h` from `x`, with the wrench going linearly from `w0`
 /// (at the start) to `w1` (at the end) and the disturbance `d` held (module docs).
-pub fn rkmk4_step(body: &RigidBody, x: &State, w0: &Wrench, w1: &Wrench, d: &Disturbance, h: f64) -> State {
+pub fn rkmk4_step(body: &RigidBodyModel, x: &State, w0: &Wrench, w1: &Wrench, d: &Disturbance, h: f64) -> State {
     let wm = Wrench::lerp(w0, w1, 0.5);
     let (p, v, r, om) = (x.position, x.velocity, x.attitude, x.angular_velocity);
 
@@ -215,8 +215,8 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn body() -> RigidBody {
-        RigidBody::new(6.05, Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769))).unwrap()
+    fn body() -> RigidBodyModel {
+        RigidBodyModel::new(6.05, Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769))).unwrap()
     }
 
     /// The series branch agrees with the closed form on both sides of the switch, and
@@ -244,9 +244,9 @@ mod tests {
 
     #[test]
     fn bad_bodies_are_refused() {
-        assert!(RigidBody::new(0.0, Matrix3::identity()).is_err());
-        assert!(RigidBody::new(f64::NAN, Matrix3::identity()).is_err());
-        assert!(RigidBody::new(1.0, -Matrix3::identity()).is_err());
+        assert!(RigidBodyModel::new(0.0, Matrix3::identity()).is_err());
+        assert!(RigidBodyModel::new(f64::NAN, Matrix3::identity()).is_err());
+        assert!(RigidBodyModel::new(1.0, -Matrix3::identity()).is_err());
     }
 
     /// Free fall from rest: p(t) = ½ g t² e3 exactly (RK4 is exact on polynomials of degree ≤ 4).

@@ -7,9 +7,10 @@
 use std::time::Instant;
 
 use nalgebra::Matrix3;
+#[cfg(feature = "serde")]
 use serde::Serialize;
 
-use super::runner::{FaultTolerance, Outcome, Reference, Simulation, SimulationError};
+use super::runner::{FaultTolerance, RunOutcome, Reference, Simulation, SimulationError};
 
 /// How to run and what to record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,7 +26,9 @@ pub struct RecordOptions {
 }
 
 /// The summary of a run (`summary.json`). Rotor numbers are 1-based.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
+#[non_exhaustive]
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
@@ -64,6 +67,7 @@ pub struct Summary {
 
 /// Everything recorded in a run.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Record {
     /// Column names of [`Record::timeseries`].
     pub timeseries_columns: Vec<String>,
@@ -216,7 +220,7 @@ pub fn run<R: Reference, F: FaultTolerance>(
     push_timeseries_row(sim, &mut timeseries);
     let (mut sum_sq, mut max_err, mut count) = (0.0, 0.0f64, 0u64);
     let (mut sum_sq_after, mut max_after, mut count_after) = (0.0, 0.0f64, 0u64);
-    let mut outcome = Outcome::Completed;
+    let mut outcome = RunOutcome::Completed;
     for k in 0..total_steps {
         let t = sim.time();
         sim.step()?;
@@ -282,10 +286,10 @@ pub fn run<R: Reference, F: FaultTolerance>(
         pos_rmse_after_fault_m: (count_after > 0).then(|| rms(sum_sq_after, count_after)),
         max_pos_err_after_fault_m: (count_after > 0).then_some(max_after),
         max_pos_err_m: max_err,
-        diverged: matches!(outcome, Outcome::Diverged { .. }),
+        diverged: matches!(outcome, RunOutcome::Diverged { .. }),
         diverged_at_s: match outcome {
-            Outcome::Diverged { time } => Some(time),
-            Outcome::Completed => None,
+            RunOutcome::Diverged { time } => Some(time),
+            RunOutcome::Completed => None,
         },
     };
     Ok(Record { timeseries_columns: ts_cols, timeseries, flight_log_columns: fl_cols, flight_log, summary })

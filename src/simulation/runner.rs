@@ -16,9 +16,11 @@
 
 use thiserror::Error;
 
-use super::controller::{Controller, Target};
+use super::controller::Controller;
 use super::motors::Motors;
-use super::plant::{rkmk4_step, Disturbance, RigidBody, State, Wrench};
+use super::plant::{rkmk4_step, Disturbance, State, Wrench};
+use super::trajectory::ReferencePoint;
+use crate::identification::RigidBodyModel;
 use super::sensors::{Measurement, Sensors};
 use crate::allocation::{AllocationError, AllocationMatrix};
 
@@ -28,15 +30,15 @@ pub const DIVERGENCE_POSITION_ERROR_M: f64 = 50.0;
 /// A reference trajectory the controller can track.
 pub trait Reference {
     /// The target at time `t` (s).
-    fn target(&self, t: f64) -> Target;
+    fn target(&self, t: f64) -> ReferencePoint;
 }
 
 /// A fixed hover point (position and yaw).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HoverAt(pub Target);
+pub struct HoverAt(pub ReferencePoint);
 
 impl Reference for HoverAt {
-    fn target(&self, _t: f64) -> Target {
+    fn target(&self, _t: f64) -> ReferencePoint {
         self.0
     }
 }
@@ -106,7 +108,7 @@ pub enum SimulationError {
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Outcome {
+pub enum RunOutcome {
     /// Ran for the whole duration.
     Completed,
     /// Stopped at `time` (s): position error above [`DIVERGENCE_POSITION_ERROR_M`] or a
@@ -121,7 +123,7 @@ pub enum Outcome {
 /// fault-tolerance hook.
 #[derive(Debug, Clone)]
 pub struct Simulation<R: Reference, F: FaultTolerance> {
-    body: RigidBody,
+    body: RigidBodyModel,
     true_columns: Vec<[f64; 4]>,
     motors: Motors,
     sensors: Sensors,
@@ -135,7 +137,7 @@ pub struct Simulation<R: Reference, F: FaultTolerance> {
     wrench_start: Wrench,
     effect: Vec<f64>,
     measurement: Measurement,
-    target: Target,
+    target: ReferencePoint,
     position_error: f64,
 }
 
@@ -146,7 +148,7 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
     /// vehicle that starts on its reference starts in equilibrium.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        body: RigidBody,
+        body: RigidBodyModel,
         true_allocation: &AllocationMatrix,
         mut motors: Motors,
         sensors: Sensors,
@@ -236,7 +238,7 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
     }
 
     /// The reference at the start of the last step (`t − h`).
-    pub fn target(&self) -> &Target {
+    pub fn target(&self) -> &ReferencePoint {
         &self.target
     }
 
@@ -285,12 +287,12 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
         self.position_error
     }
 
-    /// `Some(Outcome::Diverged)` if the state is not finite or the position error at the
+    /// `Some(RunOutcome::Diverged)` if the state is not finite or the position error at the
     /// start of the last step is above [`DIVERGENCE_POSITION_ERROR_M`].
-    pub fn divergence(&self) -> Option<Outcome> {
+    pub fn divergence(&self) -> Option<RunOutcome> {
         let e = self.position_error;
         if !self.state.is_finite() || e.is_nan() || e > DIVERGENCE_POSITION_ERROR_M {
-            Some(Outcome::Diverged { time: self.time() })
+            Some(RunOutcome::Diverged { time: self.time() })
         } else {
             None
         }

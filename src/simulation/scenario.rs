@@ -43,21 +43,27 @@
 //! `paper-case2` (no fields: the paper's paths, see [`super::trajectory`]).
 //! The built-in scenarios [`BUILT_IN`] ship under `scenarios/` and are selectable by name.
 
+// Without `formats`, only the validated `Scenario` and its `build` remain (no TOML).
+#![cfg_attr(not(feature = "formats"), allow(unused_imports, dead_code))]
+
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
+#[cfg(feature = "formats")]
 use serde::Deserialize;
 use thiserror::Error;
 
-use super::controller::{Controller, Gains, Target};
+use super::controller::{Controller, Gains};
 use super::motors::{Fault, MotorError, Motors, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use super::plant::{Disturbance, RigidBody, State};
+use super::plant::{Disturbance, State};
+use crate::identification::RigidBodyModel;
 use super::runner::{FaultTolerance, Reference, Simulation};
 use super::sensors::{Delays, NoiseLevels, Sensors};
-use super::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
+use super::trajectory::{self, Circle, MinimumSnap, ReferencePoint, TimeAllocation, Trajectory, TrajectoryError};
 use crate::airframe::{Airframe, AirframeError};
 use crate::allocation::AllocationError;
 
+#[cfg(feature = "formats")]
 /// The built-in scenarios: `(name, file text)`.
 pub const BUILT_IN: [(&str, &str); 2] = [
     ("paper-case1", include_str!("../../scenarios/paper-case1.toml")),
@@ -122,6 +128,7 @@ pub enum ScenarioError {
 
 type V3 = [f64; 3];
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
@@ -152,6 +159,7 @@ struct ScenarioFile {
     fault: Vec<FaultFile>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TrajectoryFile {
@@ -168,6 +176,7 @@ struct TrajectoryFile {
     allocation: Option<String>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InitialFile {
@@ -180,6 +189,7 @@ struct InitialFile {
 
 /// One value per sensor channel: the `[noise]` (standard deviations) and `[delays]`
 /// (seconds) tables.
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ChannelsFile {
@@ -189,12 +199,14 @@ struct ChannelsFile {
     position: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MismatchFile {
     factor: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MotorFile {
@@ -202,6 +214,7 @@ struct MotorFile {
     natural_frequency: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GainsFile {
@@ -214,6 +227,7 @@ struct GainsFile {
     min_thrust_fraction: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DisturbanceFile {
@@ -221,6 +235,7 @@ struct DisturbanceFile {
     torque: Option<V3>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FtcFile {
@@ -228,6 +243,7 @@ struct FtcFile {
     start_time: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FaultFile {
@@ -287,7 +303,7 @@ pub struct Scenario {
 }
 
 impl Reference for Trajectory {
-    fn target(&self, t: f64) -> Target {
+    fn target(&self, t: f64) -> ReferencePoint {
         self.sample(t)
     }
 }
@@ -339,6 +355,7 @@ impl Checker<'_> {
 }
 
 impl Scenario {
+    #[cfg(feature = "formats")]
     /// Load a built-in scenario by name ([`BUILT_IN`]) or a file.
     pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
         let path = Path::new(name_or_path);
@@ -358,6 +375,7 @@ impl Scenario {
         }
     }
 
+    #[cfg(feature = "formats")]
     /// Parse and validate a scenario. `origin` names it in messages; `default_name`
     /// is used without a `name` key; `dir` resolves a relative airframe path.
     pub fn from_toml_str(text: &str, origin: &str, default_name: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
@@ -523,7 +541,7 @@ impl Scenario {
             (Some(m), Some(j)) => (m, j),
             _ => return Err(self.missing_body()),
         };
-        let body = RigidBody::new(mass, inertia).map_err(|_| self.missing_body())?;
+        let body = RigidBodyModel::new(mass, inertia).map_err(|_| self.missing_body())?;
         let model = self.model_airframe();
         let (model_mass, model_inertia) = (mass * self.mismatch, inertia * self.mismatch);
         let min: Vec<f64> = self.airframe.rotors().iter().map(|r| r.min_speed).collect();
@@ -563,6 +581,7 @@ impl Scenario {
     }
 }
 
+#[cfg(feature = "formats")]
 /// The parser's message on one line, with the line number and the offending line:
 /// `line 6 (`durration = 3.0`): unknown field `durration`, expected one of …`.
 fn one_line(text: &str, e: &toml::de::Error) -> String {
@@ -578,6 +597,7 @@ fn one_line(text: &str, e: &toml::de::Error) -> String {
     }
 }
 
+#[cfg(feature = "formats")]
 fn load_airframe(name: &str, dir: &Path) -> Result<Airframe, AirframeError> {
     if crate::airframe::presets::by_name(name).is_some() {
         return Airframe::load(name);
@@ -587,6 +607,7 @@ fn load_airframe(name: &str, dir: &Path) -> Result<Airframe, AirframeError> {
     Airframe::load(&resolved.to_string_lossy())
 }
 
+#[cfg(feature = "formats")]
 fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, ScenarioError> {
     let allowed: &[&str] = match t.kind.as_str() {
         "hover" => &["position", "yaw_deg"],

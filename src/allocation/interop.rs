@@ -1,0 +1,112 @@
+//! Conversions between [`AllocationMatrix`] and the matrices of nalgebra and faer.
+//!
+//! Into nalgebra or faer always works (an allocation matrix is 4×n with finite entries);
+//! from them is fallible: the shape must be 4×n with `n ≥ 1` (eq. 3 has the rows τx, τy,
+//! τz, T) and every entry finite, else [`AllocationError::Shape`] or
+//! [`AllocationError::NotFinite`].
+
+use faer::{Mat, MatRef};
+use nalgebra::{Dim, Matrix, Matrix4xX, RawStorage};
+
+use super::{AllocationError, AllocationMatrix};
+
+impl AllocationMatrix {
+    /// `A` (eq. 3) as a nalgebra `4×n` matrix (rows τx, τy, τz, T; column `i` for the
+    /// 0-based rotor `i`).
+    pub fn to_nalgebra(&self) -> Matrix4xX<f64> {
+        let a = self.as_faer();
+        Matrix4xX::from_fn(a.ncols(), |r, c| a[(r, c)])
+    }
+
+    /// `A` (eq. 3) as an owned faer matrix (a copy of [`AllocationMatrix::as_faer`]).
+    pub fn to_faer(&self) -> Mat<f64> {
+        self.as_faer().to_owned()
+    }
+
+    /// Build from any nalgebra matrix (static or dynamic shape, any storage), checking
+    /// that it is 4×n, `n ≥ 1`, with finite entries.
+    pub fn try_from_nalgebra<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+        m: &Matrix<f64, R, C, S>,
+    ) -> Result<Self, AllocationError> {
+        let (rows, cols) = m.shape();
+        let copy = Mat::from_fn(rows, cols, |r, c| m[(r, c)]);
+        AllocationMatrix::from_faer(copy.as_ref())
+    }
+}
+
+impl From<&AllocationMatrix> for Matrix4xX<f64> {
+    fn from(a: &AllocationMatrix) -> Self {
+        a.to_nalgebra()
+    }
+}
+
+impl From<&AllocationMatrix> for Mat<f64> {
+    fn from(a: &AllocationMatrix) -> Self {
+        a.to_faer()
+    }
+}
+
+impl<R: Dim, C: Dim, S: RawStorage<f64, R, C>> TryFrom<&Matrix<f64, R, C, S>> for AllocationMatrix {
+    type Error = AllocationError;
+
+    fn try_from(m: &Matrix<f64, R, C, S>) -> Result<Self, AllocationError> {
+        AllocationMatrix::try_from_nalgebra(m)
+    }
+}
+
+impl TryFrom<MatRef<'_, f64>> for AllocationMatrix {
+    type Error = AllocationError;
+
+    fn try_from(m: MatRef<'_, f64>) -> Result<Self, AllocationError> {
+        AllocationMatrix::from_faer(m)
+    }
+}
+
+impl TryFrom<&Mat<f64>> for AllocationMatrix {
+    type Error = AllocationError;
+
+    fn try_from(m: &Mat<f64>) -> Result<Self, AllocationError> {
+        AllocationMatrix::from_faer(m.as_ref())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DMatrix, Matrix3x4, Matrix4x6};
+
+    use super::*;
+    use crate::airframe::presets;
+
+    #[test]
+    fn round_trips_are_exact_and_entries_stay_in_place() {
+        let a = presets::paper_hexarotor().allocation_matrix();
+        let na = a.to_nalgebra();
+        assert_eq!(na.shape(), (4, 6));
+        for c in 0..6 {
+            for r in 0..4 {
+                assert_eq!(na[(r, c)], a.as_faer()[(r, c)], "entry ({r}, {c})");
+            }
+        }
+        assert_eq!(AllocationMatrix::try_from(&na).unwrap(), a);
+        let fa: Mat<f64> = (&a).into();
+        assert_eq!(AllocationMatrix::try_from(&fa).unwrap(), a);
+        assert_eq!(AllocationMatrix::try_from(fa.as_ref()).unwrap(), a);
+        // A static shape and a dynamic one give the same matrix.
+        let fixed = Matrix4x6::from_fn(|r, c| na[(r, c)]);
+        assert_eq!(AllocationMatrix::try_from(&fixed).unwrap(), a);
+    }
+
+    #[test]
+    fn wrong_shapes_and_non_finite_entries_are_refused() {
+        let three = Matrix3x4::<f64>::zeros();
+        assert_eq!(AllocationMatrix::try_from(&three), Err(AllocationError::Shape { rows: 3, cols: 4 }));
+        let empty = DMatrix::<f64>::zeros(4, 0);
+        assert_eq!(AllocationMatrix::try_from(&empty), Err(AllocationError::Shape { rows: 4, cols: 0 }));
+        let mut nan = DMatrix::<f64>::zeros(4, 6);
+        nan[(1, 3)] = f64::INFINITY;
+        assert!(matches!(
+            AllocationMatrix::try_from(&nan),
+            Err(AllocationError::NotFinite { row: 2, col: 4, .. })
+        ));
+    }
+}
