@@ -83,14 +83,14 @@
 //! |---|---|---|---|
 //! | (none) | — | the math core: airframe (in code, presets, PX4 parameters), allocation, isolation, identification, the simulator and the FTC loop | faer, nalgebra, thiserror; rand, rand_distr (seeded sensor noise) |
 //! | `serde` | yes | `Serialize`/`Deserialize` on the result types | serde |
-//! | `formats` | yes | TOML airframes ([`airframe::file`]) and scenarios ([`simulation::scenario::Scenario::load`]), CSV flight logs ([`identification::log`]), JSON summaries; implies `serde` | toml, csv, serde_json |
-//! | `plots` | yes | SVG plots ([`simulation::plots`]; with `formats`, [`simulation::output`]) | plotters (SVG backend only) |
-//! | `parallel` | yes | the paper's cases in parallel ([`ftc::paper`], with `formats` and `plots`) | rayon |
+//! | `formats` | yes | TOML airframes (`airframe::file`) and scenarios (`simulation::scenario::Scenario::load`), CSV flight logs (`identification::log`), JSON summaries; implies `serde` | toml, csv, serde_json |
+//! | `plots` | yes | SVG plots (`simulation::plots`; with `formats`, `simulation::output`) | plotters (SVG backend only) |
+//! | `parallel` | yes | the paper's cases in parallel (`ftc::paper`, with `formats` and `plots`) | rayon |
 //! | `cli` | yes | the `rotor-ftc` binary; implies the four above | clap, indicatif |
-//! | `proptest` | no | public strategies for downstream property tests ([`proptest`](mod@crate::proptest)) | proptest |
+//! | `proptest` | no | public strategies for downstream property tests (`rotor_ftc::proptest`) | proptest |
 //!
-//! MSRV: the `rust-version` of `Cargo.toml`, the highest `rust-version` among the locked
-//! dependencies (checked by `tests/msrv.rs`).
+//! MSRV: Rust 1.87 (`rust-version` in `Cargo.toml`; 1.88 with the `proptest` feature), the
+//! highest `rust-version` among the locked dependencies (checked by `tests/msrv.rs`).
 #![warn(missing_docs)]
 
 /// Standard gravity `g` of eq. (1), m/s², along world `+z` (which points down).
