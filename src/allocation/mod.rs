@@ -21,6 +21,7 @@
 pub mod acai;
 pub mod assumptions;
 pub mod double_fault;
+mod interop;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;

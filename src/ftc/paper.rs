@@ -232,6 +232,7 @@ pub fn run_scenario_with(
 
 /// The metrics of one run (module docs). Rotor numbers 1-based.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct RunMetrics {
     /// With the loop.
     pub ftc: bool,
@@ -381,6 +382,7 @@ pub struct Claim {
 
 /// One case of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct CaseReport {
     /// `case1` or `case2`.
     pub case: String,
@@ -626,6 +628,7 @@ pub fn case_report(case: &PaperCase, scenario: &Scenario, with: RunMetrics, with
 
 /// The whole report (`report.json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct PaperReport {
     /// One entry per case.
     pub cases: Vec<CaseReport>,

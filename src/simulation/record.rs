@@ -11,11 +11,12 @@
 use std::time::Instant;
 
 use nalgebra::Matrix3;
+#[cfg(feature = "serde")]
 use serde::Serialize;
 
 use thiserror::Error;
 
-use super::runner::{FaultTolerance, Outcome, Reference, Simulation, SimulationError};
+use super::runner::{FaultTolerance, Reference, RunOutcome, Simulation, SimulationError};
 
 /// Most rows of the decimated time series [`stream`] keeps for the plots.
 pub const MAX_PLOT_ROWS: usize = 10_000;
@@ -51,6 +52,7 @@ pub enum RecordError {
     Sink(#[from] std::io::Error),
 }
 
+#[cfg(feature = "serde")]
 fn one_based<S: serde::Serializer>(rotor: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
     match rotor {
         Some(r) => s.serialize_some(&(r + 1)),
@@ -73,7 +75,9 @@ pub struct RecordOptions {
 
 /// The summary of a run (`summary.json`). Rotor numbers are 0-based here and 1-based
 /// in the JSON.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
+#[non_exhaustive]
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
@@ -91,7 +95,7 @@ pub struct Summary {
     pub fault_time_s: Option<f64>,
     /// Rotor the fault-tolerance loop isolated, 0-based (1-based in `summary.json`;
     /// null if none or no FTC).
-    #[serde(serialize_with = "one_based")]
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based"))]
     pub isolated_rotor: Option<usize>,
     /// Mean `α̂_i` per rotor over the last `alpha_window` seconds (null without FTC).
     pub alpha_hat: Option<Vec<f64>>,
@@ -114,6 +118,7 @@ pub struct Summary {
 
 /// Everything recorded in a run.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Record {
     /// Column names of [`Record::timeseries`].
     pub timeseries_columns: Vec<String>,
@@ -431,7 +436,7 @@ fn drive<R: Reference, F: FaultTolerance>(
     rows.timeseries(sim, index, &mut window)?;
     let (mut sum_sq, mut max_err, mut count) = (0.0, 0.0f64, 0u64);
     let (mut sum_sq_after, mut max_after, mut count_after) = (0.0, 0.0f64, 0u64);
-    let mut outcome = Outcome::Completed;
+    let mut outcome = RunOutcome::Completed;
     for k in 0..total_steps {
         let t = sim.time();
         sim.step()?;
@@ -483,10 +488,10 @@ fn drive<R: Reference, F: FaultTolerance>(
         pos_rmse_after_fault_m: (count_after > 0).then(|| rms(sum_sq_after, count_after)),
         max_pos_err_after_fault_m: (count_after > 0).then_some(max_after),
         max_pos_err_m: max_err,
-        diverged: matches!(outcome, Outcome::Diverged { .. }),
+        diverged: matches!(outcome, RunOutcome::Diverged { .. }),
         diverged_at_s: match outcome {
-            Outcome::Diverged { time } => Some(time),
-            Outcome::Completed => None,
+            RunOutcome::Diverged { time } => Some(time),
+            RunOutcome::Completed => None,
         },
     })
 }

@@ -45,22 +45,28 @@
 //! `paper-case2` (no fields: the paper's paths, see [`super::trajectory`]).
 //! The built-in scenarios [`BUILT_IN`] ship under `scenarios/` and are selectable by name.
 
+// Without `formats`, only the validated `Scenario` and its `build` remain (no TOML).
+#![cfg_attr(not(feature = "formats"), allow(unused_imports, dead_code))]
+
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
+#[cfg(feature = "formats")]
 use serde::Deserialize;
 use thiserror::Error;
 
-use super::controller::{Controller, Gains, Target};
+use super::controller::{Controller, Gains};
 use super::motors::{Fault, MotorError, Motors, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use super::plant::{Disturbance, RigidBody, State};
+use super::plant::{Disturbance, State};
 use super::runner::{FaultTolerance, Reference, Simulation, SimulationParts};
+use crate::identification::RigidBodyModel;
 use super::sensors::{Delays, NoiseLevels, Sensors};
-use super::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
+use super::trajectory::{self, Circle, MinimumSnap, ReferencePoint, TimeAllocation, Trajectory, TrajectoryError};
 use crate::airframe::{Airframe, AirframeError};
 use crate::allocation::AllocationError;
 use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 
+#[cfg(feature = "formats")]
 /// The built-in scenarios: `(name, file text)`.
 pub const BUILT_IN: [(&str, &str); 2] = [
     ("paper-case1", include_str!("../../scenarios/paper-case1.toml")),
@@ -135,6 +141,7 @@ pub enum ScenarioError {
 
 type V3 = [f64; 3];
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
@@ -165,6 +172,7 @@ struct ScenarioFile {
     fault: Vec<FaultFile>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TrajectoryFile {
@@ -181,6 +189,7 @@ struct TrajectoryFile {
     allocation: Option<String>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InitialFile {
@@ -193,6 +202,7 @@ struct InitialFile {
 
 /// One value per sensor channel: the `[noise]` (standard deviations) and `[delays]`
 /// (seconds) tables.
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ChannelsFile {
@@ -202,6 +212,7 @@ struct ChannelsFile {
     position: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MismatchFile {
@@ -238,6 +249,7 @@ impl Mismatch {
     }
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MotorFile {
@@ -245,6 +257,7 @@ struct MotorFile {
     natural_frequency: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GainsFile {
@@ -257,6 +270,7 @@ struct GainsFile {
     min_thrust_fraction: Option<f64>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DisturbanceFile {
@@ -264,6 +278,7 @@ struct DisturbanceFile {
     torque: Option<V3>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FtcFile {
@@ -272,6 +287,7 @@ struct FtcFile {
     detector: Option<String>,
 }
 
+#[cfg(feature = "formats")]
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FaultFile {
@@ -333,7 +349,7 @@ pub struct Scenario {
 }
 
 impl Reference for Trajectory {
-    fn target(&self, t: f64) -> Target {
+    fn target(&self, t: f64) -> ReferencePoint {
         self.sample(t)
     }
 }
@@ -635,12 +651,14 @@ impl Scenario {
         }
     }
 
+    #[cfg(feature = "formats")]
     /// Load a built-in scenario by name ([`BUILT_IN`]) or a file.
     pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
         let source = ScenarioSource::locate(name_or_path)?;
         Scenario::from_toml_str(&source.text, &source.origin, &source.default_name, &source.dir)
     }
 
+    #[cfg(feature = "formats")]
     /// Load like [`Scenario::load`] with `overrides` (`(dotted key, value)` pairs, the
     /// command line's `--set KEY=VALUE`) applied to the file's TOML first, then the same
     /// strict reading and validation as the file: a bad override fails exactly as a bad
@@ -673,6 +691,7 @@ impl Scenario {
         }
     }
 
+    #[cfg(feature = "formats")]
     /// Parse and validate a scenario. `origin` names it in messages; `default_name`
     /// is used without a `name` key; `dir` resolves a relative airframe path. The
     /// values go through [`ScenarioBuilder::build`], so a file and code are held to the
@@ -987,7 +1006,7 @@ impl Scenario {
             (Some(m), Some(j)) => (m, j),
             _ => return Err(self.missing_body()),
         };
-        let body = RigidBody::new(mass, inertia).map_err(|_| self.missing_body())?;
+        let body = RigidBodyModel::new(mass, inertia).map_err(|_| self.missing_body())?;
         let model = self.model_airframe();
         let (model_mass, model_inertia) = (mass * self.mismatch.mass, inertia * self.mismatch.inertia);
         let min: Vec<f64> = self.airframe.rotors().iter().map(|r| r.min_speed).collect();
@@ -1055,6 +1074,7 @@ fn is_rotation(m: &Matrix3<f64>) -> bool {
         && (m.determinant() - 1.0).abs() <= 1e-6
 }
 
+#[cfg(feature = "formats")]
 /// A scenario's text and where it came from (a file or a built-in).
 struct ScenarioSource {
     text: String,
@@ -1063,6 +1083,7 @@ struct ScenarioSource {
     dir: PathBuf,
 }
 
+#[cfg(feature = "formats")]
 impl ScenarioSource {
     fn locate(name_or_path: &str) -> Result<ScenarioSource, ScenarioError> {
         let path = Path::new(name_or_path);
@@ -1105,10 +1126,12 @@ impl ScenarioSource {
     }
 }
 
+#[cfg(feature = "formats")]
 fn override_error(key: &str, value: &str, source: ScenarioError) -> ScenarioError {
     ScenarioError::Override { key: key.to_string(), value: value.to_string(), source: Box::new(source) }
 }
 
+#[cfg(feature = "formats")]
 /// An override's value: a TOML value if it reads as one (`0.04`, `true`, `[1, 2]`,
 /// `{ x = 1 }`), otherwise the text as a string.
 fn override_value(text: &str) -> toml::Value {
@@ -1118,6 +1141,7 @@ fn override_value(text: &str) -> toml::Value {
     }
 }
 
+#[cfg(feature = "formats")]
 /// Set the dotted `key` (`a.b.c`, `fault[2].alpha` with a 1-based index into an array of
 /// tables) in `table`, creating missing tables; `Err` says why the key cannot be set.
 fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
@@ -1169,6 +1193,7 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<
     Ok(())
 }
 
+#[cfg(feature = "formats")]
 /// The parser's message on one line, with the line number and the offending line:
 /// `line 6 (`durration = 3.0`): unknown field `durration`, expected one of …`.
 fn one_line(text: &str, e: &toml::de::Error) -> String {
@@ -1184,6 +1209,7 @@ fn one_line(text: &str, e: &toml::de::Error) -> String {
     }
 }
 
+#[cfg(feature = "formats")]
 fn load_airframe(name: &str, dir: &Path) -> Result<Airframe, AirframeError> {
     if crate::airframe::presets::by_name(name).is_some() {
         return Airframe::load(name);
@@ -1193,6 +1219,7 @@ fn load_airframe(name: &str, dir: &Path) -> Result<Airframe, AirframeError> {
     Airframe::load(&resolved.to_string_lossy())
 }
 
+#[cfg(feature = "formats")]
 fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, ScenarioError> {
     let allowed: &[&str] = match t.kind.as_str() {
         "hover" => &["position", "yaw_deg"],
