@@ -332,3 +332,24 @@ fn noise_margin_of_the_paper_hexarotor_is_one_half() {
     }
     assert!(iso.try_separation(6).is_err() && iso.noise_margin(6).is_err());
 }
+
+/// A generic 5-column matrix has no ambiguous pair at all; duplicating its rotor 5 as rotor 6
+/// makes exactly the pairs through rotor 5 or 6 ambiguous (both ways), and no other: the
+/// null vector (0, 0, 1, −1) of [a_i a_j −a_5 −a_6] leaves c_i, c_j at zero.
+#[test]
+fn double_faults_of_a_duplicated_rotor_are_the_pairs_through_it() {
+    let mut rng = StdRng::seed_from_u64(12);
+    let mut cols: Vec<[f64; 4]> = (0..5).map(|_| [0; 4].map(|_| rng.random_range(-1.0..1.0))).collect();
+    let generic = AllocationMatrix::from_columns(cols.clone());
+    let df = double_faults(&generic).unwrap();
+    assert!(df.physical.is_empty() && df.algebraic.is_empty(), "{df:?}");
+    assert_eq!(reference_double_faults(&generic), (vec![], vec![]));
+    cols.push(cols[4]);
+    let a = AllocationMatrix::from_columns(cols);
+    let df = double_faults(&a).unwrap();
+    let through: Vec<[usize; 2]> =
+        (0..6).flat_map(|i| (i + 1..6).map(move |j| [i, j])).filter(|[i, j]| *j >= 4 || *i >= 4).collect();
+    assert_eq!(df.physical, through);
+    assert_eq!(df.algebraic, through);
+    assert_eq!(reference_double_faults(&a), (through.clone(), through));
+}
