@@ -76,13 +76,13 @@ fn margins_are_accurate_near_a_parallel_pair() {
         // Both references are accurate to a few ε/ρ absolute (ρ = the rank margin);
         // the old √(1 − λ_max) formula for eq. (18) was off by up to ~1e-8 absolute.
         let tol = 16.0 * f64::EPSILON / m.rank;
-        assert_eq!(m.pairwise_worst, Some([1, 4]), "δ = {delta}");
+        assert_eq!(m.pairwise_worst, Some([0, 3]), "δ = {delta}");
         let sine = reference_sine(&a, 0, 3);
         assert!((m.pairwise - sine).abs() <= tol, "δ = {delta}: {} vs reference {sine}", m.pairwise);
         assert!(sine > 0.5 * delta && sine < 2.0 * delta, "construction: δ = {delta}, sin θ = {sine}");
         let reference = reference_row_deletion(&a);
         assert!((m.row_deletion - reference).abs() <= tol, "δ = {delta}: {} vs reference {reference}", m.row_deletion);
-        assert_eq!(m.row_deletion_worst, Some([1, 4]));
+        assert_eq!(m.row_deletion_worst, Some([0, 3]));
     }
 }
 
@@ -99,8 +99,8 @@ fn eq_14_and_eq_18_fail_together_at_the_same_tolerance() {
     for delta in [3e-10f64, 1e-12, 0.0] {
         let r = assumptions::check(&allocation(&hexarotor_with_near_parallel_pair(delta))).unwrap();
         assert!(!r.pairwise_independent && !r.row_deletion_full_rank && !r.isolable, "δ = {delta}: {r:?}");
-        assert_eq!(r.parallel_pairs, vec![[1, 4]]);
-        assert_eq!(r.rank_deficient_row_deletions, vec![[1, 4]]);
+        assert_eq!(r.parallel_pairs, vec![[0, 3]]);
+        assert_eq!(r.rank_deficient_row_deletions, vec![[0, 3]]);
     }
 }
 

@@ -118,7 +118,7 @@ fn reference(a: &DMatrix<f64>) -> Reference {
                 ps[0] * ps[1]
             };
             if sin <= TOL {
-                parallel_pairs.push([i + 1, j + 1]);
+                parallel_pairs.push([i, j]);
             }
             pairwise_margin = pairwise_margin.min(sin);
         }
@@ -137,7 +137,7 @@ fn reference(a: &DMatrix<f64>) -> Reference {
                 let sub = q.select_rows(&kept);
                 let smin = *singular_values(&sub).last().unwrap();
                 if smin <= TOL {
-                    deficient_deletions.push([i + 1, j + 1]);
+                    deficient_deletions.push([i, j]);
                 }
                 row_deletion_margin = f64::min(row_deletion_margin, smin);
             }
@@ -263,7 +263,7 @@ fn built_to_fail() -> impl Strategy<Value = (DMatrix<f64>, Option<[usize; 2]>)> 
                 Breakage::Scaled(c) => a.set_column(j, &(col_i * c)),
                 Breakage::Zero => a.set_column(j, &nalgebra::Vector4::zeros()),
             }
-            (a, Some([i.min(j) + 1, i.max(j) + 1]))
+            (a, Some([i.min(j), i.max(j)]))
         },
     );
     // A coaxial pair: rotor j vertical under rotor i, same spin and coefficients.
@@ -276,7 +276,7 @@ fn built_to_fail() -> impl Strategy<Value = (DMatrix<f64>, Option<[usize; 2]>)> 
             draws[j] = draws[i];
             draws[j].2 += dz;
             let rotors: Vec<Rotor> = draws.iter().map(rotor_from).collect();
-            (columns_matrix(&rotors), Some([i + 1, j + 1]))
+            (columns_matrix(&rotors), Some([i, j]))
         },
     );
     // Rank 3: U diag(s₁, s₂, s₃, 0) Vᵀ with U (4×4) and V (n×4) orthonormal, rows

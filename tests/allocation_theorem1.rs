@@ -135,7 +135,7 @@ fn the_printed_octorotor_confuses_exactly_rotors_6_and_8() {
     let airframe = presets::paper_octorotor_as_printed();
     let a = matrix(&airframe);
     let report = assumptions::check(&airframe.allocation_matrix()).unwrap();
-    assert_eq!(report.parallel_pairs, vec![[6, 8]]);
+    assert_eq!(report.parallel_pairs, vec![[5, 7]]);
     let w_bar = command(&a);
     for i in 0..8 {
         let chi = &a * faulty(&w_bar, i, 0.5);
@@ -171,8 +171,8 @@ fn a_zero_column_makes_isolation_impossible() {
     let cols: Vec<[f64; 4]> = (0..7).map(|c| [a[(0, c)], a[(1, c)], a[(2, c)], a[(3, c)]]).collect();
     let r = assumptions::check(&rotor_ftc::allocation::AllocationMatrix::from_columns(cols)).unwrap();
     assert!(r.surjective && !r.isolable);
-    assert_eq!(r.zero_columns, vec![7]);
-    assert_eq!(r.parallel_pairs, (1..=6).map(|i| [i, 7]).collect::<Vec<_>>());
+    assert_eq!(r.zero_columns, vec![6]);
+    assert_eq!(r.parallel_pairs, (0..6).map(|i| [i, 6]).collect::<Vec<_>>());
 }
 
 /// n = 5: N is one vector; eq. (18) says it has at least 3 non-zero entries. The
@@ -296,7 +296,7 @@ mod random {
             let col = a.column(i) * c;
             a.set_column(j, &col);
             let report = checker(&a);
-            prop_assert!(report.parallel_pairs.contains(&[i.min(j) + 1, i.max(j) + 1]));
+            prop_assert!(report.parallel_pairs.contains(&[i.min(j), i.max(j)]));
             prop_assume!(report.margins.rank > 1e-4);
             prop_assert!(!report.isolable);
             let w_bar = DVector::from_fn(n, |k, _| 1e5 * w[k]);
@@ -354,7 +354,7 @@ mod random {
             prop_assert_eq!(&report.parallel_pairs, &unscaled.parallel_pairs);
             prop_assert!(!report.surjective || report.pairwise_independent == report.row_deletion_full_rank);
             match mode {
-                1 | 2 => prop_assert!(report.parallel_pairs.contains(&[i0.min(j0) + 1, i0.max(j0) + 1])),
+                1 | 2 => prop_assert!(report.parallel_pairs.contains(&[i0.min(j0), i0.max(j0)])),
                 5 => {
                     prop_assert!(!report.surjective && !report.isolable);
                     prop_assert!(rotor_ftc::isolation::Isolator::new(&lib).is_err());
@@ -377,7 +377,7 @@ mod random {
                 let partners: Vec<usize> = report
                     .parallel_pairs
                     .iter()
-                    .filter_map(|&[p, q]| if p - 1 == i { Some(q - 1) } else if q - 1 == i { Some(p - 1) } else { None })
+                    .filter_map(|&[p, q]| if p == i { Some(q) } else if q == i { Some(p) } else { None })
                     .collect();
                 if partners.is_empty() {
                     // Isolable for this rotor: the literal solve admits rotor i alone, and

@@ -276,7 +276,7 @@ fn dead_rotor_and_further_isolability() {
     let mut model = FaultModel::new(&a).unwrap();
     model.apply(2, 0.0).unwrap();
     assert!(!model.report().isolable, "a zero column is parallel to everything");
-    assert_eq!(model.report().zero_columns, vec![3]);
+    assert_eq!(model.report().zero_columns, vec![2]);
     assert!(model.further_fault_isolable());
     let iso = model.isolator(Default::default()).unwrap();
     assert!(iso.leverage(2) < 1e-12);

@@ -28,7 +28,7 @@ fn scaled_column(a: &AllocationMatrix, k: usize, s: f64) -> AllocationMatrix {
 fn zero_column_threshold_is_pinned() {
     let hex = presets::paper_hexarotor().allocation_matrix();
     let below = assumptions::check(&scaled_column(&hex, 0, 1e-10)).unwrap();
-    assert_eq!(below.zero_columns, vec![1]);
+    assert_eq!(below.zero_columns, vec![0]);
     assert!(!below.isolable);
     let above = assumptions::check(&scaled_column(&hex, 0, 1e-8)).unwrap();
     assert!(above.zero_columns.is_empty());

@@ -51,13 +51,13 @@ pub struct Margins {
     /// The smallest `sin θ_ij` over column pairs of `D A`, `θ_ij` the angle between
     /// columns `i` and `j` (1 for `n < 2`). A zero column gives 0.
     pub pairwise: f64,
-    /// The 1-based pair `[i, j]` attaining [`Margins::pairwise`].
+    /// The 0-based pair `[i, j]` attaining [`Margins::pairwise`].
     pub pairwise_worst: Option<[usize; 2]>,
     /// The smallest singular value over the `(n−2)`-row submatrices of the orthonormal
     /// null-space basis `N` (1 when there is nothing to delete, `n = 4`; 0 when `A` is
     /// not surjective, since then `N` does not have `n − 4` columns).
     pub row_deletion: f64,
-    /// The 1-based pair of deleted rows attaining [`Margins::row_deletion`].
+    /// The 0-based pair of deleted rows attaining [`Margins::row_deletion`].
     pub row_deletion_worst: Option<[usize; 2]>,
 }
 
@@ -83,14 +83,14 @@ pub struct AssumptionReport {
     pub proof_rotor_count: bool,
     /// Theorem 1's conclusion: surjective and pairwise independent.
     pub isolable: bool,
-    /// 1-based pairs `[i, j]`, `i < j`, whose columns are parallel (or one is zero): the
+    /// 0-based pairs `[i, j]`, `i < j` (1-based only in output), whose columns are parallel (or one is zero): the
     /// pairs where the sine margin of eq. (14) or, with `rank A = 4`, the row-deletion
     /// margin of eq. (18) is at most the tolerance (one decision per pair, so the two
     /// verdicts agree).
     pub parallel_pairs: Vec<[usize; 2]>,
-    /// 1-based rotors whose column is zero (they produce no wrench at all).
+    /// 0-based rotors whose column is zero (they produce no wrench at all).
     pub zero_columns: Vec<usize>,
-    /// 1-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails): with
+    /// 0-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails): with
     /// `rank A = 4`, the same list as [`AssumptionReport::parallel_pairs`]; empty otherwise.
     pub rank_deficient_row_deletions: Vec<[usize; 2]>,
     /// The tolerance every decision used ([`RANK_TOLERANCE`]).
@@ -165,8 +165,9 @@ fn norm4(u: &[f64; 4]) -> f64 {
 /// // Eq. (36) as printed: columns 6 and 8 are equal.
 /// let report = assumptions::check(&presets::paper_octorotor_as_printed().allocation_matrix())?;
 /// assert!(report.surjective && !report.isolable);
-/// assert_eq!(report.parallel_pairs, vec![[6, 8]]);
-/// assert_eq!(report.rank_deficient_row_deletions, vec![[6, 8]]); // (14) ⇔ (18), pair by pair
+/// // 0-based rotor indices in the library: rotors 6 and 8 are [5, 7].
+/// assert_eq!(report.parallel_pairs, vec![[5, 7]]);
+/// assert_eq!(report.rank_deficient_row_deletions, vec![[5, 7]]); // (14) ⇔ (18), pair by pair
 /// # Ok::<(), rotor_ftc::allocation::AllocationError>(())
 /// ```
 pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> {
@@ -190,7 +191,7 @@ pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> 
     let da = a.equilibrated();
     let col = |c: usize| [da[(0, c)], da[(1, c)], da[(2, c)], da[(3, c)]];
     let is_zero: Vec<bool> = (0..n).map(|c| norm4(&col(c)) <= RANK_TOLERANCE * sigma1).collect();
-    let zero_columns: Vec<usize> = (0..n).filter(|&c| is_zero[c]).map(|c| c + 1).collect();
+    let zero_columns: Vec<usize> = (0..n).filter(|&c| is_zero[c]).collect();
     let q = f.row_space_basis();
     let qrow = |p: usize| [q[(p, 0)], q[(p, 1)], q[(p, 2)], q[(p, 3)]];
     let deletes = surjective && n > 4;
@@ -202,15 +203,15 @@ pub fn check(a: &AllocationMatrix) -> Result<AssumptionReport, AllocationError> 
             let sin = if is_zero[i] || is_zero[j] { 0.0 } else { sine_between(&col(i), &col(j)) };
             let smin = if deletes { smallest_singular_value_of_pair(&qrow(i), &qrow(j)).min(1.0) } else { 1.0 };
             if sin <= RANK_TOLERANCE || (deletes && smin <= RANK_TOLERANCE) {
-                degenerate.push([i + 1, j + 1]);
+                degenerate.push([i, j]);
             }
             if pairwise_worst.is_none() || sin < pairwise {
                 pairwise = sin;
-                pairwise_worst = Some([i + 1, j + 1]);
+                pairwise_worst = Some([i, j]);
             }
             if deletes && (row_deletion_worst.is_none() || smin < row_deletion) {
                 row_deletion = smin;
-                row_deletion_worst = Some([i + 1, j + 1]);
+                row_deletion_worst = Some([i, j]);
             }
         }
     }
@@ -248,8 +249,8 @@ mod tests {
         assert!(x8.isolable && x8.row_deletion_full_rank);
         let printed = check(&presets::paper_octorotor_as_printed().allocation_matrix()).unwrap();
         assert!(printed.surjective && !printed.isolable);
-        assert_eq!(printed.parallel_pairs, vec![[6, 8]]);
-        assert_eq!(printed.rank_deficient_row_deletions, vec![[6, 8]]);
+        assert_eq!(printed.parallel_pairs, vec![[5, 7]]);
+        assert_eq!(printed.rank_deficient_row_deletions, vec![[5, 7]]);
     }
 
     /// Degenerate matrices give verdicts, not panics: all-zero, one column, n < 4.
@@ -257,8 +258,8 @@ mod tests {
     fn degenerate_matrices() {
         let zero = check(&AllocationMatrix::from_columns([[0.0; 4]; 3])).unwrap();
         assert_eq!((zero.rank, zero.isolable, zero.surjective), (0, false, false));
-        assert_eq!(zero.zero_columns, vec![1, 2, 3]);
-        assert_eq!(zero.parallel_pairs, vec![[1, 2], [1, 3], [2, 3]]);
+        assert_eq!(zero.zero_columns, vec![0, 1, 2]);
+        assert_eq!(zero.parallel_pairs, vec![[0, 1], [0, 2], [1, 2]]);
         assert_eq!((zero.margins.rank, zero.margins.row_deletion), (0.0, 0.0));
         let one = check(&AllocationMatrix::from_columns([[1.0, 0.0, 0.0, 1.0]])).unwrap();
         assert_eq!((one.rank, one.isolable, one.margins.pairwise, one.margins.pairwise_worst), (1, false, 1.0, None));

@@ -64,11 +64,13 @@ pub fn run(args: &CheckArgs) -> CliResult {
         ));
     }
     notes.extend(review.notes.iter().cloned());
+    // The library's rotor indices are 0-based; what people read is 1-based.
+    let shown = one_based_report(&report);
     if args.json {
         let out = JsonReport {
             name: airframe.name(),
             source: source(&args.airframe),
-            report: &report,
+            report: &shown,
             tilted_rotors: &tilted,
             coincident_rotors: one_based(&coincident),
             review: &review.json,
@@ -76,7 +78,7 @@ pub fn run(args: &CheckArgs) -> CliResult {
         };
         emit(&(serde_json::to_string_pretty(&out)? + "\n"))?;
     } else {
-        emit(&table(&airframe, &args.airframe, &report, &review, &notes))?;
+        emit(&table(&airframe, &args.airframe, &shown, &review, &notes))?;
     }
     Ok(if review.json.isolable_by_loop { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -224,6 +226,17 @@ impl Review {
             notes,
         })
     }
+}
+
+/// The report with every rotor index 1-based, for output.
+fn one_based_report(r: &AssumptionReport) -> AssumptionReport {
+    let mut out = r.clone();
+    out.parallel_pairs = one_based(&r.parallel_pairs);
+    out.rank_deficient_row_deletions = one_based(&r.rank_deficient_row_deletions);
+    out.zero_columns = r.zero_columns.iter().map(|k| k + 1).collect();
+    out.margins.pairwise_worst = r.margins.pairwise_worst.map(|[i, j]| [i + 1, j + 1]);
+    out.margins.row_deletion_worst = r.margins.row_deletion_worst.map(|[i, j]| [i + 1, j + 1]);
+    out
 }
 
 /// 0-based pairs of the library → 1-based pairs for people and JSON.

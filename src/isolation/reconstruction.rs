@@ -157,7 +157,7 @@ impl FaultModel {
             return format!("the {} living rotors span a wrench space of rank {} < 4", living.len(), r.rank);
         }
         let pairs: Vec<String> =
-            r.parallel_pairs.iter().map(|[a, b]| format!("({}, {})", living[a - 1] + 1, living[b - 1] + 1)).collect();
+            r.parallel_pairs.iter().map(|[a, b]| format!("({}, {})", living[*a] + 1, living[*b] + 1)).collect();
         format!("living rotors with parallel columns (eq. 14): {}", pairs.join(", "))
     }
 }
