@@ -149,11 +149,17 @@ fn no_rotors() {
 
 #[test]
 fn more_rotors_than_the_limit_and_absurd_magnitudes() {
-    let rotors: String = (0..65).map(|k| format!("[[rotor]]\nposition = [{}, 0.5, 0]\nspin = \"cw\"\n", k as f64 * 0.1)).collect();
-    file_rejects("65_rotors.toml", &format!("{DEFAULTS}{rotors}"), &["`rotor`", "at most 64 [[rotor]] tables, found 65"]);
+    let rotors: String =
+        (0..65).map(|k| format!("[[rotor]]\nposition = [{}, 0.5, 0]\nspin = \"cw\"\n", k as f64 * 0.1)).collect();
+    file_rejects(
+        "65_rotors.toml",
+        &format!("{DEFAULTS}{rotors}"),
+        &["`rotor`", "at most 64 [[rotor]] tables, found 65"],
+    );
     let text = format!("{DEFAULTS}{ROTOR}[[rotor]]\nposition = [1e200, 0, 0]\nspin = \"cw\"\n");
     file_rejects("far.toml", &text, &["rotor 2 `position`", "magnitude at most 1e4"]);
-    let text = format!("{DEFAULTS}{ROTOR}[[rotor]]\nposition = [0.5, 0, 0]\nspin = \"cw\"\nthrust_coefficient = 1e200\n");
+    let text =
+        format!("{DEFAULTS}{ROTOR}[[rotor]]\nposition = [0.5, 0, 0]\nspin = \"cw\"\nthrust_coefficient = 1e200\n");
     file_rejects("huge_kt.toml", &text, &["rotor 2 `thrust_coefficient`", "<= 1e6"]);
     file_rejects(
         "px4_65.px4",
@@ -168,7 +174,11 @@ fn px4_reader_is_strict_about_names_indices_values_and_duplicates() {
     let head = "param set-default CA_ROTOR_COUNT 2\n";
     file_rejects("novalue.px4", &format!("{head}param set CA_ROTOR0_PX\n"), &["`CA_ROTOR0_PX` (line 2)", "missing"]);
     file_rejects("unknown.px4", &format!("{head}param set CA_ROTOR0_PQ 1\n"), &["`CA_ROTOR0_PQ` (line 2)", "unknown"]);
-    file_rejects("index.px4", &format!("{head}param set CA_ROTOR5_PX 1\n"), &["`CA_ROTOR5_PX` (line 2)", "below CA_ROTOR_COUNT = 2"]);
+    file_rejects(
+        "index.px4",
+        &format!("{head}param set CA_ROTOR5_PX 1\n"),
+        &["`CA_ROTOR5_PX` (line 2)", "below CA_ROTOR_COUNT = 2"],
+    );
     file_rejects(
         "dup.px4",
         &format!("{head}param set CA_ROTOR0_PX 1\nparam set-default CA_ROTOR0_PX 1\n"),

@@ -183,9 +183,19 @@ fn motor_table(name: &str, rows: &[(f64, &str)]) -> String {
 fn ardupilot_coaxial_frames_and_geometry_only_files_are_read_with_a_note() {
     let octaquad = motor_table(
         "octaquad-x",
-        &[(45.0, "ccw"), (-45.0, "cw"), (-135.0, "ccw"), (135.0, "cw"), (-45.0, "ccw"), (45.0, "cw"), (135.0, "ccw"), (-135.0, "cw")],
+        &[
+            (45.0, "ccw"),
+            (-45.0, "cw"),
+            (-135.0, "ccw"),
+            (135.0, "cw"),
+            (-45.0, "ccw"),
+            (45.0, "cw"),
+            (135.0, "ccw"),
+            (-135.0, "cw"),
+        ],
     );
-    let y6 = motor_table("y6", &[(60.0, "ccw"), (60.0, "cw"), (-60.0, "cw"), (-60.0, "ccw"), (180.0, "ccw"), (180.0, "cw")]);
+    let y6 =
+        motor_table("y6", &[(60.0, "ccw"), (60.0, "cw"), (-60.0, "cw"), (-60.0, "ccw"), (180.0, "ccw"), (180.0, "cw")]);
     for (file, text, pairs) in [
         ("octaquad.toml", octaquad, serde_json::json!([[1, 6], [2, 5], [3, 8], [4, 7]])),
         ("y6.toml", y6, serde_json::json!([[1, 2], [3, 4], [5, 6]])),
@@ -201,7 +211,13 @@ fn ardupilot_coaxial_frames_and_geometry_only_files_are_read_with_a_note() {
         assert_eq!(v["separation"].as_array().unwrap().len(), v["rotors"].as_u64().unwrap() as usize);
     }
     // With a mass but no speed limits, the skip names the missing field.
-    let p = write("mass_only.toml", &format!("mass = 2.0\n{}", motor_table("quad", &[(45.0, "ccw"), (-45.0, "cw"), (-135.0, "ccw"), (135.0, "cw")])));
+    let p = write(
+        "mass_only.toml",
+        &format!(
+            "mass = 2.0\n{}",
+            motor_table("quad", &[(45.0, "ccw"), (-45.0, "cw"), (-135.0, "ccw"), (135.0, "cw")])
+        ),
+    );
     let (v, code) = json(&p);
     assert_eq!(code, 0);
     assert!(v["acai_skipped"].as_str().unwrap().contains("rotor 1 `max_speed`"), "{}", v["acai_skipped"]);
@@ -265,7 +281,8 @@ fn a_near_parallel_pair_is_isolable_only_in_exact_arithmetic() {
 }
 
 fn near_parallel_hexarotor(delta: f64) -> String {
-    let mut s = String::from("thrust_coefficient = 6.5e-5\ntorque_coefficient = 1.7e-6\nmax_speed = 625.0\nmass = 6.05\n");
+    let mut s =
+        String::from("thrust_coefficient = 6.5e-5\ntorque_coefficient = 1.7e-6\nmax_speed = 625.0\nmass = 6.05\n");
     let mut angles = [30.0f64, -30.0, -90.0, -150.0, 150.0, 90.0].map(f64::to_radians);
     angles[1] = angles[0] + delta;
     let spins = ["ccw", "ccw", "ccw", "cw", "ccw", "cw"];
@@ -300,4 +317,39 @@ fn import_px4_writes_an_equivalent_toml_airframe() {
     let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc")).args(["import-px4", &bad]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`CA_ROTOR7_PX` (line 2)"));
+}
+
+/// Speed limits are optional only where they are not used: `simulate` on a geometry-only
+/// airframe (mass and inertia given, no `max_speed`) exits 2 naming the missing field.
+#[test]
+fn simulate_refuses_an_airframe_without_speed_limits_naming_the_field() {
+    let frame = "mass = 6.05\ninertia = [0.2, 0.2, 0.35]\nthrust_coefficient = 6.5e-5\ntorque_coefficient = 1.7e-6\n";
+    let rotors: String = [30.0f64, -30.0, -90.0, -150.0, 150.0, 90.0]
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let (y, x) = d.to_radians().sin_cos();
+            let spin = if k % 2 == 0 { "ccw" } else { "cw" };
+            format!("[[rotor]]\nposition = [{:?}, {:?}, 0.0]\nspin = \"{spin}\"\n", 0.45 * x, 0.45 * y)
+        })
+        .collect();
+    let airframe = write("geometry_hex.toml", &format!("{frame}{rotors}"));
+    let scenario = write(
+        "geometry_scenario.toml",
+        &format!(
+            "airframe = {airframe:?}\nduration = 0.1\n[trajectory]\nkind = \"hover\"\nposition = [0.0, 0.0, -1.0]\n"
+        ),
+    );
+    let out_dir = write("geometry_out_placeholder", "");
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
+        .args(["simulate", &scenario, "--out", &format!("{out_dir}.d")])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`airframe`") && stderr.contains("rotor 1 `max_speed`"), "{stderr}");
+    // The same file is fine for `check`.
+    let (v, code) = json(&airframe);
+    assert_eq!(code, 0);
+    assert!(v["acai_skipped"].as_str().unwrap().contains("max_speed"));
 }

@@ -23,8 +23,15 @@ fn du_hexarotor() -> Airframe {
     for k in 0..6 {
         let (s, c) = (k as f64 * std::f64::consts::FRAC_PI_3).sin_cos();
         let spin = if k % 2 == 0 { Spin::Ccw } else { Spin::Cw };
-        let r = Rotor::new(Vector3::new(0.275 * c, 0.275 * s, 0.0), Vector3::new(0.0, 0.0, -1.0), spin, 1.0, 0.1, Some(6.125f64.sqrt()))
-            .unwrap();
+        let r = Rotor::new(
+            Vector3::new(0.275 * c, 0.275 * s, 0.0),
+            Vector3::new(0.0, 0.0, -1.0),
+            spin,
+            1.0,
+            0.1,
+            Some(6.125f64.sqrt()),
+        )
+        .unwrap();
         b = b.rotor(r);
     }
     b.build().unwrap()
@@ -111,7 +118,14 @@ fn acai_agrees_with_a_brute_force_support_function_search() {
     for case in 0..12 {
         let n = 4 + case % 3;
         let cols: Vec<[f64; 4]> = (0..n)
-            .map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-0.3..0.3), rng.random_range(0.5..1.5)])
+            .map(|_| {
+                [
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-0.3..0.3),
+                    rng.random_range(0.5..1.5),
+                ]
+            })
             .collect();
         let a = AllocationMatrix::from_columns(cols);
         let limits: Vec<[f64; 2]> = (0..n)
@@ -139,7 +153,7 @@ fn acai_agrees_with_a_brute_force_support_function_search() {
             assert!(brute < 0.0 && exact < 0.0, "case {case}: brute {brute} for exact {exact}");
         }
     }
-    assert!(inside >= 4 && inside < 12, "cases with G inside: {inside} of 12");
+    assert!((4..12).contains(&inside), "cases with G inside: {inside} of 12");
 }
 
 /// Double-fault ambiguity by a different route: nalgebra's SVD for the null space of
@@ -175,8 +189,11 @@ fn reference_double_faults(a: &AllocationMatrix) -> (Vec<[usize; 2]>, Vec<[usize
                 let vt = svd.v_t.unwrap();
                 let mut sv: Vec<(f64, usize)> = svd.singular_values.iter().cloned().zip(0..).collect();
                 sv.sort_by(|x, y| y.0.total_cmp(&x.0));
-                let null: Vec<Vec<f64>> =
-                    sv.iter().filter(|(s, _)| *s <= 1e-9 * sv[0].0).map(|&(_, k)| (0..m).map(|c| vt[(k, c)]).collect()).collect();
+                let null: Vec<Vec<f64>> = sv
+                    .iter()
+                    .filter(|(s, _)| *s <= 1e-9 * sv[0].0)
+                    .map(|&(_, k)| (0..m).map(|c| vt[(k, c)]).collect())
+                    .collect();
                 let positive = |y: &[f64]| {
                     let hi = y.iter().fold(0.0f64, |h, x| h.max(x.abs()));
                     let lo = y.iter().cloned().fold(f64::INFINITY, f64::min);

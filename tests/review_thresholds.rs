@@ -116,7 +116,11 @@ fn same_verdict(a: &AssumptionReport, b: &AssumptionReport, what: &str) {
     assert_eq!((a.rank, a.isolable, a.surjective), (b.rank, b.isolable, b.surjective), "{what}");
     assert_eq!(a.parallel_pairs, b.parallel_pairs, "{what}");
     assert_eq!(a.zero_columns, b.zero_columns, "{what}");
-    for (x, y) in [(a.margins.rank, b.margins.rank), (a.margins.pairwise, b.margins.pairwise), (a.margins.row_deletion, b.margins.row_deletion)] {
+    for (x, y) in [
+        (a.margins.rank, b.margins.rank),
+        (a.margins.pairwise, b.margins.pairwise),
+        (a.margins.row_deletion, b.margins.row_deletion),
+    ] {
         if y <= RANK_TOLERANCE {
             assert!(x <= RANK_TOLERANCE, "{what}: margin {x} vs {y}");
         } else {
@@ -151,7 +155,14 @@ fn check_verdicts_do_not_depend_on_the_scale_of_the_coefficients() {
         }
     }
     // Beyond the limits, a clear error naming the field, not a failed SVD.
-    let r = Rotor::new(Vector3::new(1e200, 0.0, 0.0), Vector3::new(0.0, 0.0, -1.0), rotor_ftc::airframe::Spin::Cw, 1e-5, 0.0, None);
+    let r = Rotor::new(
+        Vector3::new(1e200, 0.0, 0.0),
+        Vector3::new(0.0, 0.0, -1.0),
+        rotor_ftc::airframe::Spin::Cw,
+        1e-5,
+        0.0,
+        None,
+    );
     assert_eq!(
         r.unwrap_err().to_string(),
         "Rotor::new: `position`: expected 3 finite numbers (m) of magnitude at most 1e4, got [1e200, 0.0, 0.0]"
@@ -164,9 +175,16 @@ fn check_verdicts_do_not_depend_on_the_scale_of_the_coefficients() {
 fn code_and_files_refuse_with_the_same_message() {
     let text = "thrust_coefficient = -1.0\ntorque_coefficient = 0\n[[rotor]]\nposition = [1, 0, 0]\nspin = \"cw\"\n";
     let file = rotor_ftc::airframe::file::from_toml_str(text, "f.toml").unwrap_err().to_string();
-    let code = Rotor::new(Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 0.0, -1.0), rotor_ftc::airframe::Spin::Cw, -1.0, 0.0, None)
-        .unwrap_err()
-        .to_string();
+    let code = Rotor::new(
+        Vector3::new(1.0, 0.0, 0.0),
+        Vector3::new(0.0, 0.0, -1.0),
+        rotor_ftc::airframe::Spin::Cw,
+        -1.0,
+        0.0,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
     let tail = |s: &str| s.split("expected").nth(1).unwrap().to_string();
     assert_eq!(tail(&file), tail(&code), "{file} vs {code}");
     assert!(code.starts_with("Rotor::new: `thrust_coefficient`: expected a finite number > 0"), "{code}");

@@ -126,16 +126,16 @@ pub fn validate_rotor(r: &mut Rotor) -> Result<(), (&'static str, String)> {
         ));
     }
     if !(r.min_speed.is_finite() && (0.0..=MAX_SPEED_RAD_S).contains(&r.min_speed)) {
-        return Err(("min_speed", format!("a finite speed >= 0 and <= {MAX_SPEED_RAD_S:e} rad/s, got {}", r.min_speed)));
+        return Err((
+            "min_speed",
+            format!("a finite speed >= 0 and <= {MAX_SPEED_RAD_S:e} rad/s, got {}", r.min_speed),
+        ));
     }
     if let Some(max) = r.max_speed {
         if !(max.is_finite() && max > r.min_speed && max <= MAX_SPEED_RAD_S) {
             return Err((
                 "max_speed",
-                format!(
-                    "a finite speed above min_speed = {} rad/s and <= {MAX_SPEED_RAD_S:e}, got {max}",
-                    r.min_speed
-                ),
+                format!("a finite speed above min_speed = {} rad/s and <= {MAX_SPEED_RAD_S:e}, got {max}", r.min_speed),
             ));
         }
     }
@@ -154,8 +154,7 @@ impl Rotor {
         torque_coefficient: f64,
         max_speed: Option<f64>,
     ) -> Result<Rotor, AirframeError> {
-        Rotor { position, axis, spin, thrust_coefficient, torque_coefficient, min_speed: 0.0, max_speed }
-            .validated()
+        Rotor { position, axis, spin, thrust_coefficient, torque_coefficient, min_speed: 0.0, max_speed }.validated()
     }
 
     /// This rotor with the speed limits `[min_speed, max_speed]` rad/s, validated.

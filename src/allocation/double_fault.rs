@@ -100,8 +100,19 @@ pub fn double_faults(a: &AllocationMatrix) -> Result<DoubleFaults, AllocationErr
 const INDEPENDENT_VOLUME: f64 = 1e-7;
 
 /// `√det(G)` of the Gram matrix `G` of the columns scaled to unit length (0 for a zero column).
+#[allow(clippy::needless_range_loop)] // elimination reads by row and column index
 fn volume(cols: &[[f64; 4]]) -> f64 {
-    let unit: Vec<[f64; 4]> = cols.iter().map(|c| { let l = norm(c); if l > 0.0 { c.map(|x| x / l) } else { [0.0; 4] } }).collect();
+    let unit: Vec<[f64; 4]> = cols
+        .iter()
+        .map(|c| {
+            let l = norm(c);
+            if l > 0.0 {
+                c.map(|x| x / l)
+            } else {
+                [0.0; 4]
+            }
+        })
+        .collect();
     let k = unit.len();
     let mut g: Vec<Vec<f64>> =
         (0..k).map(|a| (0..k).map(|b| (0..4).map(|r| unit[a][r] * unit[b][r]).sum()).collect()).collect();
@@ -211,6 +222,7 @@ fn subsets(m: usize, k: usize) -> Vec<Vec<usize>> {
 
 /// Gaussian elimination with partial pivoting on a small square system; `None` if a
 /// pivot is at most `1e-12` (relative to the largest entry): no unique vertex there.
+#[allow(clippy::needless_range_loop)] // elimination reads by row and column index
 fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let q = b.len();
     let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));

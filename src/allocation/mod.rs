@@ -293,7 +293,9 @@ impl AllocationMatrix {
 /// The exact ratio `s` with `scaled = s · a` (a power of two), from the largest entries.
 fn power_ratio(scaled: &AllocationMatrix, a: &AllocationMatrix) -> f64 {
     let max = |m: &AllocationMatrix| {
-        (0..m.rotor_count()).flat_map(|c| (0..4).map(move |r| (r, c))).fold(0.0f64, |x, (r, c)| x.max(m.a[(r, c)].abs()))
+        (0..m.rotor_count())
+            .flat_map(|c| (0..4).map(move |r| (r, c)))
+            .fold(0.0f64, |x, (r, c)| x.max(m.a[(r, c)].abs()))
     };
     let (ms, ma) = (max(scaled), max(a));
     if ma > 0.0 {

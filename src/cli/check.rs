@@ -190,9 +190,8 @@ impl Review {
                 after_loss =
                     (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, 0.0), &g)).collect::<Option<Vec<_>>>();
                 if let Some(al) = alpha {
-                    with_alpha = (0..n)
-                        .map(|i| normals.index(&acai::with_loss(&limits, i, al), &g))
-                        .collect::<Option<Vec<_>>>();
+                    with_alpha =
+                        (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al), &g)).collect::<Option<Vec<_>>>();
                 }
                 if acai_healthy.is_none() {
                     skipped = Some("rank A <= 2: the attainable set has no facets".to_string());
@@ -444,7 +443,8 @@ fn verdict(r: &AssumptionReport, j: &ReviewJson) -> String {
 fn controllability_line(j: &ReviewJson) -> String {
     match (j.acai, &j.acai_after_loss) {
         (Some(h), Some(after)) => {
-            let (k, worst) = after.iter().enumerate().fold((0, f64::INFINITY), |b, (k, &x)| if x < b.1 { (k, x) } else { b });
+            let (k, worst) =
+                after.iter().enumerate().fold((0, f64::INFINITY), |b, (k, &x)| if x < b.1 { (k, x) } else { b });
             let hover = if h > 0.0 { "hover is attainable" } else { "hover is NOT attainable" };
             let lost = if worst > 1e-9 {
                 "hover stays attainable after the loss of any one rotor".to_string()
@@ -463,11 +463,13 @@ fn controllability_line(j: &ReviewJson) -> String {
 
 fn rotor_table(airframe: &Airframe, j: &ReviewJson) -> String {
     let n = airframe.rotor_count();
-    let opt = |v: &Option<Vec<f64>>, i: usize, p: usize| v.as_ref().map_or("-".to_string(), |v| format!("{:.p$}", v[i]));
-    let mut header = vec!["rotor", "position (m)", "spin", "separation", "nearest", "noise margin", "at hover: N m / N"]
-        .into_iter()
-        .map(String::from)
-        .collect::<Vec<_>>();
+    let opt =
+        |v: &Option<Vec<f64>>, i: usize, p: usize| v.as_ref().map_or("-".to_string(), |v| format!("{:.p$}", v[i]));
+    let mut header =
+        vec!["rotor", "position (m)", "spin", "separation", "nearest", "noise margin", "at hover: N m / N"]
+            .into_iter()
+            .map(String::from)
+            .collect::<Vec<_>>();
     header.push("ACAI after loss".into());
     if let Some(a) = j.alpha {
         header.push(format!("ACAI at alpha {a}"));

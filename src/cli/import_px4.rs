@@ -24,7 +24,8 @@ pub struct ImportPx4Args {
 
 /// Run `import-px4`: exit 0 with the file written, 2 on bad input.
 pub fn run(args: &ImportPx4Args) -> CliResult {
-    let text = std::fs::read_to_string(&args.file).map_err(|e| CliError(format!("{}: cannot read the file: {e}", args.file)))?;
+    let text = std::fs::read_to_string(&args.file)
+        .map_err(|e| CliError(format!("{}: cannot read the file: {e}", args.file)))?;
     let airframe = px4::from_px4_str(&text, &args.file)?;
     let header = format!(
         "# Imported by `rotor-ftc import-px4` from {}.\n# Geometry only: add mass, inertia and max_speed \

@@ -488,7 +488,7 @@ impl Isolator {
                     continue;
                 }
                 let dist = offset / wn;
-                if best.as_ref().is_none_or(|b| dist < b.0) {
+                if best.as_ref().map_or(true, |b| dist < b.0) {
                     best = Some((dist, j, w, wn));
                 }
             }
