@@ -102,17 +102,7 @@ const INDEPENDENT_VOLUME: f64 = 1e-7;
 /// `√det(G)` of the Gram matrix `G` of the columns scaled to unit length (0 for a zero column).
 #[allow(clippy::needless_range_loop)] // elimination reads by row and column index
 fn volume(cols: &[[f64; 4]]) -> f64 {
-    let unit: Vec<[f64; 4]> = cols
-        .iter()
-        .map(|c| {
-            let l = norm(c);
-            if l > 0.0 {
-                c.map(|x| x / l)
-            } else {
-                [0.0; 4]
-            }
-        })
-        .collect();
+    let unit = unit_columns(cols);
     let k = unit.len();
     let mut g: Vec<Vec<f64>> =
         (0..k).map(|a| (0..k).map(|b| (0..4).map(|r| unit[a][r] * unit[b][r]).sum()).collect()).collect();
@@ -151,16 +141,9 @@ fn other_sets(n: usize, i: usize, j: usize) -> Vec<Vec<usize>> {
     sets
 }
 
-fn norm(u: &[f64; 4]) -> f64 {
-    u.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-/// An orthonormal basis (vectors of length `cols.len()`) of the null space of the 4 × m
-/// matrix of unit-scaled columns, rank decided at [`RANK_TOLERANCE`] relative.
-fn null_space(cols: &[[f64; 4]]) -> Result<Vec<Vec<f64>>, AllocationError> {
-    let m = cols.len();
-    let unit: Vec<[f64; 4]> = cols
-        .iter()
+/// Each column scaled to unit length (a zero column stays zero).
+fn unit_columns(cols: &[[f64; 4]]) -> Vec<[f64; 4]> {
+    cols.iter()
         .map(|c| {
             let l = norm(c);
             if l > 0.0 {
@@ -169,7 +152,18 @@ fn null_space(cols: &[[f64; 4]]) -> Result<Vec<Vec<f64>>, AllocationError> {
                 *c
             }
         })
-        .collect();
+        .collect()
+}
+
+fn norm(u: &[f64; 4]) -> f64 {
+    u.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// An orthonormal basis (vectors of length `cols.len()`) of the null space of the 4 × m
+/// matrix of unit-scaled columns, rank decided at [`RANK_TOLERANCE`] relative.
+fn null_space(cols: &[[f64; 4]]) -> Result<Vec<Vec<f64>>, AllocationError> {
+    let m = cols.len();
+    let unit = unit_columns(cols);
     let mat = Mat::from_fn(4, m, |r, c| unit[c][r]);
     let svd = mat.svd().map_err(|_| AllocationError::SvdFailed)?;
     let s = svd.S().column_vector();
