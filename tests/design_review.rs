@@ -347,7 +347,10 @@ fn noise_margin_of_the_paper_hexarotor_is_one_half() {
         assert!((m.relative - 0.5).abs() < 1e-9, "rotor {}: {}", i + 1, m.relative);
         assert_eq!(m.rival, (i + 3) % 6, "the opposite rotor takes over");
     }
-    assert!(iso.try_separation(6).is_err() && iso.noise_margin(6).is_err());
+    assert!(iso.try_separation(6).is_err() && iso.noise_margin(6).is_err() && iso.try_leverage(6).is_err());
+    assert_eq!(iso.try_nearest(6).unwrap_err().to_string(), "rotor 7 does not exist: the airframe has 6 rotors");
+    assert_eq!(iso.try_nearest(0), Ok(iso.nearest(0)));
+    assert_eq!(iso.try_leverage(2), Ok(iso.leverage(2)));
 }
 
 /// A generic 5-column matrix has no ambiguous pair at all; duplicating its rotor 5 as rotor 6

@@ -406,6 +406,51 @@ mod tests {
         assert!(max_abs((aap - Mat::<f64>::identity(4, 4)).as_ref()) < 1e-9);
     }
 
+    /// The `try_` variants return errors where the plain ones would panic or truncate.
+    #[test]
+    fn try_variants_refuse_bad_indices_and_lengths() {
+        let a = AllocationMatrix::from_columns([[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0]]);
+        assert_eq!(a.try_get(3, 1), Ok(8.0));
+        assert_eq!(
+            a.try_get(4, 0).unwrap_err().to_string(),
+            "allocation matrix: row 5 does not exist (the matrix has 4)"
+        );
+        assert_eq!(a.try_column(1), Ok([5.0, 6.0, 7.0, 8.0]));
+        assert_eq!(
+            a.try_column(2).unwrap_err().to_string(),
+            "allocation matrix: rotor 3 does not exist (the matrix has 2)"
+        );
+        assert_eq!(a.try_wrench(&[1.0, 1.0]), Ok([6.0, 8.0, 10.0, 12.0]));
+        assert_eq!(
+            a.try_wrench(&[1.0, 1.0, 1.0]).unwrap_err().to_string(),
+            "allocation matrix: effect W has 3 entries, expected 2 (one per rotor)"
+        );
+        assert_eq!(a.try_with_fault_factors(&[0.5, 1.0]).unwrap().column(0), [0.5, 1.0, 1.5, 2.0]);
+        assert!(matches!(a.try_with_fault_factors(&[0.5]), Err(AllocationError::Length { got: 1, .. })));
+        assert!(matches!(
+            a.try_with_fault_factors(&[0.5, f64::NAN]),
+            Err(AllocationError::NotFiniteFactor { rotor: 1, .. })
+        ));
+        let r = std::panic::catch_unwind(|| a.wrench(&[1.0]));
+        assert!(r.is_err(), "a wrong length is not silently truncated");
+    }
+
+    /// Power-of-two normalisation is exact and brings the largest entry into [0.5, 1).
+    #[test]
+    fn power_of_two_normalisation_is_exact() {
+        for s in [f64::MIN_POSITIVE, 1e-300, 3.0, 1e300] {
+            let a = AllocationMatrix::from_columns([[s, -0.3 * s, 0.0, 0.7 * s]]);
+            let b = a.power_of_two_normalised();
+            let m = (0..4).map(|r| b.get(r, 0).abs()).fold(0.0, f64::max);
+            assert!((0.5..1.0).contains(&m), "{s}: {m}");
+            let ratio = b.get(0, 0) / a.get(0, 0);
+            assert_eq!(ratio.log2().fract(), 0.0, "{s}: a power of two");
+            for r in 0..4 {
+                assert_eq!(b.get(r, 0), a.get(r, 0) * ratio);
+            }
+        }
+    }
+
     #[test]
     fn shape_and_finiteness_are_checked() {
         let bad = Mat::<f64>::zeros(3, 6);
