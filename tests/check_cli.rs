@@ -318,3 +318,38 @@ fn import_px4_writes_an_equivalent_toml_airframe() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`CA_ROTOR7_PX` (line 2)"));
 }
+
+/// Speed limits are optional only where they are not used: `simulate` on a geometry-only
+/// airframe (mass and inertia given, no `max_speed`) exits 2 naming the missing field.
+#[test]
+fn simulate_refuses_an_airframe_without_speed_limits_naming_the_field() {
+    let frame = "mass = 6.05\ninertia = [0.2, 0.2, 0.35]\nthrust_coefficient = 6.5e-5\ntorque_coefficient = 1.7e-6\n";
+    let rotors: String = [30.0f64, -30.0, -90.0, -150.0, 150.0, 90.0]
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let (y, x) = d.to_radians().sin_cos();
+            let spin = if k % 2 == 0 { "ccw" } else { "cw" };
+            format!("[[rotor]]\nposition = [{:?}, {:?}, 0.0]\nspin = \"{spin}\"\n", 0.45 * x, 0.45 * y)
+        })
+        .collect();
+    let airframe = write("geometry_hex.toml", &format!("{frame}{rotors}"));
+    let scenario = write(
+        "geometry_scenario.toml",
+        &format!(
+            "airframe = {airframe:?}\nduration = 0.1\n[trajectory]\nkind = \"hover\"\nposition = [0.0, 0.0, -1.0]\n"
+        ),
+    );
+    let out_dir = write("geometry_out_placeholder", "");
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
+        .args(["simulate", &scenario, "--out", &format!("{out_dir}.d")])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`airframe`") && stderr.contains("rotor 1 `max_speed`"), "{stderr}");
+    // The same file is fine for `check`.
+    let (v, code) = json(&airframe);
+    assert_eq!(code, 0);
+    assert!(v["acai_skipped"].as_str().unwrap().contains("max_speed"));
+}

@@ -153,7 +153,7 @@ fn acai_agrees_with_a_brute_force_support_function_search() {
             assert!(brute < 0.0 && exact < 0.0, "case {case}: brute {brute} for exact {exact}");
         }
     }
-    assert!(inside >= 4 && inside < 12, "cases with G inside: {inside} of 12");
+    assert!((4..12).contains(&inside), "cases with G inside: {inside} of 12");
 }
 
 /// Double-fault ambiguity by a different route: nalgebra's SVD for the null space of
@@ -347,5 +347,29 @@ fn noise_margin_of_the_paper_hexarotor_is_one_half() {
         assert!((m.relative - 0.5).abs() < 1e-9, "rotor {}: {}", i + 1, m.relative);
         assert_eq!(m.rival, (i + 3) % 6, "the opposite rotor takes over");
     }
-    assert!(iso.try_separation(6).is_err() && iso.noise_margin(6).is_err());
+    assert!(iso.try_separation(6).is_err() && iso.noise_margin(6).is_err() && iso.try_leverage(6).is_err());
+    assert_eq!(iso.try_nearest(6).unwrap_err().to_string(), "rotor 7 does not exist: the airframe has 6 rotors");
+    assert_eq!(iso.try_nearest(0), Ok(iso.nearest(0)));
+    assert_eq!(iso.try_leverage(2), Ok(iso.leverage(2)));
+}
+
+/// A generic 5-column matrix has no ambiguous pair at all; duplicating its rotor 5 as rotor 6
+/// makes exactly the pairs through rotor 5 or 6 ambiguous (both ways), and no other: the
+/// null vector (0, 0, 1, −1) of [a_i a_j −a_5 −a_6] leaves c_i, c_j at zero.
+#[test]
+fn double_faults_of_a_duplicated_rotor_are_the_pairs_through_it() {
+    let mut rng = StdRng::seed_from_u64(12);
+    let mut cols: Vec<[f64; 4]> = (0..5).map(|_| [0; 4].map(|_| rng.random_range(-1.0..1.0))).collect();
+    let generic = AllocationMatrix::from_columns(cols.clone());
+    let df = double_faults(&generic).unwrap();
+    assert!(df.physical.is_empty() && df.algebraic.is_empty(), "{df:?}");
+    assert_eq!(reference_double_faults(&generic), (vec![], vec![]));
+    cols.push(cols[4]);
+    let a = AllocationMatrix::from_columns(cols);
+    let df = double_faults(&a).unwrap();
+    let through: Vec<[usize; 2]> =
+        (0..6).flat_map(|i| (i + 1..6).map(move |j| [i, j])).filter(|[i, j]| *j >= 4 || *i >= 4).collect();
+    assert_eq!(df.physical, through);
+    assert_eq!(df.algebraic, through);
+    assert_eq!(reference_double_faults(&a), (through.clone(), through));
 }
