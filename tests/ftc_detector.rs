@@ -320,3 +320,38 @@ fn the_identifier_steps_the_riccati_equation_from_the_previous_to_the_new_regres
     assert!(diff_both <= 1e-12 * scale, "identifier vs (previous, new): {diff_both}");
     assert!(diff_end >= 1e-4 * scale, "the test must tell the two wirings apart: {diff_end} vs scale {scale}");
 }
+
+/// `simulate --detector`: the default is the sequential detector (declares within 0.1 s),
+/// `paper` keeps the paper's path (its first declaration comes after 0.5 s), a bad name
+/// exits 2 naming the option.
+#[test]
+fn simulate_takes_the_detector_option() {
+    let dir = std::env::temp_dir().join(format!("rotor-ftc-detector-cli-{}", std::process::id()));
+    let run = |extra: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
+            .args(["simulate", "paper-case1", "--out"])
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+        (s["isolated_rotor"].as_u64(), s["detection_time_s"].as_f64().unwrap())
+    };
+    let (rotor, t) = run(&[]);
+    assert_eq!(rotor, Some(1));
+    assert!(t > 10.0 && t <= 10.1, "glr: {t}");
+    let (rotor, t) = run(&["--detector", "paper"]);
+    assert_eq!(rotor, Some(1));
+    assert!(t > 10.5, "paper: {t}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
+        .args(["simulate", "paper-case1", "--detector", "cusum", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("--detector") && e.contains("cusum"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

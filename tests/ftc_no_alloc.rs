@@ -3,6 +3,7 @@
 
 use std::sync::atomic::Ordering;
 
+use rotor_ftc::ftc::fault_loop::DetectorKind;
 use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::scenario::Scenario;
 
@@ -14,10 +15,19 @@ use counting_allocator::{Counting, ALLOCATIONS};
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Both decisions (the default `glr` and `paper`), one after the other in one test (the
+/// counter is global, so no other test may run beside it).
 #[test]
 fn steps_with_the_loop_on_do_not_allocate_until_a_declaration() {
+    for kind in [DetectorKind::Glr, DetectorKind::Paper] {
+        steps_do_not_allocate_until_a_declaration(kind);
+    }
+}
+
+fn steps_do_not_allocate_until_a_declaration(kind: DetectorKind) {
     let s = Scenario::load("paper-case1").unwrap();
-    let mut sim = s.build(FaultTolerantLoop::for_scenario(&s).unwrap()).unwrap();
+    let settings = FaultTolerantLoop::scenario_settings(&s, kind);
+    let mut sim = s.build(FaultTolerantLoop::for_scenario_with(&s, settings).unwrap()).unwrap();
     for _ in 0..100 {
         sim.step().unwrap();
     }
@@ -26,7 +36,7 @@ fn steps_with_the_loop_on_do_not_allocate_until_a_declaration() {
     for _ in 100..9900 {
         sim.step().unwrap();
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0, "allocations per step");
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0, "{kind:?}: allocations per step");
     // The counter counts: the declaration after the fault at 10 s allocates.
     for _ in 9900..12_000 {
         sim.step().unwrap();

@@ -799,3 +799,71 @@ impl SequentialDetector {
         Some(self.config.threshold * self.config.gyro_noise * v.sqrt() / (g * d))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The recursive, shifted sums give the `(N, D, V)` of the literal weighted sums
+    /// over the whole history (`proofs/detector_false_alarm_bound.md`, step 1).
+    #[test]
+    fn recursive_sums_equal_the_literal_weighted_sums() {
+        let mut seed = 12345u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for lambda in [1.0, 0.97, 0.5] {
+            let (mut shared, mut sums) = (Shared::default(), vec![Sums::default(); 2]);
+            let (mut c, mut y) = (vec![Vector3::zeros(); 2], Vector3::zeros());
+            let mut history: Vec<([Vector3<f64>; 2], Vector3<f64>)> = Vec::new();
+            for _ in 0..300 {
+                let g = [Vector3::new(rand(), rand(), rand()) * 0.02, Vector3::new(rand(), rand(), rand())];
+                let dy = Vector3::new(rand(), rand(), rand()) * 0.01;
+                accumulate(&mut shared, &mut sums, &g, &dy, lambda);
+                c[0] += g[0];
+                c[1] += g[1];
+                y += dy;
+                history.push(([c[0], c[1]], y));
+            }
+            let k = history.len();
+            for i in 0..2 {
+                let w = |m: usize| lambda.powi((k - 1 - m) as i32);
+                let s0: f64 = (0..k).map(w).sum();
+                let mean_c: Vector3<f64> = (0..k).map(|m| history[m].0[i] * w(m)).sum::<Vector3<f64>>() / s0;
+                let mean_y: Vector3<f64> = (0..k).map(|m| history[m].1 * w(m)).sum::<Vector3<f64>>() / s0;
+                let n: f64 = (0..k).map(|m| w(m) * (history[m].0[i] - mean_c).dot(&(history[m].1 - mean_y))).sum();
+                let d: f64 = (0..k).map(|m| w(m) * (history[m].0[i] - mean_c).norm_squared()).sum();
+                let v: f64 = (0..k).map(|m| w(m) * w(m) * (history[m].0[i] - mean_c).norm_squared()).sum();
+                let (rn, rd, rv) = fit(&shared, &sums[i]);
+                assert!((rn - n).abs() <= 1e-9 * n.abs().max(d.sqrt()), "lambda {lambda}: N {rn} vs {n}");
+                assert!((rd - d).abs() <= 1e-9 * d, "lambda {lambda}: D {rd} vs {d}");
+                assert!((rv - v).abs() <= 1e-9 * v, "lambda {lambda}: V {rv} vs {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_settings_and_inputs_are_refused() {
+        let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+        let j = Matrix3::identity() * 0.2;
+        let bad = DetectorConfig { threshold: -1.0, ..DetectorConfig::default() };
+        assert!(matches!(
+            SequentialDetector::new(&a, &j, bad),
+            Err(DetectorError::InvalidConfig { name: "threshold", .. })
+        ));
+        assert!(matches!(
+            SequentialDetector::new(&a, &-j, DetectorConfig::default()),
+            Err(DetectorError::BadInertia)
+        ));
+        let mut d = SequentialDetector::new(&a, &j, DetectorConfig::default()).unwrap();
+        let w = Vector3::zeros();
+        assert!(matches!(d.update(0.0, &w, &[1.0; 5]), Err(DetectorError::EffectLength { expected: 6, got: 5 })));
+        d.update(0.0, &w, &[1.0; 6]).unwrap();
+        assert!(matches!(d.update(0.0, &w, &[1.0; 6]), Err(DetectorError::TimeNotIncreasing { .. })));
+        assert!(matches!(
+            d.update(0.001, &Vector3::new(f64::NAN, 0.0, 0.0), &[1.0; 6]),
+            Err(DetectorError::NotFinite { .. })
+        ));
+    }
+}
