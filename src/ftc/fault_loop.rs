@@ -39,6 +39,13 @@
 //! `Â = A_model Λ̂` (eq. 34, `A_model` the controller's 0.8× allocation, which is
 //! consistent with the identifier on the 0.8× model: `proofs/ftc_mismatch_consistency.md`).
 //!
+//! With [`DetectorKind::Glr`] (the scenarios' default, `LoopSettings::detector`) the
+//! decision is instead [`crate::isolation::detector`]'s sequential detector on the gyro:
+//! the identifier still runs (for the logs), the modelled effect is delayed like the gyro
+//! (`d_ω`) rather than the whole wrench, the detector learns from the first sample and
+//! decides from the FTC start time, and the allocation is reinstalled at its declaration,
+//! while its refinement moves the factor and when it settles.
+//!
 //! Per step nothing is allocated; a declaration allocates once (the new model, its
 //! isolator and the [`AllocationUpdate`]).
 

@@ -35,16 +35,31 @@
 //! exactly, at every step (`proofs/detector_false_alarm_bound.md`); so the probability
 //! that some `z_i` exceeds `h` at some step of a flight of `K` steps is at most
 //! `K n Φ̄(h)` (union bound), whatever the correlation between steps:
-//! [`expected_false_alarms`]. A fault of rotor `i` is **declared** when
+//! [`expected_false_alarms`]. A **detection** is the first step with some `z_i ≥
+//! threshold` (a loss, `β̂_i > 0`, significant at the chosen false-alarm rate).
 //!
-//! - `z_i ≥ threshold` (detection: a loss, `β̂_i > 0`, significant at the chosen rate), and
-//! - `E_i − E_j ≥ isolation_margin` for every other rotor `j` whose `β̂_j > 0`
-//!   (isolation: the weighted residual of hypothesis `i` is smaller by that many `σ²`;
-//!   hypotheses with `β̂_j ≤ 0` are gains, not faults).
+//! ## Isolation
+//! From the detection on, every hypothesis is fitted by ordinary (unweighted) least squares
+//! over the samples since then (all of which carry the fault), `E_i = N_i²/(σ² D_i)` the
+//! residual sum of squares it removes, in `σ²`. Rotor `i` is **declared** when `β̂_i > 0`,
+//! `E_i ≥ threshold²`, and `E_i − E_j ≥ isolation_margin` for every other rotor `j` with
+//! `β̂_j > 0` (hypotheses with `β̂_j ≤ 0` are gains, not faults). The margin matters for
+//! coaxial pairs (the X8's), whose directions differ only in yaw. When no rotor wins within
+//! [`DetectorConfig::isolation_time`], the detection is dropped.
 //!
 //! All sums are updated recursively in `O(n)` per step, stored relative to the newest
-//! sample so that no term grows with flight time (module code: `shift`).
+//! sample so that no term grows with flight time (`accumulate`).
 //!
+//! ## A non-uniform mismatch (nuisance gain)
+//! When the model's `k_t`, `k_d` and inertia are off by different factors, the true angular
+//! acceleration is `κ ⊙ u`, `u` the predicted one, with a per-axis gain `κ`
+//! (`proofs/ftc_mismatch_consistency.md`, part 2). `κ̂` is fitted per axis (exponential
+//! weights of [`DetectorConfig::nuisance_window`], prior `1 ±`
+//! [`DetectorConfig::nuisance_prior_sd`], soft-thresholded at [`NUISANCE_SIGNIFICANCE`]
+//! standard deviations) from samples [`NUISANCE_LAG_STEPS`] old, on the healthy vehicle
+//! only (frozen at the first declaration), and applied to the prediction and to every
+//! fault direction.
+
 //! ## One fault, one declaration
 //! At a declaration the rotor's factor becomes `f_i − β̂_i` (clamped to `[0, f_i]`) and
 //! the detector **refines** it in place for [`DetectorConfig::refine_time`]: an ordinary
