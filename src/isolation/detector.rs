@@ -572,14 +572,14 @@ impl SequentialDetector {
         // The commanded angular acceleration u = M⁻¹ Σ f_j a_j W̃_j, and the gain κ̂
         // (nuisance, module docs) applied to it and to every fault direction.
         let mut u = Vector3::zeros();
-        for j in 0..n {
-            u += self.directions[j] * (self.factors[j] * 0.5 * (effect[j] + self.previous_effect[j]));
+        let effects = || effect.iter().zip(&self.previous_effect).map(|(e, p)| 0.5 * (e + p));
+        for ((d, f), w) in self.directions.iter().zip(&self.factors).zip(effects()) {
+            u += d * (f * w);
         }
         let raw = omega - omega0 - (drift + u) * h;
         let gain = self.nuisance.gain();
-        for j in 0..n {
-            let w = 0.5 * (effect[j] + self.previous_effect[j]);
-            self.g[j] = self.directions[j].component_mul(&gain) * (-h * w);
+        for ((g, d), w) in self.g.iter_mut().zip(&self.directions).zip(effects()) {
+            *g = d.component_mul(&gain) * (-h * w);
         }
         let dy = raw - (gain - Vector3::repeat(1.0)).component_mul(&u) * h;
         if self.declarations.is_empty() && self.isolating.is_none() {
@@ -789,7 +789,7 @@ impl SequentialDetector {
     /// below it are too small to detect at this noise (they are not declared, by design).
     pub fn minimum_detectable_loss(&self, rotor: usize, effect: f64, step: f64) -> Option<f64> {
         let g = self.directions.get(rotor)?.norm() * effect * step;
-        if !(g > 0.0) {
+        if g.is_nan() || g <= 0.0 {
             return None;
         }
         let lambda = (-step / self.config.window).exp();
