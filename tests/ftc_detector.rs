@@ -355,3 +355,39 @@ fn simulate_takes_the_detector_option() {
     assert!(e.contains("--detector") && e.contains("cusum"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 12, item 6: `identify --detector glr` on the logs of the two cases flown with FTC
+/// (by the paper's decision, the issue's situation) names rotor 1 only, with the factor
+/// within 0.05 of the truth.
+#[test]
+fn identify_with_the_sequential_detector_names_the_right_rotor_once_on_ftc_logs() {
+    let bin = env!("CARGO_BIN_EXE_rotor-ftc");
+    for (case, airframe, alpha) in [("paper-case1", "paper-hexarotor", 0.3), ("paper-case2", "x8-octorotor", 0.4)] {
+        let dir = std::env::temp_dir().join(format!("rotor-ftc-identify-glr-{}-{case}", std::process::id()));
+        let sim = std::process::Command::new(bin)
+            .args(["simulate", case, "--detector", "paper", "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(sim.status.code(), Some(0), "{}", String::from_utf8_lossy(&sim.stderr));
+        let out = std::process::Command::new(bin)
+            .args(["identify", airframe])
+            .arg(dir.join("flight_log.csv"))
+            .arg("--out")
+            .arg(dir.join("est.csv"))
+            .args(["--detector", "glr"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        let declared: Vec<&str> = text.lines().filter(|l| l.starts_with("fault: rotor")).collect();
+        assert_eq!(declared.len(), 1, "{case}: {text}");
+        assert!(declared[0].starts_with("fault: rotor 1 declared"), "{case}: {text}");
+        let est = std::fs::read_to_string(dir.join("est.csv")).unwrap();
+        let last: Vec<&str> = est.lines().last().unwrap().split(',').collect();
+        assert_eq!(last[5], "1", "{case}: {last:?}");
+        let factor: f64 = last[6].parse().unwrap();
+        assert!((factor - alpha).abs() <= 0.05, "{case}: final factor {factor}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -20,7 +20,11 @@ use rotor_ftc::airframe::Airframe;
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
+use rotor_ftc::ftc::fault_loop::{GyroChannel, Timing};
+use rotor_ftc::isolation::detector::{DetectorConfig, DetectorEvent};
 use rotor_ftc::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError};
+use rotor_ftc::simulation::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
+use rotor_ftc::simulation::sensors::Delays;
 
 /// Arguments of `rotor-ftc identify`.
 #[derive(Debug, Args)]
@@ -64,6 +68,65 @@ pub struct IdentifyArgs {
     /// Decision rule: seconds of consistent evidence before a fault is declared.
     #[arg(long, default_value_t = MonitorConfig::default().hold_time, allow_hyphen_values = true)]
     pub hold_time: f64,
+    /// The fault decision: `paper` (the identifier's wrench, Algorithm 1 and the options
+    /// above) or `glr` (the sequential detector on the gyro, `rotor_ftc::isolation::detector`,
+    /// with the commands through the nominal motor model and the gyro delay below).
+    #[arg(long, value_parser = ["paper", "glr"], default_value = "paper")]
+    pub detector: String,
+    /// glr: the log's gyro delay, s (the paper's: 0.02).
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub gyro_delay: f64,
+    /// glr: the gyro noise, rad/s per axis and sample (the paper's: 0.001).
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    pub gyro_noise: f64,
+}
+
+/// The sequential detector over a log: built at the second sample (the motor model's
+/// step is the log's), fed each row's rate with the previous row's command (a row's
+/// command drives the motors until the next row).
+struct GyroLog {
+    airframe: Airframe,
+    config: DetectorConfig,
+    delay: f64,
+    channel: Option<GyroChannel>,
+    previous: Option<(f64, Vec<f64>, nalgebra::Vector3<f64>)>,
+}
+
+impl GyroLog {
+    fn update(&mut self, t: f64, omega: &nalgebra::Vector3<f64>, commanded: &[f64], armed: bool) -> Result<Option<Declaration>, CliError> {
+        let Some((t0, previous, omega0)) = self.previous.take() else {
+            self.previous = Some((t, commanded.to_vec(), *omega));
+            return Ok(None);
+        };
+        if self.channel.is_none() {
+            let timing = Timing {
+                step: t - t0,
+                delays: Delays { angular_velocity: self.delay, ..Delays::NONE },
+                motor_two_zeta: MOTOR_TWO_ZETA,
+                motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
+            };
+            let mut channel =
+                GyroChannel::new(&self.airframe, timing, self.config).map_err(|e| CliError(e.to_string()))?;
+            channel.update(t0, &omega0, &previous, false).map_err(|e| CliError(e.to_string()))?;
+            self.channel = Some(channel);
+        }
+        // Invariant: set just above.
+        let Some(channel) = self.channel.as_mut() else { return Ok(None) };
+        let event = channel.update(t, omega, &previous, armed).map_err(|e| CliError(format!("t = {t} s: {e}")))?;
+        self.previous = Some((t, commanded.to_vec(), *omega));
+        Ok(match event {
+            DetectorEvent::Declared(d) => Some(d),
+            _ => None,
+        })
+    }
+
+    fn declarations(&self) -> &[Declaration] {
+        self.channel.as_ref().map_or(&[], |c| c.detector().declarations())
+    }
+
+    fn factors(&self) -> Option<&[f64]> {
+        self.channel.as_ref().map(|c| c.detector().factors())
+    }
 }
 
 fn riccati_params(args: &IdentifyArgs) -> Result<RiccatiParams, CliError> {
@@ -134,6 +197,9 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         input_time_constant: args.smooth,
         ..MonitorConfig::default()
     };
+    if args.detector == "glr" {
+        return run_glr(args, &airframe, identifier, log);
+    }
     let mut monitor = if log.has_commands() {
         Some(FaultMonitor::new(&airframe.allocation_matrix(), config).map_err(|e| match e {
             MonitorError::InvalidConfig { name, value, expected } => {
@@ -153,6 +219,73 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         return Err(CliError(format!("{}: {} usable rows; expected at least two samples", args.log, stats.samples)));
     }
     summary(args, &airframe, &identifier, monitor.as_ref(), &stats, log.has_commands());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `identify --detector glr`: the identifier for the EST wrench columns, the sequential
+/// detector for the fault columns (rotor 1-based, its factor).
+fn run_glr(args: &IdentifyArgs, airframe: &Airframe, mut identifier: Identifier, mut log: LogReader<File>) -> CliResult {
+    if !log.has_commands() {
+        return Err(CliError(format!(
+            "{}: --detector glr needs the commanded speeds cmd1..cmd{}",
+            args.log,
+            airframe.rotor_count()
+        )));
+    }
+    if !(args.gyro_delay.is_finite() && args.gyro_delay >= 0.0) {
+        return Err(CliError("--gyro-delay: expected a finite number of seconds >= 0".into()));
+    }
+    let config = DetectorConfig { gyro_noise: args.gyro_noise, ..DetectorConfig::default() };
+    config.validate().map_err(|_| CliError("--gyro-noise: expected a finite number > 0 (rad/s)".into()))?;
+    let mut gyro = GyroLog { airframe: airframe.clone(), config, delay: args.gyro_delay, channel: None, previous: None };
+    let mut est = Est::create(&args.out)?;
+    let (mut first, mut previous, mut samples) = (f64::NAN, None::<f64>, 0u64);
+    let result = (|| -> Result<(), CliError> {
+        while let Some(row) = log.next_row()? {
+            let fault = |gyro: &GyroLog| match (gyro.declarations().last(), gyro.factors()) {
+                (Some(d), Some(f)) => (d.rotor + 1, format!("{}", f[d.rotor])),
+                _ => (0, String::new()),
+            };
+            let (t, omega, velocity, rotation) = match row {
+                Row::Sample { t, omega, velocity, rotation } => (t, omega, velocity, rotation),
+                Row::Missing { t, .. } => {
+                    let (rotor, alpha) = fault(&gyro);
+                    est.line(format_args!("{t},,,,,{rotor},{alpha}"))?;
+                    continue;
+                }
+            };
+            let dt = previous.map_or(0.0, |p| t - p);
+            let wrench = *identifier
+                .step(dt, &omega, &velocity, &rotation)
+                .map_err(|e| CliError(format!("{}: line {} (t = {t} s): {e}", args.log, log.line())))?;
+            if previous.is_none() {
+                first = t;
+            }
+            previous = Some(t);
+            samples += 1;
+            gyro.update(t, &omega, log.commanded_effect(), t - first >= args.isolate_after)?;
+            let (rotor, alpha) = fault(&gyro);
+            let [tx, ty, tz, th] = wrench;
+            est.line(format_args!("{t},{tx},{ty},{tz},{th},{rotor},{alpha}"))?;
+        }
+        Ok(())
+    })();
+    est.flush()?;
+    result?;
+    if samples < 2 {
+        return Err(CliError(format!("{}: {samples} usable rows; expected at least two samples", args.log)));
+    }
+    println!("identify: {} on {} ({} rotors): {samples} rows used, decision glr", args.log, airframe.name(), airframe.rotor_count());
+    for d in gyro.declarations() {
+        println!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor);
+    }
+    match gyro.factors() {
+        Some(f) if !gyro.declarations().is_empty() => {
+            let f: Vec<String> = f.iter().map(|a| format!("{a:.4}")).collect();
+            println!("fault factors at the end: [{}]", f.join(", "));
+        }
+        _ => println!("fault: none declared"),
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -302,6 +302,72 @@ impl SampleStatistics {
     }
 }
 
+/// The sequential detector's input path, one place for the loop and for `identify` on
+/// flight logs: the commanded effect through a copy of the nominal motor model (speeds
+/// `√W̄`, saturated) and a delay line of the gyro's delay `d_ω`, so that the detector sees
+/// the effect at the instant the gyro reports (module docs).
+#[derive(Debug, Clone)]
+pub struct GyroChannel {
+    detector: SequentialDetector,
+    motors: Motors,
+    delay: VectorDelay,
+    speeds: Vec<f64>,
+    effect: Vec<f64>,
+    started: bool,
+}
+
+impl GyroChannel {
+    /// The channel for a vehicle whose model is `model` (allocation and inertia), with
+    /// `timing` (step, gyro delay, motor model) and the detector's `config`.
+    pub fn new(model: &Airframe, timing: Timing, config: DetectorConfig) -> Result<Self, FtcError> {
+        let inertia = model.inertia().ok_or(FtcError::Setting {
+            name: "inertia",
+            value: f64::NAN,
+            expected: "an airframe with an inertia",
+        })?;
+        let n = model.rotor_count();
+        let detector = SequentialDetector::new(&model.allocation_matrix(), &inertia, config)?;
+        let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
+        let max: Vec<f64> = model.rotors().iter().map(|r| r.max_speed).collect();
+        let motors =
+            Motors::new(min, max, timing.step, timing.motor_two_zeta, timing.motor_natural_frequency, Vec::new())?;
+        let delay = VectorDelay::new(n, delay_steps(timing.delays.angular_velocity, timing.step));
+        Ok(GyroChannel { detector, motors, delay, speeds: vec![0.0; n], effect: vec![0.0; n], started: false })
+    }
+
+    /// One sample: time `t`, the gyro's `ω`, the commanded effect `W̄` (after saturation)
+    /// that drove the motors up to `t`; the detector decides only when `armed`.
+    pub fn update(
+        &mut self,
+        t: f64,
+        omega: &Vector3<f64>,
+        commanded: &[f64],
+        armed: bool,
+    ) -> Result<DetectorEvent, DetectorError> {
+        if commanded.len() != self.speeds.len() {
+            return Err(DetectorError::EffectLength { expected: self.speeds.len(), got: commanded.len() });
+        }
+        for (s, w) in self.speeds.iter_mut().zip(commanded) {
+            *s = w.max(0.0).sqrt();
+        }
+        if self.started {
+            self.motors.step(&self.speeds, t);
+        } else {
+            self.motors.set_steady(&self.speeds);
+            self.started = true;
+        }
+        self.motors.effect(&mut self.effect);
+        let w = self.delay.push(&self.effect);
+        self.detector.arm(armed);
+        self.detector.update(t, omega, w)
+    }
+
+    /// The detector.
+    pub fn detector(&self) -> &SequentialDetector {
+        &self.detector
+    }
+}
+
 /// The fault-tolerant loop of Figure 1 (module docs).
 #[derive(Debug, Clone)]
 pub struct FaultTolerantLoop {
@@ -328,8 +394,7 @@ pub struct FaultTolerantLoop {
     model_allocation: AllocationMatrix,
     installed: Vec<f64>,
     installed_at: f64,
-    detector: Option<SequentialDetector>,
-    gyro_effect_delay: VectorDelay,
+    detector: Option<GyroChannel>,
 }
 
 impl FaultTolerantLoop {
@@ -366,15 +431,7 @@ impl FaultTolerantLoop {
         let monitor = FaultMonitor::new(&model.allocation_matrix(), settings.monitor)?;
         let detector = match settings.detector {
             DetectorKind::Paper => None,
-            DetectorKind::Glr => {
-                // Invariant: `Identifier::from_airframe` above refused an airframe without inertia.
-                let inertia = model.inertia().ok_or(FtcError::Setting {
-                    name: "inertia",
-                    value: f64::NAN,
-                    expected: "an airframe with an inertia",
-                })?;
-                Some(SequentialDetector::new(&model.allocation_matrix(), &inertia, settings.sequential)?)
-            }
+            DetectorKind::Glr => Some(GyroChannel::new(model, timing, settings.sequential)?),
         };
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
         let max: Vec<f64> = model.rotors().iter().map(|r| r.max_speed).collect();
@@ -414,7 +471,6 @@ impl FaultTolerantLoop {
             installed: vec![1.0; n],
             installed_at: f64::NEG_INFINITY,
             detector,
-            gyro_effect_delay: VectorDelay::new(n, k_w),
         })
     }
 
@@ -488,14 +544,14 @@ impl FaultTolerantLoop {
     /// The faults declared, in order (by the decision in use).
     pub fn declarations(&self) -> &[Declaration] {
         match &self.detector {
-            Some(d) => d.declarations(),
+            Some(d) => d.detector().declarations(),
             None => self.monitor.declarations(),
         }
     }
 
     /// The sequential detector, when it is the decision in use.
     pub fn sequential_detector(&self) -> Option<&SequentialDetector> {
-        self.detector.as_ref()
+        self.detector.as_ref().map(GyroChannel::detector)
     }
 
     /// Why the loop stopped, if it did.
@@ -560,8 +616,11 @@ impl FaultTolerantLoop {
         let tau = self.torque_delay.push(&chi[..3]);
         self.aligned_wrench[..3].copy_from_slice(tau);
         self.aligned_wrench[3] = self.thrust_delay.push(&chi[3..])[0];
+        if self.detector.is_some() {
+            return self.sequential_step(t, &omega, commanded);
+        }
         // 3. The commanded effect through the motor model and the delay line.
-        if self.settings.alignment == Alignment::Matched || self.detector.is_some() {
+        if self.settings.alignment == Alignment::Matched {
             for (s, w) in self.speed_command.iter_mut().zip(commanded) {
                 *s = w.max(0.0).sqrt();
             }
@@ -571,11 +630,6 @@ impl FaultTolerantLoop {
                 self.motors.step(&self.speed_command, t);
             }
             self.motors.effect(&mut self.modelled_effect);
-        }
-        if self.detector.is_some() {
-            return self.sequential_step(t, &omega);
-        }
-        if self.settings.alignment == Alignment::Matched {
             let w = self.effect_delay.push(&self.modelled_effect);
             // 4. Both sides through the identifier's response (module docs).
             let (lag_tau, lag_thrust) = self.settings.identifier_lag;
@@ -625,15 +679,21 @@ impl FaultTolerantLoop {
         Ok(None)
     }
 
-    /// The decision of [`DetectorKind::Glr`]: the modelled effect delayed like the gyro,
-    /// the detector, and the allocation reinstalled at a declaration, when the refined
-    /// factor has moved by more than `refine_tolerance / 4`, and when it settles.
-    fn sequential_step(&mut self, t: f64, omega: &Vector3<f64>) -> Result<Option<AllocationUpdate>, LoopFailure> {
-        let w = self.gyro_effect_delay.push(&self.modelled_effect);
-        let Some(detector) = self.detector.as_mut() else { return Ok(None) };
+    /// The decision of [`DetectorKind::Glr`] ([`GyroChannel`]), and the allocation
+    /// reinstalled at a declaration, when the refined factor has moved by more than
+    /// `refine_tolerance / 4`, and when it settles.
+    fn sequential_step(
+        &mut self,
+        t: f64,
+        omega: &Vector3<f64>,
+        commanded: &[f64],
+    ) -> Result<Option<AllocationUpdate>, LoopFailure> {
+        let Some(channel) = self.detector.as_mut() else { return Ok(None) };
         // From the first sample the detector learns; it decides from the start time on.
-        detector.arm(t >= self.settings.start_time);
-        let event = detector.update(t, omega, w).map_err(|source| LoopFailure::Detector { time: t, source })?;
+        let armed = t >= self.settings.start_time;
+        let event =
+            channel.update(t, omega, commanded, armed).map_err(|source| LoopFailure::Detector { time: t, source })?;
+        let detector = channel.detector();
         let reinstall = match event {
             DetectorEvent::None => false,
             DetectorEvent::Declared(_) | DetectorEvent::Settled { .. } => true,
@@ -673,7 +733,7 @@ impl FaultTolerance for FaultTolerantLoop {
 
     fn fault_factors(&self) -> Option<&[f64]> {
         match &self.detector {
-            Some(d) => Some(d.factors()),
+            Some(d) => Some(d.detector().factors()),
             None => Some(self.monitor.alpha_estimates()),
         }
     }
