@@ -107,9 +107,9 @@ pub mod ftc;
 pub mod geometry;
 pub mod identification;
 pub mod isolation;
-pub mod simulation;
 #[cfg(feature = "proptest")]
 pub mod proptest;
+pub mod simulation;
 
 /// The linear algebra crates of the public API, re-exported so that a dependent uses
 /// the same versions: `rotor_ftc::nalgebra::Vector3`, `rotor_ftc::faer::Mat`.
@@ -128,6 +128,6 @@ pub mod prelude {
     pub use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig};
     pub use crate::isolation::reconstruction::FaultModel;
     pub use crate::isolation::{Isolation, IsolationError, Isolator, IsolatorSettings, Outcome};
-    pub use crate::simulation::scenario::{Scenario, ScenarioError};
     pub use crate::simulation::runner::{RunOutcome, Simulation, SimulationError};
+    pub use crate::simulation::scenario::{Scenario, ScenarioError};
 }

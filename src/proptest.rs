@@ -99,8 +99,7 @@ fn rotor(position: Vector3<f64>, axis: Vector3<f64>, ccw: bool, c: Coefficients)
 
 /// Mass (kg) and a diagonal inertia (kg·m²) of a multirotor.
 fn body() -> impl Strategy<Value = (f64, Matrix3<f64>)> {
-    (0.5f64..10.0, vec(0.01f64..0.5, 3))
-        .prop_map(|(m, j)| (m, Matrix3::from_diagonal(&Vector3::new(j[0], j[1], j[2]))))
+    (0.5f64..10.0, vec(0.01f64..0.5, 3)).prop_map(|(m, j)| (m, Matrix3::from_diagonal(&Vector3::new(j[0], j[1], j[2]))))
 }
 
 /// Validate through [`Airframe::new`]; random draws almost never collide (two rotors
@@ -176,7 +175,10 @@ pub fn tilted_airframe(rotors: RangeInclusive<usize>, max_tilt_deg: f64) -> Boxe
 /// # Panics
 /// If `pairs` starts below 2.
 pub fn coaxial_airframe(pairs: RangeInclusive<usize>) -> BoxedStrategy<Airframe> {
-    assert!(*pairs.start() >= 2 && pairs.start() <= pairs.end(), "pairs must be a range with at least 2, got {pairs:?}");
+    assert!(
+        *pairs.start() >= 2 && pairs.start() <= pairs.end(),
+        "pairs must be a range with at least 2, got {pairs:?}"
+    );
     pairs
         .prop_flat_map(|p| (planar_points(p), vec(0.05f64..0.2, p), vec(any::<bool>(), p), coefficients(), body()))
         .prop_filter_map("rotors at distinct positions", |(points, gaps, spins, c, b)| {
@@ -240,9 +242,8 @@ pub fn airframe(rotors: RangeInclusive<usize>) -> BoxedStrategy<Airframe> {
 pub fn isolable_airframe(rotors: RangeInclusive<usize>) -> BoxedStrategy<Airframe> {
     airframe(rotors)
         .prop_filter("isolable with margin", |a| {
-            assumptions::check(&a.allocation_matrix()).is_ok_and(|r| {
-                r.isolable && r.margins.rank >= ISOLABLE_MARGIN && r.margins.pairwise >= ISOLABLE_MARGIN
-            })
+            assumptions::check(&a.allocation_matrix())
+                .is_ok_and(|r| r.isolable && r.margins.rank >= ISOLABLE_MARGIN && r.margins.pairwise >= ISOLABLE_MARGIN)
         })
         .boxed()
 }
@@ -254,8 +255,13 @@ pub fn allocation_matrix(rotors: RangeInclusive<usize>) -> BoxedStrategy<Allocat
 
 /// Row scale factors `±10^k`, `k ∈ [−6, 6]`: a change of the units of τx, τy, τz or T.
 pub fn row_scales() -> impl Strategy<Value = [f64; 4]> {
-    [(-6.0f64..6.0, any::<bool>()), (-6.0f64..6.0, any::<bool>()), (-6.0f64..6.0, any::<bool>()), (-6.0f64..6.0, any::<bool>())]
-        .prop_map(|s| s.map(|(k, neg)| if neg { -(10f64.powf(k)) } else { 10f64.powf(k) }))
+    [
+        (-6.0f64..6.0, any::<bool>()),
+        (-6.0f64..6.0, any::<bool>()),
+        (-6.0f64..6.0, any::<bool>()),
+        (-6.0f64..6.0, any::<bool>()),
+    ]
+    .prop_map(|s| s.map(|(k, neg)| if neg { -(10f64.powf(k)) } else { 10f64.powf(k) }))
 }
 
 /// `diag(scales) A`: row `k` of `A` multiplied by `scales[k]`.
@@ -282,7 +288,10 @@ pub fn row_scaled(rotors: RangeInclusive<usize>) -> BoxedStrategy<(AllocationMat
 /// If `n == 0` or `alpha` is not inside `[0, 1]`.
 pub fn single_fault(n: usize, alpha: Range<f64>) -> impl Strategy<Value = RotorFault> {
     assert!(n > 0, "single_fault needs at least one rotor");
-    assert!(alpha.start >= 0.0 && alpha.end <= 1.0 && alpha.start < alpha.end, "alpha must lie in [0, 1], got {alpha:?}");
+    assert!(
+        alpha.start >= 0.0 && alpha.end <= 1.0 && alpha.start < alpha.end,
+        "alpha must lie in [0, 1], got {alpha:?}"
+    );
     (0..n, alpha).prop_map(|(rotor, alpha)| RotorFault { rotor, alpha })
 }
 
@@ -292,7 +301,10 @@ pub fn single_fault(n: usize, alpha: Range<f64>) -> impl Strategy<Value = RotorF
 /// If `n < 2` or `alpha` is not inside `[0, 1]`.
 pub fn double_fault(n: usize, alpha: Range<f64>) -> impl Strategy<Value = [RotorFault; 2]> {
     assert!(n >= 2, "double_fault needs at least two rotors, got {n}");
-    assert!(alpha.start >= 0.0 && alpha.end <= 1.0 && alpha.start < alpha.end, "alpha must lie in [0, 1], got {alpha:?}");
+    assert!(
+        alpha.start >= 0.0 && alpha.end <= 1.0 && alpha.start < alpha.end,
+        "alpha must lie in [0, 1], got {alpha:?}"
+    );
     (0..n, 1..n, alpha.clone(), alpha).prop_map(move |(i, offset, a, b)| {
         [RotorFault { rotor: i, alpha: a }, RotorFault { rotor: (i + offset) % n, alpha: b }]
     })

@@ -29,11 +29,7 @@ fn parse(v: &str) -> Version {
 
 fn cargo(args: &[&str]) -> String {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo runs");
+    let out = Command::new(cargo).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("cargo runs");
     assert!(out.status.success(), "cargo {args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).expect("UTF-8")
 }
@@ -112,7 +108,10 @@ fn declared_rust_version_is_the_floor_of_the_locked_dependencies() {
         "the default build needs {default_who}, newer than the declared rust-version {declared}"
     );
     let own = parse(OWN_CODE_FLOOR);
-    assert!(default_floor <= own, "the dependencies ({default_who}) now need more than the own code's {OWN_CODE_FLOOR}");
+    assert!(
+        default_floor <= own,
+        "the dependencies ({default_who}) now need more than the own code's {OWN_CODE_FLOOR}"
+    );
     assert_eq!(
         default_floor.max(own),
         declared_v,

@@ -74,7 +74,8 @@ fn isolator_results_are_zero_based() {
 fn ambiguity_names_the_zero_based_pair() {
     // Columns 2 and 4 (0-based) parallel: a fault on 2 is ambiguous between [2, 4].
     let base = presets::paper_hexarotor().allocation_matrix();
-    let cols: Vec<[f64; 4]> = (0..6).map(|c| if c == 4 { base.column(2).map(|x| 2.0 * x) } else { base.column(c) }).collect();
+    let cols: Vec<[f64; 4]> =
+        (0..6).map(|c| if c == 4 { base.column(2).map(|x| 2.0 * x) } else { base.column(c) }).collect();
     let a = AllocationMatrix::from_columns(cols);
     let iso = Isolator::new(&a).unwrap();
     let mut out = iso.new_result();
@@ -193,7 +194,8 @@ fn simulate_summary_is_one_based() {
     let scenario = dir.join("numbering.toml");
     std::fs::write(&scenario, text).unwrap();
     let out_dir = dir.join("out");
-    let out = bin().args(["simulate", scenario.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]).output().unwrap();
+    let out =
+        bin().args(["simulate", scenario.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();

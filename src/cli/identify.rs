@@ -27,10 +27,14 @@ use clap::Args;
 use super::{CliError, CliResult};
 use rotor_ftc::airframe::Airframe;
 use rotor_ftc::files::{AtomicFile, Inputs};
+use rotor_ftc::ftc::fault_loop::{GyroChannel, Timing};
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
+use rotor_ftc::isolation::detector::{DetectorConfig, DetectorEvent};
 use rotor_ftc::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError};
+use rotor_ftc::simulation::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
+use rotor_ftc::simulation::sensors::Delays;
 
 /// Arguments of `rotor-ftc identify`.
 #[derive(Debug, Args)]
@@ -74,6 +78,72 @@ pub struct IdentifyArgs {
     /// Decision rule: seconds of consistent evidence before a fault is declared.
     #[arg(long, default_value_t = MonitorConfig::default().hold_time, allow_hyphen_values = true)]
     pub hold_time: f64,
+    /// The fault decision: `glr` (the default: the sequential detector on the gyro,
+    /// `rotor_ftc::isolation::detector`, with the commands through the nominal motor model
+    /// and the gyro delay below) or `paper` (the identifier's wrench, Algorithm 1 and the
+    /// decision-rule options above).
+    #[arg(long, value_parser = ["paper", "glr"], default_value = "glr")]
+    pub detector: String,
+    /// glr: the log's gyro delay, s (the paper's: 0.02).
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub gyro_delay: f64,
+    /// glr: the gyro noise, rad/s per axis and sample (the paper's: 0.001).
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    pub gyro_noise: f64,
+}
+
+/// The sequential detector over a log: built at the second sample (the motor model's
+/// step is the log's), fed each row's rate with the previous row's command (a row's
+/// command drives the motors until the next row).
+struct GyroLog {
+    airframe: Airframe,
+    config: DetectorConfig,
+    delay: f64,
+    channel: Option<GyroChannel>,
+    previous: Option<(f64, Vec<f64>, nalgebra::Vector3<f64>)>,
+}
+
+impl GyroLog {
+    fn update(
+        &mut self,
+        t: f64,
+        omega: &nalgebra::Vector3<f64>,
+        commanded: &[f64],
+        armed: bool,
+    ) -> Result<Option<Declaration>, CliError> {
+        let Some((t0, previous, omega0)) = self.previous.take() else {
+            self.previous = Some((t, commanded.to_vec(), *omega));
+            return Ok(None);
+        };
+        if self.channel.is_none() {
+            let timing = Timing {
+                step: t - t0,
+                delays: Delays { angular_velocity: self.delay, ..Delays::NONE },
+                motor_two_zeta: MOTOR_TWO_ZETA,
+                motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
+            };
+            let mut channel =
+                GyroChannel::new(&self.airframe, timing, self.config).map_err(|e| CliError(e.to_string()))?;
+            channel.update(t0, &omega0, &previous, false).map_err(|e| CliError(e.to_string()))?;
+            self.channel = Some(channel);
+        }
+        // Invariant: set just above.
+        let Some(channel) = self.channel.as_mut() else { return Ok(None) };
+        let event = channel.update(t, omega, &previous, armed).map_err(|e| CliError(format!("t = {t} s: {e}")))?;
+        self.previous = Some((t, commanded.to_vec(), *omega));
+        Ok(match event {
+            DetectorEvent::Declared(d) => Some(d),
+            _ => None,
+        })
+    }
+
+    fn declarations(&self) -> &[Declaration] {
+        self.channel.as_ref().map_or(&[], |c| c.detector().declarations())
+    }
+
+    fn factors(&self) -> Option<&[f64]> {
+        self.channel.as_ref().map(|c| c.detector().factors())
+    }
 }
 
 /// The longest time step between two used log rows, s: a longer one is a gap.
@@ -179,35 +249,47 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         input_time_constant: args.smooth,
         ..MonitorConfig::default()
     };
-    let mut monitor = if log.has_commands() {
-        Some(FaultMonitor::new(&airframe.allocation_matrix(), config).map_err(|e| match e {
+    let mut decision = if !log.has_commands() {
+        Decision::Off
+    } else if args.detector == "glr" {
+        if !(args.gyro_delay.is_finite() && (0.0..=1.0).contains(&args.gyro_delay)) {
+            return Err(CliError(format!("--gyro-delay: expected a delay in [0, 1] s, got {}", args.gyro_delay)));
+        }
+        let config = DetectorConfig { gyro_noise: args.gyro_noise, ..DetectorConfig::default() };
+        config.validate().map_err(|_| {
+            CliError(format!("--gyro-noise: expected a finite number > 0 (rad/s), got {}", args.gyro_noise))
+        })?;
+        Decision::Glr(GyroLog {
+            airframe: airframe.clone(),
+            config,
+            delay: args.gyro_delay,
+            channel: None,
+            previous: None,
+        })
+    } else {
+        warn_about_decision_rule(&config);
+        Decision::Paper(FaultMonitor::new(&airframe.allocation_matrix(), config).map_err(|e| match e {
             MonitorError::InvalidConfig { name, value, expected } => {
                 CliError(format!("--{}: is {value}, expected {expected}", name.replace('_', "-")))
             }
             other => CliError(other.to_string()),
         })?)
-    } else {
-        None
     };
 
-    warn_about_decision_rule(&config, monitor.is_some());
     let mut est = Est::create(&args.out, &inputs)?;
-    let result = process(args, &mut log, &mut identifier, monitor.as_mut(), &mut est);
+    let result = process(args, &mut log, &mut identifier, &mut decision, &mut est);
     est.commit()?;
     let stats = result?;
     if stats.samples < 2 {
         return Err(CliError(format!("{}: {} usable rows; expected at least two samples", args.log, stats.samples)));
     }
-    summary(args, &airframe, &identifier, monitor.as_ref(), &stats, log.has_commands());
+    summary(args, &airframe, &identifier, &decision, &stats);
     Ok(ExitCode::SUCCESS)
 }
 
 /// A warning on stderr for each setting that makes the decision rule declare faults on
 /// noise alone (accepted: someone may want to see the raw evidence).
-fn warn_about_decision_rule(config: &MonitorConfig, isolating: bool) {
-    if !isolating {
-        return;
-    }
+fn warn_about_decision_rule(config: &MonitorConfig) {
     if config.hold_time == 0.0 {
         eprintln!(
             "warning: --hold-time 0: a single sample of evidence declares a fault, so sensor noise alone will \
@@ -223,38 +305,82 @@ fn warn_about_decision_rule(config: &MonitorConfig, isolating: bool) {
     }
 }
 
+/// Which fault decision runs over the log (`--detector`), if the log has commands.
+enum Decision {
+    /// No `cmd` columns: identification only.
+    Off,
+    /// The paper's: the identified wrench through Algorithm 1 and the hold-time rule.
+    Paper(FaultMonitor),
+    /// The sequential detector on the gyro.
+    Glr(GyroLog),
+}
+
+impl Decision {
+    /// Feed one used row; `armed` once `--isolate-after` has passed.
+    fn update(
+        &mut self,
+        t: f64,
+        wrench: &[f64; 4],
+        omega: &nalgebra::Vector3<f64>,
+        commanded: &[f64],
+        armed: bool,
+    ) -> Result<(), CliError> {
+        match self {
+            Decision::Off => {}
+            Decision::Paper(m) => {
+                if armed {
+                    m.update(t, wrench, commanded).map_err(|e| CliError(e.to_string()))?;
+                }
+            }
+            Decision::Glr(g) => {
+                g.update(t, omega, commanded, armed)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The EST fault columns now: the last declared rotor (1-based, 0 if none) and its
+    /// current factor (empty if none).
+    fn columns(&self) -> (usize, String) {
+        match self {
+            Decision::Off => (0, String::new()),
+            Decision::Paper(m) => match m.declarations().last() {
+                Some(d) => (d.rotor + 1, format!("{}", m.alpha_estimates()[d.rotor])),
+                None => (0, String::new()),
+            },
+            Decision::Glr(g) => match (g.declarations().last(), g.factors()) {
+                (Some(d), Some(f)) => (d.rotor + 1, format!("{}", f[d.rotor])),
+                _ => (0, String::new()),
+            },
+        }
+    }
+}
+
 struct Stats {
     samples: u64,
     skipped: u64,
     first_skipped: Option<(u64, String)>,
     first_time: f64,
     last_time: f64,
-    first: Option<Declaration>,
 }
 
 fn process(
     args: &IdentifyArgs,
     log: &mut LogReader<File>,
     identifier: &mut Identifier,
-    mut monitor: Option<&mut FaultMonitor>,
+    decision: &mut Decision,
     est: &mut Est,
 ) -> Result<Stats, CliError> {
-    let mut stats =
-        Stats { samples: 0, skipped: 0, first_skipped: None, first_time: f64::NAN, last_time: f64::NAN, first: None };
+    let mut stats = Stats { samples: 0, skipped: 0, first_skipped: None, first_time: f64::NAN, last_time: f64::NAN };
     let mut previous: Option<f64> = None;
-    let mut declared: Option<usize> = None;
     while let Some(row) = log.next_row()? {
-        let fault = |monitor: &Option<&mut FaultMonitor>, declared: Option<usize>| match (monitor, declared) {
-            (Some(m), Some(r)) => (r + 1, format!("{}", m.alpha_estimates()[r])),
-            _ => (0, String::new()),
-        };
         match row {
             Row::Missing { t, column } => {
                 stats.skipped += 1;
                 if stats.first_skipped.is_none() {
                     stats.first_skipped = Some((log.line(), column));
                 }
-                let (rotor, alpha) = fault(&monitor, declared);
+                let (rotor, alpha) = decision.columns();
                 est.line(format_args!("{t},,,,,{rotor},{alpha}"))?;
             }
             Row::Sample { t, omega, velocity, rotation } => {
@@ -290,17 +416,11 @@ fn process(
                 previous = Some(t);
                 stats.samples += 1;
                 stats.last_time = t;
-                if let Some(m) = monitor.as_deref_mut() {
-                    if t - stats.first_time >= args.isolate_after {
-                        if let Some(d) =
-                            m.update(t, &wrench, log.commanded_effect()).map_err(|e| CliError(e.to_string()))?
-                        {
-                            declared = Some(d.rotor);
-                            stats.first.get_or_insert(d);
-                        }
-                    }
-                }
-                let (rotor, alpha) = fault(&monitor, declared);
+                let armed = t - stats.first_time >= args.isolate_after;
+                decision
+                    .update(t, &wrench, &omega, log.commanded_effect(), armed)
+                    .map_err(|e| CliError(format!("{}: line {} (t = {t} s): {}", args.log, log.line(), e.0)))?;
+                let (rotor, alpha) = decision.columns();
                 let [tx, ty, tz, th] = wrench;
                 est.line(format_args!("{t},{tx},{ty},{tz},{th},{rotor},{alpha}"))?;
             }
@@ -312,14 +432,7 @@ fn process(
     Ok(stats)
 }
 
-fn summary(
-    args: &IdentifyArgs,
-    airframe: &Airframe,
-    identifier: &Identifier,
-    monitor: Option<&FaultMonitor>,
-    stats: &Stats,
-    has_commands: bool,
-) {
+fn summary(args: &IdentifyArgs, airframe: &Airframe, identifier: &Identifier, decision: &Decision, stats: &Stats) {
     println!(
         "identify: {} on {} ({} rotors): {} rows used, {} skipped, t = {} .. {} s",
         args.log,
@@ -335,13 +448,11 @@ fn summary(
     }
     let w = identifier.wrench();
     println!("final wrench: tau = ({:.6}, {:.6}, {:.6}) N m, thrust = {:.6} N", w[0], w[1], w[2], w[3]);
-    match monitor {
-        None if !has_commands => {
-            println!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count())
-        }
-        None => {}
-        Some(m) => {
-            if let Some(d) = stats.first {
+    let factors = |f: &[f64]| f.iter().map(|a| format!("{a:.4}")).collect::<Vec<_>>().join(", ");
+    match decision {
+        Decision::Off => println!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count()),
+        Decision::Paper(m) => {
+            if let Some(d) = m.declarations().first() {
                 println!(
                     "fault: rotor {} declared at t = {} s (evidence from t = {} s), alpha = {:.4}",
                     d.rotor + 1,
@@ -357,12 +468,21 @@ fn summary(
                         later.alpha
                     );
                 }
-                let alphas: Vec<String> = m.alpha_estimates().iter().map(|a| format!("{a:.4}")).collect();
-                println!("fault factors at the end: [{}]", alphas.join(", "));
-            } else if let (Some(reason), true) = (m.unavailable(), m.declarations().is_empty()) {
+                println!("fault factors at the end: [{}]", factors(m.alpha_estimates()));
+            } else if let Some(reason) = m.unavailable() {
                 println!("isolation: no rotor can be named on this airframe: {reason}");
             } else {
                 println!("fault: none declared");
+            }
+        }
+        Decision::Glr(g) => {
+            println!("decision: glr (the sequential detector on the gyro)");
+            for d in g.declarations() {
+                println!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor);
+            }
+            match g.factors() {
+                Some(f) if !g.declarations().is_empty() => println!("fault factors at the end: [{}]", factors(f)),
+                _ => println!("fault: none declared"),
             }
         }
     }

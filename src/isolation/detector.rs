@@ -35,16 +35,31 @@
 //! exactly, at every step (`proofs/detector_false_alarm_bound.md`); so the probability
 //! that some `z_i` exceeds `h` at some step of a flight of `K` steps is at most
 //! `K n Φ̄(h)` (union bound), whatever the correlation between steps:
-//! [`expected_false_alarms`]. A fault of rotor `i` is **declared** when
+//! [`expected_false_alarms`]. A **detection** is the first step with some `z_i ≥
+//! threshold` (a loss, `β̂_i > 0`, significant at the chosen false-alarm rate).
 //!
-//! - `z_i ≥ threshold` (detection: a loss, `β̂_i > 0`, significant at the chosen rate), and
-//! - `E_i − E_j ≥ isolation_margin` for every other rotor `j` whose `β̂_j > 0`
-//!   (isolation: the weighted residual of hypothesis `i` is smaller by that many `σ²`;
-//!   hypotheses with `β̂_j ≤ 0` are gains, not faults).
+//! ## Isolation
+//! From the detection on, every hypothesis is fitted by ordinary (unweighted) least squares
+//! over the samples since then (all of which carry the fault), `E_i = N_i²/(σ² D_i)` the
+//! residual sum of squares it removes, in `σ²`. Rotor `i` is **declared** when `β̂_i > 0`,
+//! `E_i ≥ threshold²`, and `E_i − E_j ≥ isolation_margin` for every other rotor `j` with
+//! `β̂_j > 0` (hypotheses with `β̂_j ≤ 0` are gains, not faults). The margin matters for
+//! coaxial pairs (the X8's), whose directions differ only in yaw. When no rotor wins within
+//! [`DetectorConfig::isolation_time`], the detection is dropped.
 //!
 //! All sums are updated recursively in `O(n)` per step, stored relative to the newest
-//! sample so that no term grows with flight time (module code: `shift`).
+//! sample so that no term grows with flight time (`accumulate`).
 //!
+//! ## A non-uniform mismatch (nuisance gain)
+//! When the model's `k_t`, `k_d` and inertia are off by different factors, the true angular
+//! acceleration is `κ ⊙ u`, `u` the predicted one, with a per-axis gain `κ`
+//! (`proofs/ftc_mismatch_consistency.md`, part 2). `κ̂` is fitted per axis (exponential
+//! weights of [`DetectorConfig::nuisance_window`], prior `1 ±`
+//! [`DetectorConfig::nuisance_prior_sd`], soft-thresholded at [`NUISANCE_SIGNIFICANCE`]
+//! standard deviations) from samples [`NUISANCE_LAG_STEPS`] old, on the healthy vehicle
+//! only (frozen at the first declaration), and applied to the prediction and to every
+//! fault direction.
+
 //! ## One fault, one declaration
 //! At a declaration the rotor's factor becomes `f_i − β̂_i` (clamped to `[0, f_i]`) and
 //! the detector **refines** it in place for [`DetectorConfig::refine_time`]: an ordinary
@@ -562,14 +577,14 @@ impl SequentialDetector {
         // The commanded angular acceleration u = M⁻¹ Σ f_j a_j W̃_j, and the gain κ̂
         // (nuisance, module docs) applied to it and to every fault direction.
         let mut u = Vector3::zeros();
-        for j in 0..n {
-            u += self.directions[j] * (self.factors[j] * 0.5 * (effect[j] + self.previous_effect[j]));
+        let effects = || effect.iter().zip(&self.previous_effect).map(|(e, p)| 0.5 * (e + p));
+        for ((d, f), w) in self.directions.iter().zip(&self.factors).zip(effects()) {
+            u += d * (f * w);
         }
         let raw = omega - omega0 - (drift + u) * h;
         let gain = self.nuisance.gain();
-        for j in 0..n {
-            let w = 0.5 * (effect[j] + self.previous_effect[j]);
-            self.g[j] = self.directions[j].component_mul(&gain) * (-h * w);
+        for ((g, d), w) in self.g.iter_mut().zip(&self.directions).zip(effects()) {
+            *g = d.component_mul(&gain) * (-h * w);
         }
         let dy = raw - (gain - Vector3::repeat(1.0)).component_mul(&u) * h;
         if self.declarations.is_empty() && self.isolating.is_none() {
@@ -773,7 +788,7 @@ impl SequentialDetector {
     /// below it are too small to detect at this noise (they are not declared, by design).
     pub fn minimum_detectable_loss(&self, rotor: usize, effect: f64, step: f64) -> Option<f64> {
         let g = self.directions.get(rotor)?.norm() * effect * step;
-        if !(g > 0.0) {
+        if g.is_nan() || g <= 0.0 {
             return None;
         }
         let lambda = (-step / self.config.window).exp();
@@ -796,5 +811,70 @@ impl SequentialDetector {
         let d = s2 - mean * s1;
         let v = t2 - 2.0 * mean * t1 + mean * mean * t0;
         Some(self.config.threshold * self.config.gyro_noise * v.sqrt() / (g * d))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The recursive, shifted sums give the `(N, D, V)` of the literal weighted sums
+    /// over the whole history (`proofs/detector_false_alarm_bound.md`, step 1).
+    #[test]
+    fn recursive_sums_equal_the_literal_weighted_sums() {
+        let mut seed = 12345u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for lambda in [1.0, 0.97, 0.5] {
+            let (mut shared, mut sums) = (Shared::default(), vec![Sums::default(); 2]);
+            let (mut c, mut y) = (vec![Vector3::zeros(); 2], Vector3::zeros());
+            let mut history: Vec<([Vector3<f64>; 2], Vector3<f64>)> = Vec::new();
+            for _ in 0..300 {
+                let g = [Vector3::new(rand(), rand(), rand()) * 0.02, Vector3::new(rand(), rand(), rand())];
+                let dy = Vector3::new(rand(), rand(), rand()) * 0.01;
+                accumulate(&mut shared, &mut sums, &g, &dy, lambda);
+                c[0] += g[0];
+                c[1] += g[1];
+                y += dy;
+                history.push(([c[0], c[1]], y));
+            }
+            let k = history.len();
+            for i in 0..2 {
+                let w = |m: usize| lambda.powi((k - 1 - m) as i32);
+                let s0: f64 = (0..k).map(w).sum();
+                let mean_c: Vector3<f64> = (0..k).map(|m| history[m].0[i] * w(m)).sum::<Vector3<f64>>() / s0;
+                let mean_y: Vector3<f64> = (0..k).map(|m| history[m].1 * w(m)).sum::<Vector3<f64>>() / s0;
+                let n: f64 = (0..k).map(|m| w(m) * (history[m].0[i] - mean_c).dot(&(history[m].1 - mean_y))).sum();
+                let d: f64 = (0..k).map(|m| w(m) * (history[m].0[i] - mean_c).norm_squared()).sum();
+                let v: f64 = (0..k).map(|m| w(m) * w(m) * (history[m].0[i] - mean_c).norm_squared()).sum();
+                let (rn, rd, rv) = fit(&shared, &sums[i]);
+                assert!((rn - n).abs() <= 1e-9 * n.abs().max(d.sqrt()), "lambda {lambda}: N {rn} vs {n}");
+                assert!((rd - d).abs() <= 1e-9 * d, "lambda {lambda}: D {rd} vs {d}");
+                assert!((rv - v).abs() <= 1e-9 * v, "lambda {lambda}: V {rv} vs {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_settings_and_inputs_are_refused() {
+        let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+        let j = Matrix3::identity() * 0.2;
+        let bad = DetectorConfig { threshold: -1.0, ..DetectorConfig::default() };
+        assert!(matches!(
+            SequentialDetector::new(&a, &j, bad),
+            Err(DetectorError::InvalidConfig { name: "threshold", .. })
+        ));
+        assert!(matches!(SequentialDetector::new(&a, &-j, DetectorConfig::default()), Err(DetectorError::BadInertia)));
+        let mut d = SequentialDetector::new(&a, &j, DetectorConfig::default()).unwrap();
+        let w = Vector3::zeros();
+        assert!(matches!(d.update(0.0, &w, &[1.0; 5]), Err(DetectorError::EffectLength { expected: 6, got: 5 })));
+        d.update(0.0, &w, &[1.0; 6]).unwrap();
+        assert!(matches!(d.update(0.0, &w, &[1.0; 6]), Err(DetectorError::TimeNotIncreasing { .. })));
+        assert!(matches!(
+            d.update(0.001, &Vector3::new(f64::NAN, 0.0, 0.0), &[1.0; 6]),
+            Err(DetectorError::NotFinite { .. })
+        ));
     }
 }

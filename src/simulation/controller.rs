@@ -320,7 +320,8 @@ mod tests {
     #[test]
     fn analytic_feedforward_matches_differences_of_the_construction() {
         let path = crate::simulation::trajectory::paper_case1();
-        let mut targets: Vec<ReferencePoint> = (0..108).map(|k| ReferencePoint { yaw: 0.3, ..path.sample(k as f64 * 0.37) }).collect();
+        let mut targets: Vec<ReferencePoint> =
+            (0..108).map(|k| ReferencePoint { yaw: 0.3, ..path.sample(k as f64 * 0.37) }).collect();
         targets.push(ReferencePoint {
             acceleration: Vector3::new(3.0, -2.0, 1.0),
             jerk: Vector3::new(1.5, 2.0, -1.0),

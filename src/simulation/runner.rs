@@ -19,10 +19,10 @@ use thiserror::Error;
 use super::controller::Controller;
 use super::motors::Motors;
 use super::plant::{rkmk4_step, Disturbance, State, Wrench};
-use super::trajectory::ReferencePoint;
-use crate::identification::RigidBodyModel;
 use super::sensors::{Measurement, Sensors};
+use super::trajectory::ReferencePoint;
 use crate::allocation::{AllocationError, AllocationMatrix};
+use crate::identification::RigidBodyModel;
 
 /// Position error (m) beyond which a run counts as diverged and stops.
 pub const DIVERGENCE_POSITION_ERROR_M: f64 = 50.0;

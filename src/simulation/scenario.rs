@@ -59,11 +59,11 @@ use super::controller::{Controller, Gains};
 use super::motors::{Fault, MotorError, Motors, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use super::plant::{Disturbance, State};
 use super::runner::{FaultTolerance, Reference, Simulation, SimulationParts};
-use crate::identification::RigidBodyModel;
 use super::sensors::{Delays, NoiseLevels, Sensors};
 use super::trajectory::{self, Circle, MinimumSnap, ReferencePoint, TimeAllocation, Trajectory, TrajectoryError};
 use crate::airframe::{Airframe, AirframeError};
 use crate::allocation::AllocationError;
+use crate::identification::RigidBodyModel;
 use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 
 #[cfg(feature = "formats")]
