@@ -142,7 +142,10 @@ fn committed_hexarotor_log_recovers_the_injected_fault() {
     // With the default smoothing of the monitor's inputs (0.1 s) and without it.
     for smooth in [None, Some("0")] {
         let out = scratch("hex_est.csv");
-        let extra: Vec<&str> = smooth.map(|s| vec!["--smooth", s]).unwrap_or_default();
+        // The paper's decision rule (the logs of this file are made without the motor
+        // lag that `--detector glr` models; `ftc_detector.rs` replays simulated logs with it).
+        let mut extra = vec!["--detector", "paper"];
+        extra.extend(smooth.map(|s| vec!["--smooth", s]).unwrap_or_default());
         let o = identify("paper-hexarotor", Path::new(COMMITTED), &out, &extra);
         let text = stdout(&o);
         eprintln!("{text}{}", stderr(&o));
@@ -200,7 +203,7 @@ fn quadrotor_goes_through_the_same_path() {
     let log = scratch("quad.csv");
     std::fs::write(&log, fly(&quad, Some((0, 0.7, 2.0)), 5.0, 250.0, 3, &[])).unwrap();
     let out = scratch("quad_est.csv");
-    let o = identify(af_path.to_str().unwrap(), &log, &out, &[]);
+    let o = identify(af_path.to_str().unwrap(), &log, &out, &["--detector", "paper"]);
     let text = stdout(&o);
     assert!(o.status.success(), "{text}{}", stderr(&o));
     assert!(text.contains("fault: rotor 1 declared"), "{text}");
@@ -215,7 +218,7 @@ fn non_isolable_airframe_gets_its_wrench_and_says_why_no_rotor_is_named() {
     let log = scratch("oct.csv");
     std::fs::write(&log, fly(&oct, Some((5, 0.5, 2.0)), 4.0, 200.0, 5, &[])).unwrap();
     let out = scratch("oct_est.csv");
-    let o = identify("paper-octorotor", &log, &out, &[]);
+    let o = identify("paper-octorotor", &log, &out, &["--detector", "paper"]);
     let text = stdout(&o);
     assert!(o.status.success(), "{text}{}", stderr(&o));
     assert!(text.contains("isolation: no rotor can be named on this airframe: "), "{text}");
