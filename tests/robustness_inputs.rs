@@ -207,9 +207,13 @@ fn identify_names_the_true_cause() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("line 10, column `wx`: expected a number within the range of f64"), "{}", stderr(&o));
     // --hold-time 0: accepted, with a warning naming the option.
-    let o = identify(Path::new(LOG), &["--hold-time", "0"]);
+    let o = identify(Path::new(LOG), &["--detector", "paper", "--hold-time", "0"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning: --hold-time 0"), "{}", stderr(&o));
+    // With the default decision (glr) the paper's rule options do nothing: said so.
+    let o = identify(Path::new(LOG), &["--hold-time", "0"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: --hold-time applies to --detector paper only"), "{}", stderr(&o));
     let o = identify(Path::new(LOG), &[]);
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);

@@ -252,6 +252,16 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
     let mut decision = if !log.has_commands() {
         Decision::Off
     } else if args.detector == "glr" {
+        let d = MonitorConfig::default();
+        for (option, value, default) in [
+            ("--alpha-threshold", args.alpha_threshold, d.alpha_threshold),
+            ("--min-confidence", args.min_confidence, d.min_confidence),
+            ("--hold-time", args.hold_time, d.hold_time),
+        ] {
+            if value.to_bits() != default.to_bits() {
+                eprintln!("warning: {option} applies to --detector paper only; the glr decision ignores it");
+            }
+        }
         if !(args.gyro_delay.is_finite() && (0.0..=1.0).contains(&args.gyro_delay)) {
             return Err(CliError(format!("--gyro-delay: expected a delay in [0, 1] s, got {}", args.gyro_delay)));
         }

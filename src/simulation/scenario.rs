@@ -905,7 +905,11 @@ impl Scenario {
             c.range(&format!("delays.{}", channels[k]), delays[k], true, max_delay, " s (and at most the duration)")?;
         }
         let m = &self.mismatch;
-        match m.as_uniform() {
+        // Uniform (the `factor` shorthand) when all four are the same bits, NaN included, so
+        // that a bad `factor` is named as such.
+        let same = |x: f64| x.to_bits() == m.mass.to_bits();
+        let uniform = (same(m.inertia) && same(m.thrust_coefficient) && same(m.torque_coefficient)).then_some(m.mass);
+        match uniform {
             Some(factor) => {
                 c.range("mismatch.factor", factor, false, MAX_MISMATCH, "")?;
             }
