@@ -67,7 +67,7 @@ pub struct IdentifyArgs {
     /// the commanded effect before they reach the fault monitor (0: off). The EST
     /// wrench columns are never smoothed. The default 0.1 s lets the monitor's runs
     /// survive sensor noise at 1 kHz (see the README).
-    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DEFAULT_SMOOTH_S, allow_hyphen_values = true)]
     pub smooth: f64,
     /// Decision rule: a sample is evidence of a fault when α̂ is below this.
     #[arg(long, default_value_t = MonitorConfig::default().alpha_threshold, allow_hyphen_values = true)]
@@ -145,6 +145,9 @@ impl GyroLog {
         self.channel.as_ref().map(|c| c.detector().factors())
     }
 }
+
+/// `--smooth`'s default, s.
+const DEFAULT_SMOOTH_S: f64 = 0.1;
 
 /// The longest time step between two used log rows, s: a longer one is a gap.
 pub const MAX_LOG_STEP_S: f64 = 0.1;
@@ -257,6 +260,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
             ("--alpha-threshold", args.alpha_threshold, d.alpha_threshold),
             ("--min-confidence", args.min_confidence, d.min_confidence),
             ("--hold-time", args.hold_time, d.hold_time),
+            ("--smooth", args.smooth, DEFAULT_SMOOTH_S),
         ] {
             if value.to_bits() != default.to_bits() {
                 eprintln!("warning: {option} applies to --detector paper only; the glr decision ignores it");
