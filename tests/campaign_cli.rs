@@ -382,24 +382,17 @@ fn keep_runs_writes_each_runs_files_and_the_same_rows() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A one-second campaign of one run (and its fault-free run) into `out`.
+fn tiny_campaign(out: &Path) -> Output {
+    let args = ["campaign", "paper-case1", "--set", "duration=1", "--rotors", "1", "--alpha", "0.5", "--onset", "0.5"];
+    bin().args(args).arg("--out").arg(out).output().unwrap()
+}
+
 #[test]
 fn a_campaign_refuses_a_folder_of_foreign_files_and_a_locked_one() {
     let dir = temp_dir("foreign");
     std::fs::write(dir.join("report.md"), "the user's own notes").unwrap();
-    let out = run(&[
-        "campaign",
-        "paper-case1",
-        "--set",
-        "duration=1",
-        "--rotors",
-        "1",
-        "--alpha",
-        "0.5",
-        "--onset",
-        "0.5",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let out = tiny_campaign(&dir);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("did not write") && err.contains("report.md"), "{err}");
@@ -409,20 +402,7 @@ fn a_campaign_refuses_a_folder_of_foreign_files_and_a_locked_one() {
     // A folder another run holds: exit 2 naming the holder, nothing written.
     let held = dir.join("held");
     let holder = rotor_ftc::files::OutputDir::prepare(&held, rotor_ftc::files::Inputs::default(), false).unwrap();
-    let out = run(&[
-        "campaign",
-        "paper-case1",
-        "--set",
-        "duration=1",
-        "--rotors",
-        "1",
-        "--alpha",
-        "0.5",
-        "--onset",
-        "0.5",
-        "--out",
-        held.to_str().unwrap(),
-    ]);
+    let out = tiny_campaign(&held);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("another rotor-ftc run") && err.contains(&format!("pid {}", std::process::id())), "{err}");

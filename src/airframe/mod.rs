@@ -365,14 +365,7 @@ impl Airframe {
     /// A copy with mass, inertia and both rotor coefficients scaled by `factor`:
     /// the parameter mismatch of §4 (`factor = 0.8` for the controller's model).
     pub fn scaled(&self, factor: f64) -> Airframe {
-        let mut out = self.clone();
-        out.mass = self.mass.map(|m| m * factor);
-        out.inertia = self.inertia.map(|j| j * factor);
-        for r in &mut out.rotors {
-            r.thrust_coefficient *= factor;
-            r.torque_coefficient *= factor;
-        }
-        out
+        self.scaled_parameters(factor, factor, factor, factor)
     }
 
     /// A copy with each parameter scaled by its own factor: mass, inertia, every
