@@ -152,7 +152,10 @@ impl Record {
 /// `p q r`, commanded wrench `tau_x_cmd tau_y_cmd tau_z_cmd thrust_cmd`,
 /// `cmd_speed_i`, actual `speed_i`, true `alpha_i`, identified wrench
 /// `tau_x_id tau_y_id tau_z_id thrust_id` and `alpha_hat_i` (NaN while no
-/// fault-tolerance loop provides them), and `pos_err`.
+/// fault-tolerance loop provides them), `pos_err`, and the simulator's true wrench
+/// `tau_x_true tau_y_true tau_z_true thrust_true` ([`Simulation::true_wrench`], true
+/// units: `A_true W` with the faults), appended last so the earlier columns keep their
+/// places.
 pub fn timeseries_columns(n: usize) -> Vec<String> {
     let mut c: Vec<String> = [
         "t",
@@ -185,6 +188,7 @@ pub fn timeseries_columns(n: usize) -> Vec<String> {
     c.extend(["tau_x_id", "tau_y_id", "tau_z_id", "thrust_id"].iter().map(|s| s.to_string()));
     c.extend((1..=n).map(|i| format!("alpha_hat_{i}")));
     c.push("pos_err".into());
+    c.extend(["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"].iter().map(|s| s.to_string()));
     c
 }
 
@@ -333,6 +337,7 @@ fn push_timeseries_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, 
         _ => out.extend((0..n).map(|_| f64::NAN)),
     }
     out.push((x.position - target.position).norm());
+    out.extend(sim.true_wrench());
 }
 
 fn push_flight_log_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, out: &mut Vec<f64>) {

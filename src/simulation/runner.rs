@@ -307,6 +307,14 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
         &self.effect
     }
 
+    /// The true wrench `[τx, τy, τz, T] = A_true W` now (eq. 3 with the plant's true
+    /// coefficients and the true effect `W = Λ ω²`, faults included): the wrench the plant
+    /// was driven with at the end of the last step.
+    pub fn true_wrench(&self) -> [f64; 4] {
+        let w = &self.wrench_start;
+        [w.torque.x, w.torque.y, w.torque.z, w.thrust]
+    }
+
     /// `|p − p_d|` at the start of the last step (true position against the reference), m.
     pub fn position_error(&self) -> f64 {
         self.position_error
