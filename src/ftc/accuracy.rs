@@ -23,7 +23,7 @@
 
 use thiserror::Error;
 
-use super::fault_loop::{FaultTolerantLoop, FtcError};
+use super::fault_loop::{FaultTolerantLoop, FtcError, LoopSettings};
 use crate::simulation::scenario::{Scenario, ScenarioError};
 use crate::simulation::sensors::delay_steps;
 
@@ -95,11 +95,22 @@ pub struct IdentificationAccuracy {
 /// docs). The scenario's faults stay in (a window before the first fault measures the
 /// healthy vehicle). Allocates one history of the flight (8 numbers a step) up front.
 pub fn identification_accuracy(scenario: &Scenario, from: f64, to: f64) -> Result<IdentificationAccuracy, AccuracyError> {
+    identification_accuracy_with(scenario, FaultTolerantLoop::scenario_settings(scenario, scenario.ftc.detector), from, to)
+}
+
+/// [`identification_accuracy`] with explicit loop `settings` (e.g. another identifier
+/// tuning in `settings.riccati`).
+pub fn identification_accuracy_with(
+    scenario: &Scenario,
+    settings: LoopSettings,
+    from: f64,
+    to: f64,
+) -> Result<IdentificationAccuracy, AccuracyError> {
     let h = scenario.step;
     if !(from.is_finite() && to.is_finite() && from >= 0.0 && from < to && to <= scenario.duration + h) {
         return Err(AccuracyError::Window { from, to });
     }
-    let fl = FaultTolerantLoop::for_scenario(scenario)?;
+    let fl = FaultTolerantLoop::for_scenario_with(scenario, settings)?;
     let mut sim = scenario.build(fl)?;
     let steps = (to / h).round() as usize;
     // Per step k (time k h): the true wrench at k h and the estimate after the loop's
