@@ -242,10 +242,12 @@ impl Mismatch {
         Mismatch { mass: factor, inertia: factor, thrust_coefficient: factor, torque_coefficient: factor }
     }
 
-    /// `Some(factor)` when all four factors are equal.
+    /// `Some(factor)` when all four factors are equal (all NaN counts as equal, so a bad
+    /// `factor` is reported as `mismatch.factor`, not as `mismatch.mass`).
     pub fn as_uniform(&self) -> Option<f64> {
         let f = self.mass;
-        (self.inertia == f && self.thrust_coefficient == f && self.torque_coefficient == f).then_some(f)
+        let same = |x: f64| x == f || (x.is_nan() && f.is_nan());
+        (same(self.inertia) && same(self.thrust_coefficient) && same(self.torque_coefficient)).then_some(f)
     }
 }
 
