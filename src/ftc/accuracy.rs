@@ -94,8 +94,17 @@ pub struct IdentificationAccuracy {
 /// measure the identifier's `χ̂` against the scaled true wrench over `[from, to)` (module
 /// docs). The scenario's faults stay in (a window before the first fault measures the
 /// healthy vehicle). Allocates one history of the flight (8 numbers a step) up front.
-pub fn identification_accuracy(scenario: &Scenario, from: f64, to: f64) -> Result<IdentificationAccuracy, AccuracyError> {
-    identification_accuracy_with(scenario, FaultTolerantLoop::scenario_settings(scenario, scenario.ftc.detector), from, to)
+pub fn identification_accuracy(
+    scenario: &Scenario,
+    from: f64,
+    to: f64,
+) -> Result<IdentificationAccuracy, AccuracyError> {
+    identification_accuracy_with(
+        scenario,
+        FaultTolerantLoop::scenario_settings(scenario, scenario.ftc.detector),
+        from,
+        to,
+    )
 }
 
 /// [`identification_accuracy`] with explicit loop `settings` (e.g. another identifier
