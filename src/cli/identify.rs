@@ -100,7 +100,10 @@ struct GyroLog {
     config: DetectorConfig,
     delay: f64,
     channel: Option<GyroChannel>,
-    previous: Option<(f64, Vec<f64>, nalgebra::Vector3<f64>)>,
+    /// The previous row's time and rate (None before the first row).
+    previous: Option<(f64, nalgebra::Vector3<f64>)>,
+    /// The previous row's commanded effect (one buffer, reused row after row).
+    previous_commanded: Vec<f64>,
 }
 
 impl GyroLog {
@@ -111,8 +114,8 @@ impl GyroLog {
         commanded: &[f64],
         armed: bool,
     ) -> Result<Option<Declaration>, CliError> {
-        let Some((t0, previous, omega0)) = self.previous.take() else {
-            self.previous = Some((t, commanded.to_vec(), *omega));
+        let Some((t0, omega0)) = self.previous else {
+            self.remember(t, omega, commanded);
             return Ok(None);
         };
         if self.channel.is_none() {
@@ -124,17 +127,25 @@ impl GyroLog {
             };
             let mut channel =
                 GyroChannel::new(&self.airframe, timing, self.config).map_err(|e| CliError(e.to_string()))?;
-            channel.update(t0, &omega0, &previous, false).map_err(|e| CliError(e.to_string()))?;
+            channel.update(t0, &omega0, &self.previous_commanded, false).map_err(|e| CliError(e.to_string()))?;
             self.channel = Some(channel);
         }
         // Invariant: set just above.
         let Some(channel) = self.channel.as_mut() else { return Ok(None) };
-        let event = channel.update(t, omega, &previous, armed).map_err(|e| CliError(format!("t = {t} s: {e}")))?;
-        self.previous = Some((t, commanded.to_vec(), *omega));
+        let event = channel
+            .update(t, omega, &self.previous_commanded, armed)
+            .map_err(|e| CliError(format!("t = {t} s: {e}")))?;
+        self.remember(t, omega, commanded);
         Ok(match event {
             DetectorEvent::Declared(d) => Some(d),
             _ => None,
         })
+    }
+
+    fn remember(&mut self, t: f64, omega: &nalgebra::Vector3<f64>, commanded: &[f64]) {
+        self.previous = Some((t, *omega));
+        self.previous_commanded.clear();
+        self.previous_commanded.extend_from_slice(commanded);
     }
 
     fn declarations(&self) -> &[Declaration] {
@@ -279,6 +290,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
             delay: args.gyro_delay,
             channel: None,
             previous: None,
+            previous_commanded: Vec::new(),
         })
     } else {
         warn_about_decision_rule(&config);
