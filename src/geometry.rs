@@ -3,6 +3,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// Standard gravity `g` of eq. (1), m/s², along world `+z` (which points down).
+pub const GRAVITY: f64 = 9.80665;
+
 /// The hat map of eq. (2): `hat(w) * u == w.cross(u)` for every `u`.
 pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)

@@ -14,8 +14,8 @@
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
 //! | [`simulation`] | plant (1), motors, sensors, controller, trajectories, scenarios | eq. (1), §4 |
 //! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
-//! | [`files`] | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
-//! | [`campaign`] | fault campaigns: every rotor × α × onset × seed, the rows and their statistics | §4 generalised |
+//! | `files` (feature `formats`) | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
+//! | `campaign` (feature `campaign`) | fault campaigns: every rotor × α × onset × seed, the rows and their statistics | §4 generalised |
 //!
 //! Conventions: world frame z down (gravity `+z`), body frame front-right-down,
 //! SI units, actuator effect `W_i` = squared rotor speed (rad²/s²).
@@ -88,26 +88,73 @@
 //! | `formats` | yes | TOML airframes (`airframe::file`) and scenarios (`simulation::scenario::Scenario::load`), CSV flight logs (`identification::log`), JSON summaries; implies `serde` | toml, csv, serde_json |
 //! | `plots` | yes | SVG plots (`simulation::plots`; with `formats`, `simulation::output`) | plotters (SVG backend only) |
 //! | `parallel` | yes | the paper's cases in parallel (`ftc::paper`, with `formats` and `plots`) | rayon |
-//! | `cli` | yes | the `rotor-ftc` binary; implies the four above | clap, indicatif |
+//! | `campaign` | yes | fault campaigns (`campaign`): the run grid, its statistics, `runs.csv` and the report with its figures, flown in parallel; implies `formats`, `plots`, `parallel` | — |
+//! | `cli` | yes | the `rotor-ftc` binary; implies the five above | clap, indicatif |
 //! | `proptest` | no | public strategies for downstream property tests (`rotor_ftc::proptest`) | proptest |
+//! | `internals` | no | test-only entry points of the identifier for the crate's own tests and benches; no API promise | — |
 //!
-//! MSRV: Rust 1.87 (`rust-version` in `Cargo.toml`; 1.88 with the `proptest` feature), the
-//! highest `rust-version` among the locked dependencies (checked by `tests/msrv.rs`).
+//! The safe output files (`rotor_ftc::files`) come with `formats`.
+//!
+//! MSRV: **Rust 1.89** (`rust-version` in `Cargo.toml`), because of the output folder's
+//! lock (`std::fs::File::try_lock`, stable since 1.89) in `rotor_ftc::files`, which needs the
+//! feature `formats`. The math core (`default-features = false`) needs only the highest
+//! `rust-version` among its locked dependencies, **1.87** (nalgebra 0.34); the `proptest`
+//! feature needs 1.88 (proptest's own). `tests/msrv.rs` checks the dependencies' floors.
+//!
+//! ## The paper's equations, item by item
+//!
+//! | paper | what | item |
+//! |---|---|---|
+//! | eq. (1) | rigid-body model: $\dot p = v$, $\dot v = g e_3 - R e_3 T/m$, $\dot R = R\hat\omega$, $M\dot\omega = \tau - \omega\times M\omega$ | [`simulation::plant`], [`GRAVITY`] |
+//! | eq. (2) | the hat map $\hat w u = w \times u$ | [`geometry::hat`], [`geometry::vee`] |
+//! | eq. (3) | allocation matrix $A$, column $i$: $[k_t r_i\times a_i - s_i k_d a_i;\ -k_t a_{iz}]$ | [`airframe::Airframe::allocation_matrix`], [`allocation::AllocationMatrix`] |
+//! | eq. (5) | the faulty wrench $[\tau; T] = A\Lambda_i\bar W$ | [`allocation::AllocationMatrix::with_fault_factors`] |
+//! | eqs. (6)–(7) | identification model $\dot x = a(y)\chi + b(y)$ | [`identification::RigidBodyModel`], [`identification::Regressor`] |
+//! | eqs. (10)–(12) | the H∞ identifier: estimator (10), Riccati equation (11), $\Sigma$ (12) | [`identification::estimator`], [`identification::riccati`] |
+//! | eqs. (13)–(18) | rank, pairwise independence, null space and row deletion | [`allocation::assumptions::check`], [`allocation::AllocationMatrix::factorize`] |
+//! | Theorem 1 | every single fault isolable | [`allocation::assumptions::AssumptionReport`] (`isolable`) |
+//! | eqs. (19)–(33), Algorithm 1 | which rotor, and its factor $\alpha_i$ | [`isolation::Isolator`] (closed form), [`isolation::isolate_reference`] (literal) |
+//! | eq. (34), Remarks 4–5 | reconstruction $\hat A = A\hat\Lambda$, sequential faults | [`isolation::reconstruction::FaultModel`] |
+//! | §4, the decision | threshold and hold time (the paper gives none) | [`isolation::monitor::FaultMonitor`]; the sequential detector [`isolation::detector::SequentialDetector`] |
+//! | Figure 1 | the fault-tolerant loop | [`ftc::FaultTolerantLoop`] |
+//! | §4, the simulations | motors, sensors, controller, trajectories, scenarios | [`simulation::motors`], [`simulation::sensors`], [`simulation::controller`], [`simulation::trajectory`], [`simulation::scenario`] |
+//! | eqs. (35)–(36) | the paper's hexarotor and octorotor | [`airframe::presets`] |
+//!
+//! The proofs of every claim the code relies on are in `proofs/` (index `proofs/README.md`).
 #![warn(missing_docs)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
-/// Standard gravity `g` of eq. (1), m/s², along world `+z` (which points down).
-pub const GRAVITY: f64 = 9.80665;
+/// Declares an item that the crate's own integration tests and benches reach but that
+/// is not part of the API: `pub` with the feature `internals` (which only the crate's
+/// dev-dependency on itself enables), `pub(crate)` without it.
+macro_rules! internal {
+    ($(#[$meta:meta])* item: $($item:tt)*) => {
+        $(#[$meta])*
+        #[cfg(feature = "internals")]
+        pub $($item)*
+        $(#[$meta])*
+        #[cfg(not(feature = "internals"))]
+        #[allow(dead_code)]
+        pub(crate) $($item)*
+    };
+}
+
+pub use geometry::GRAVITY;
 
 pub mod airframe;
 pub mod allocation;
 #[cfg(feature = "campaign")]
+#[cfg_attr(docsrs, doc(cfg(feature = "campaign")))]
 pub mod campaign;
+#[cfg(feature = "formats")]
+#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod files;
 pub mod ftc;
 pub mod geometry;
 pub mod identification;
 pub mod isolation;
 #[cfg(feature = "proptest")]
+#[cfg_attr(docsrs, doc(cfg(feature = "proptest")))]
 pub mod proptest;
 pub mod simulation;
 

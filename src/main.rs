@@ -1,4 +1,4 @@
-//! `rotor-ftc`: the command-line tool. See the README for each subcommand.
+//! `rotor-ftc`: the command-line tool. See the README and the guide (`docs/src/`) for each subcommand.
 
 use std::process::ExitCode;
 
@@ -11,7 +11,7 @@ mod rotor_ftc_cli;
 /// Fault-tolerant control of multirotors with redundant actuators (Yu & Dong 2019).
 #[derive(Debug, Parser)]
 #[command(name = "rotor-ftc", version, about)]
-struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     command: Command,
 }

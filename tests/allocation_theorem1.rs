@@ -309,7 +309,7 @@ mod random {
             prop_assert!((beta_j - expected).abs() <= 1e-8 * expected.abs().max(1.0), "{} vs {}", beta_j, expected);
         }
 
-        /// Theorem 1 widened (issue 10 item 6): n = 4 included; rows scaled by random
+        /// Theorem 1 widened (the design review's thresholds): n = 4 included; rows scaled by random
         /// units (the library sees S B, the literal reference the unscaled B: the verdict
         /// is invariant, `proofs/row_equilibration.md`); every rotor's fault on each matrix;
         /// exactly parallel, near-parallel (1e-13, 1e-6, 1e-3) and rank-deficient

@@ -1,4 +1,4 @@
-//! Bad input to `rotor-ftc check` (issue item 7), each class through the real binary:
+//! Bad input to `rotor-ftc check`, each class through the real binary:
 //! exit status 2, one `error:` message on stderr naming the file, the field (with the
 //! rotor number) and what was expected, and never a panic.
 

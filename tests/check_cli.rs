@@ -1,4 +1,4 @@
-//! `rotor-ftc check` through the real binary: the done-when verdicts, the JSON
+//! `rotor-ftc check` through the real binary: the design review's verdicts, the JSON
 //! fields, the table, and the exit statuses 0 (isolable) and 1 (valid, not isolable).
 
 use std::process::{Command, Output};

@@ -1,4 +1,4 @@
-//! The design review of issue 10 against independent references: the controllability
+//! The design review against independent references: the controllability
 //! index (Du et al. 2015's value, and a brute-force support-function search), the
 //! double-fault pairs (a separate null-space enumeration, exhaustively on the presets and
 //! the PX4 frames), and the noise margin (Monte Carlo on the isolator itself).

@@ -1,7 +1,7 @@
-//! The sequential detector (`rotor_ftc::isolation::detector`, issue 12): its statistic
+//! The sequential detector (`rotor_ftc::isolation::detector`): its statistic
 //! and false-alarm bound on a synthetic stream (`proofs/detector_false_alarm_bound.md`),
-//! and the goals of issue 12 on shortened campaigns in closed loop (every threshold as
-//! in the issue; the full campaigns are README tables).
+//! and the detector's goals on shortened campaigns in closed loop (every threshold as
+//! in the goals; the full campaigns are tables of `docs/src/detector.md`).
 
 use nalgebra::{Matrix3, Vector3};
 use rand::rngs::StdRng;
@@ -200,7 +200,7 @@ fn glr_run(s: &Scenario, faults: &[Fault], duration: f64) -> (Vec<Declaration>, 
     (fl.declarations().to_vec(), fl.installed_factors().to_vec(), max_dev, max_z)
 }
 
-/// Issue 12, item 3 (single runs): the paper's two cases with the default detector.
+/// The single-run goal: the paper's two cases with the default detector.
 #[test]
 fn the_paper_cases_are_declared_within_a_tenth_of_a_second_once_and_fly_close() {
     for (name, max_deviation) in [("paper-case1", 1.0), ("paper-case2", 0.6)] {
@@ -217,7 +217,7 @@ fn the_paper_cases_are_declared_within_a_tenth_of_a_second_once_and_fly_close() 
     }
 }
 
-/// Issue 12, item 3, shortened: every rotor, three losses, one onset and seed (the full
+/// The accuracy and latency goals, shortened: every rotor, three losses, one onset and seed (the full
 /// campaign is the README table). Each run: one declaration, the right rotor, the factor
 /// within 0.05, latency at most 0.1 s.
 #[test]
@@ -238,7 +238,7 @@ fn a_shortened_campaign_meets_the_goals_run_by_run() {
     }
 }
 
-/// Issue 12, item 3 (false alarms), shortened: fault-free flights on seeds not used for
+/// The false-alarm goal, shortened: fault-free flights on seeds not used for
 /// tuning, no declaration, the statistic below its threshold with a margin.
 #[test]
 fn fault_free_flights_declare_nothing() {
@@ -253,7 +253,7 @@ fn fault_free_flights_declare_nothing() {
     }
 }
 
-/// Issue 12, item 2: a fault on another rotor later, and a further loss on the same rotor
+/// Sequential faults: a fault on another rotor later, and a further loss on the same rotor
 /// after the first has settled, are each declared once more.
 #[test]
 fn later_faults_are_declared_again() {
@@ -271,7 +271,7 @@ fn later_faults_are_declared_again() {
     assert!((d[1].alpha - 0.5).abs() <= 0.08, "relative factor of the second: {d:?}");
 }
 
-/// Issue 12, item 4, shortened: with mass 1.1, inertia 0.8, k_t 0.9, k_d 1.2 the right
+/// The non-uniform mismatch, shortened: with mass 1.1, inertia 0.8, k_t 0.9, k_d 1.2 the right
 /// rotor is declared first, and the fault-free flight declares nothing.
 #[test]
 fn a_non_uniform_mismatch_still_names_the_right_rotor_and_stays_silent() {
@@ -287,7 +287,7 @@ fn a_non_uniform_mismatch_still_names_the_right_rotor_and_stays_silent() {
     }
 }
 
-/// Issue 12, item 7: the identifier integrates eq. (11) over each step with the
+/// The identifier's step: it integrates eq. (11) over each step with the
 /// regressor of the previous sample at the start and the new one at the end. With an
 /// attitude that turns fast between samples, its Riccati state equals a structured
 /// Riccati stepped with (previous, new) and differs from one stepped with the new
@@ -356,8 +356,8 @@ fn simulate_takes_the_detector_option() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Issue 12, item 6: `identify --detector glr` on the logs of the two cases flown with FTC
-/// (by the paper's decision, the issue's situation) names rotor 1 only, with the factor
+/// Replayed logs: `identify --detector glr` on the logs of the two cases flown with FTC
+/// (by the paper's decision, as measured before the detector) names rotor 1 only, with the factor
 /// within 0.05 of the truth.
 #[test]
 fn identify_with_the_sequential_detector_names_the_right_rotor_once_on_ftc_logs() {

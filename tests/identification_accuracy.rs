@@ -1,4 +1,4 @@
-//! Identification accuracy on the case-1 flight (issue 12 item 5): the simulator's true
+//! Identification accuracy on the case-1 flight: the simulator's true
 //! wrench in `timeseries.csv`, and the paper's identifier measured against it from the FTC
 //! start to the fault (README, "Identification accuracy on the case-1 flight").
 
@@ -93,7 +93,7 @@ fn case1_torque_error_is_the_noise_driven_torque_above_the_identifier_bandwidth(
 
 /// Under a per-parameter mismatch the identifier's wrench scales by the inertia factor
 /// (torque) and the mass factor (thrust), not by the rotor coefficients
-/// (`proofs/ftc_mismatch_consistency.md`, part 3): noise-free case 1 with the issue's
+/// (`proofs/ftc_mismatch_consistency.md`, part 3): noise-free case 1 with the non-uniform mismatch's
 /// factors (mass 1.1, inertia 0.8, k_t 0.9, k_d 1.2), against that scale and the
 /// identifier's own response (the `lagged` figures), leaves 0.04 % thrust and 0.008 torque
 /// ratio (measured); the scale of k_t (0.9) on the thrust would leave 18 %, that of k_t

@@ -1,4 +1,4 @@
-//! One rotor numbering (issue 13, item 3; stated at the crate root): 0-based in every
+//! One rotor numbering (stated at the crate root): 0-based in every
 //! library type and function, 1-based in what people read (CLI text, JSON, CSV column
 //! names, the `[[fault]] rotor` of scenario files), converted once at that boundary.
 //!
@@ -119,7 +119,7 @@ fn scenario_fault_rotor_is_one_based_in_the_file_zero_based_in_the_library() {
 /// The checker's pairs name columns of the library's matrix: 0-based. The printed
 /// eq. (36) has columns 6 and 8 (1-based, as printed) equal: indices [5, 7].
 #[test]
-#[ignore = "AssumptionReport pairs are 1-based until the design-review branch lands (issue 13 item 3)"]
+#[ignore = "AssumptionReport pairs are 1-based until the design-review branch lands"]
 fn checker_pairs_are_zero_based() {
     let r = assumptions::check(&presets::paper_octorotor_as_printed().allocation_matrix()).unwrap();
     assert_eq!(r.parallel_pairs, vec![[5, 7]]);

@@ -2,7 +2,7 @@
 //! seeded, with and without the fault-tolerant loop, and fault-free flights.
 //!
 //! Thresholds and why:
-//! - `α̂` within 0.05 of the truth (the bound) over the last 5 s;
+//! - `α̂` within 0.05 of the truth (the reproduction's bound) over the last 5 s;
 //! - bounded with FTC: no divergence, maximum deviation after the fault below 10 m (an
 //!   exact reconstruction installed 1 s after the fault, the latency of a decision that
 //!   has to wait for the identifier's slow thrust channel, already deviates 6 m in case 1),

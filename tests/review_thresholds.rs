@@ -1,7 +1,7 @@
-//! Thresholds no other test pins (issue 10 item 6): each test puts one input just
+//! Thresholds no other test pins (of the design review): each test puts one input just
 //! below and one just above a threshold, so moving the threshold (or changing the norm it
 //! is measured in) fails here. Also: `check`'s verdicts do not depend on the scale of
-//! k_t (issue 11), and the (14)/(18) verdicts agree inside the window where their raw
+//! k_t (the scale limits), and the (14)/(18) verdicts agree inside the window where their raw
 //! margins straddle the tolerance.
 
 use nalgebra::Vector3;
@@ -129,7 +129,7 @@ fn same_verdict(a: &AssumptionReport, b: &AssumptionReport, what: &str) {
     }
 }
 
-/// Issue 11: k_t (with k_d in proportion) from the smallest normal number to the load
+/// The scale limits: k_t (with k_d in proportion) from the smallest normal number to the load
 /// limit 1e6 changes no verdict, margin, separation or double-fault list.
 #[test]
 fn check_verdicts_do_not_depend_on_the_scale_of_the_coefficients() {

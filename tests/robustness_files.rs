@@ -1,4 +1,4 @@
-//! Data safety (issue 11): an output is never one of the inputs (also through links),
+//! Data safety: an output is never one of the inputs (also through links),
 //! a second run into a locked folder exits 2 naming the holder, a folder with the
 //! user's files is refused without `--force`, and a run killed mid-write leaves the
 //! previous complete files (or none), never a truncated one.

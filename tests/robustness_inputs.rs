@@ -1,4 +1,4 @@
-//! Robustness (issue 11): damaged logs and extreme `isolate` and `identify` arguments,
+//! Robustness: damaged logs and extreme `isolate` and `identify` arguments,
 //! through the library and the CLI. Never a panic; exit 2 with a message that names the
 //! option, or the file, line and column; never exit 0 with a NaN or an infinity in the
 //! answer.
@@ -64,7 +64,7 @@ fn all_finite(v: &serde_json::Value) -> bool {
     }
 }
 
-/// The issue's cases: overflow and underflow, and a negative commanded effect.
+/// The adversarial cases: overflow and underflow, and a negative commanded effect.
 #[test]
 fn isolate_refuses_overflow_underflow_and_negative_effects() {
     let six = |v: &str| vec![v.to_string(); 6];
@@ -156,7 +156,7 @@ fn identify(log: &Path, extra: &[&str]) -> Output {
     bin().args(["identify", "paper-hexarotor"]).arg(log).arg("--out").arg(out).args(extra).output().unwrap()
 }
 
-/// The true cause of each of the issue's misleading errors, and a warning for a
+/// The true cause of each of the misleading errors found, and a warning for a
 /// setting that defeats the decision rule.
 #[test]
 fn identify_names_the_true_cause() {

@@ -1,4 +1,4 @@
-//! Robustness (issue 11): damaged and extreme scenarios and airframes, through the
+//! Robustness: damaged and extreme scenarios and airframes, through the
 //! library and the CLI. Never a panic, an abort or an unbounded allocation; a bad value
 //! is an error naming the file and the field; what is accepted is within the README's
 //! limits and runs to a finite result (or a reported divergence).
@@ -33,7 +33,7 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// Every case of the issue's "Where it stands" that used to panic, abort or allocate
+/// Every case found by the adversarial inputs that used to panic, abort or allocate
 /// gigabytes: now a load-time error naming the file and the field.
 #[test]
 fn the_issues_panics_and_aborts_are_named_errors() {

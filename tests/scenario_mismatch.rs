@@ -1,4 +1,4 @@
-//! Scenario keys of issue 12: per-parameter `[mismatch]` factors and `[ftc] detector`.
+//! Scenario keys of the robust fault decision: per-parameter `[mismatch]` factors and `[ftc] detector`.
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! mass and inertia, and the allocation matrix `A` of eq. (3) built from them.
 //!
 //! Every [`Airframe`] is validated on construction ([`Airframe::new`], or
-//! [`Airframe::builder`]); files ([`file`](mod@file), [`px4`]), presets ([`presets`]) and
+//! [`Airframe::builder`]); files (`file`, feature `formats`; [`px4`]), presets ([`presets`]) and
 //! [`Rotor::new`] all go through the same checks ([`validate_rotor`]), so a value refused
 //! in a file is refused in code with the same message, and the rest of the crate can rely
 //! on finite, bounded coefficients, unit axes, ordered speed limits and at most
@@ -389,7 +389,7 @@ impl Airframe {
     }
 
     /// Load an airframe by preset name (see [`presets::NAMES`]) or from a file:
-    /// `.toml` is the airframe format of the README; a PX4 airframe script or a
+    /// `.toml` is the airframe format of `docs/src/airframes.md`; a PX4 airframe script or a
     /// QGroundControl `.params` file is read by [`px4`].
     pub fn load(name_or_path: &str) -> Result<Airframe, AirframeError> {
         if let Some(a) = presets::by_name(name_or_path) {

@@ -38,7 +38,7 @@
 //!   for every invertible change of wrench coordinates, not only row scalings.
 
 #[cfg(feature = "serde")]
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{AllocationError, AllocationMatrix, RANK_TOLERANCE};
 
@@ -46,7 +46,7 @@ use super::{AllocationError, AllocationMatrix, RANK_TOLERANCE};
 /// invariant under row scaling of `A`, and the condition fails when it is `≤`
 /// [`RANK_TOLERANCE`].
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize))]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[non_exhaustive]
 pub struct Margins {
     /// `σ₄(DA)/σ₁(DA)`: distance to rank loss (0 when `n < 4`).
@@ -66,7 +66,7 @@ pub struct Margins {
 
 /// The checker's verdict on an allocation matrix.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize))]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[non_exhaustive]
 pub struct AssumptionReport {
     /// Number of rotors `n`.

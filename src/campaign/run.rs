@@ -70,7 +70,7 @@ impl RunRow {
     }
 }
 
-/// The decision columns of a row (issue 9's definitions), rotors 0-based.
+/// The decision columns of a row (the definitions of `runs.csv`'s columns), rotors 0-based.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verdict {
     /// The first declared rotor, if any.

@@ -21,7 +21,7 @@ use rotor_ftc::allocation::RANK_TOLERANCE;
 use rotor_ftc::isolation::monitor::MonitorConfig;
 use rotor_ftc::isolation::Isolator;
 
-/// The fault factor at which the noise margin at hover is stated (issue 10: α = 0.5).
+/// The fault factor at which the noise margin at hover is stated (α = 0.5, the design review's choice).
 const NOISE_MARGIN_ALPHA: f64 = 0.5;
 
 /// A thrust axis whose horizontal component exceeds this (the axis is a unit vector)

@@ -66,7 +66,7 @@ pub struct IdentifyArgs {
     /// Time constant (s) of a first-order low-pass applied to both the wrench estimate and
     /// the commanded effect before they reach the fault monitor (0: off). The EST
     /// wrench columns are never smoothed. The default 0.1 s lets the monitor's runs
-    /// survive sensor noise at 1 kHz (see the README).
+    /// survive sensor noise at 1 kHz (see `docs/src/identification.md`).
     #[arg(long, default_value_t = DEFAULT_SMOOTH_S, allow_hyphen_values = true)]
     pub smooth: f64,
     /// Decision rule: a sample is evidence of a fault when α̂ is below this.

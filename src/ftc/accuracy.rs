@@ -1,5 +1,5 @@
 //! How well the identifier (§3.1, eqs. 10–11) running inside the FTC loop recovers the
-//! wrench the plant is really driven with (issue 12 item 5), on a scenario's own flight
+//! wrench the plant is really driven with (the identifier's accuracy goal), on a scenario's own flight
 //! (its noise, delays and mismatch).
 //!
 //! ## What is compared with what
@@ -86,7 +86,7 @@ pub struct IdentificationAccuracy {
     /// Against the aligned true wrench passed through the identifier's own first-order
     /// response (`LoopSettings::identifier_lag`, 0.24 s torque, 0.87 s thrust): what is left
     /// when the part of the truth faster than the identifier's bandwidth is taken out (a
-    /// diagnostic, not the issue's figure).
+    /// diagnostic, not the goal's figure).
     pub lagged: WrenchErrors,
 }
 

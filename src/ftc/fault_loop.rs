@@ -28,7 +28,7 @@
 //!
 //! The monitor then compares `χ̂(t − d)` with `W(t − d)`. [`Alignment::Raw`] feeds the
 //! monitor `χ̂` and `W̄` as they come (the ablation: `proofs/ftc_timing_alignment.md`
-//! and the README give the measured bias of `α̂` both ways).
+//! and the guide's `docs/src/ftc.md` give the measured bias of `α̂` both ways).
 //!
 //! ## Decisions
 //! The identifier runs from the first sample (so that it has converged); the monitor is fed
@@ -103,7 +103,7 @@ pub struct LoopSettings {
     /// After a declaration the monitor is not fed for this long, s: the new allocation
     /// changes `W̄` at once while the identifier's thrust estimate follows with its own
     /// lag (time constant of a few tenths of a second), so for a while the two do not
-    /// describe the same vehicle (README: without it, the reallocation transient of case 1
+    /// describe the same vehicle (`docs/src/ftc.md`: without it, the reallocation transient of case 1
     /// reads as a total loss of the same rotor). Default 1 s.
     pub settle_time: f64,
     /// The identifier's own response times `(torque, thrust)`, s, used by
@@ -156,8 +156,8 @@ impl LoopSettings {
 /// measured well below this on noise-free flights (`tests/ftc_detector.rs`).
 pub const GYRO_NOISE_FLOOR: f64 = 1e-4;
 
-/// The decision thresholds tuned on the closed loop of both paper cases (README, "The
-/// fault-tolerant loop"): `α̂ < 0.85` with confidence `≥ 0.2` held for `0.3 s`, running
+/// The decision thresholds tuned on the closed loop of both paper cases (`docs/src/ftc.md`, "Decision
+/// thresholds"): `α̂ < 0.85` with confidence `≥ 0.2` held for `0.3 s`, running
 /// estimate time constant `1 s`.
 pub fn tuned_monitor_config() -> MonitorConfig {
     MonitorConfig { alpha_threshold: 0.85, min_confidence: 0.2, hold_time: 0.3, ..MonitorConfig::default() }

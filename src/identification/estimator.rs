@@ -163,15 +163,15 @@ impl Identifier {
     }
 }
 
+internal! {
 /// One backward-Euler step of eq. (10) from `(x̂, χ̂)` over `h`: `Σ` (from `riccati`)
 /// and `y` at the end of the step, `a`, `b` the measured signals over the step (see the
 /// module docs). Works channel by channel when the Riccati state is split. `None` if a
 /// factorisation fails.
 ///
-/// Not part of the stable API: public for the crate's own integration tests and benches
-/// (issue 13 item 5 wants it `pub(crate)`; those callers must move first).
-#[doc(hidden)]
-pub fn implicit_step(
+/// Not part of the API: `pub` only with the feature `internals` (the crate's own
+/// integration tests and benches), `pub(crate)` otherwise.
+item: fn implicit_step(
     riccati: &StructuredRiccati,
     h: f64,
     a: &Regressor,
@@ -204,6 +204,7 @@ pub fn implicit_step(
         }
     };
     Some((y - r, chi - c * h))
+}
 }
 
 /// The block elimination of the module docs on one channel: returns the innovation

@@ -6,7 +6,7 @@
 //! | [`riccati`] | eq. (11) as `(Σ₁⁻¹, Σ₁⁻¹Σ₂, S)`: fast, structured, allocation-free | eqs. (11)–(12) |
 //! | [`estimator`] | eq. (10), backward Euler, block elimination | eq. (10) |
 //! | [`reference`](mod@reference) | eqs. (10)–(11) literally, 10×10 on faer: the tests' oracle | eqs. (10)–(11) |
-//! | [`log`] | flight logs (CSV) in, wrench estimates out | — |
+//! | `log` (feature `formats`) | flight logs (CSV) in, wrench estimates out | — |
 //!
 //! The guarantee is eq. (9): for every disturbance, the `Q`-weighted `L₂` norm of the
 //! wrench error is at most `γ` times that of the disturbances and initial errors,

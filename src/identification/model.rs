@@ -18,7 +18,7 @@ use thiserror::Error;
 use crate::airframe::Airframe;
 use crate::geometry::hat;
 
-pub use crate::GRAVITY;
+pub use crate::geometry::GRAVITY;
 
 /// Why the identification model could not be built.
 #[derive(Debug, Error, Clone, PartialEq)]

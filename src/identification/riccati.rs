@@ -174,21 +174,23 @@ impl RiccatiParams {
     }
 }
 
+internal! {
 /// One channel of the structured state `(Π, P, S) = (Σ₁⁻¹, Σ₁⁻¹Σ₂, Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂)`
 /// with `N` states and `K` parameters: the whole of eq. (11) is `Channel<6, 4>`; when
 /// it decouples (see [`StructuredRiccati`]) it is a rotational `Channel<3, 3>` and a
 /// translational `Channel<3, 1>`.
+///
+/// Not part of the API: `pub` only with the feature `internals` (the crate's own
+/// integration tests and benches), `pub(crate)` otherwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
-/// Not part of the stable API: public for the crate's own integration tests and benches
-/// (issue 13 item 5 wants it `pub(crate)`; those callers must move first).
-#[doc(hidden)]
-pub struct Channel<const N: usize, const K: usize> {
+item: struct Channel<const N: usize, const K: usize> {
     /// `Π = Σ₁⁻¹` (of this channel).
     pub pi: SMatrix<f64, N, N>,
     /// `P = Σ₁⁻¹Σ₂`.
     pub p: SMatrix<f64, N, K>,
     /// `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`.
     pub s: SMatrix<f64, K, K>,
+}
 }
 
 /// The constants of one channel's right-hand side.
@@ -293,18 +295,20 @@ pub(crate) enum Blocks {
     },
 }
 
+internal! {
 /// A view of the structured state, channel by channel.
+///
+/// Not part of the API: `pub` only with the feature `internals` (the crate's own
+/// integration tests and benches), `pub(crate)` otherwise.
 #[derive(Debug, Clone, Copy)]
-/// Not part of the stable API: public for the crate's own integration tests and benches
-/// (issue 13 item 5 wants it `pub(crate)`; those callers must move first).
-#[doc(hidden)]
-pub enum Layout<'a> {
+item: enum Layout<'a> {
     /// One 6×4 channel.
     Whole(&'a Channel<6, 4>),
     /// Rotation (3×3) and translation (3×1).
     Split(&'a Channel<3, 3>, &'a Channel<3, 1>),
     /// Three scalar rotational axes and the translation.
     Axes(&'a [Channel<1, 1>; 3], &'a Channel<3, 1>),
+}
 }
 
 /// Whether a matrix is zero off its two diagonal blocks (split after row `r`, column `c`).
@@ -450,8 +454,9 @@ impl StructuredRiccati {
         self.time
     }
 
+    internal! {
     /// The whole state as one `Channel<6, 4>` (assembled from the channels if split).
-    pub fn whole(&self) -> Channel<6, 4> {
+    item: fn whole(&self) -> Channel<6, 4> {
         match &self.state {
             Blocks::Coupled(c, _) => *c,
             Blocks::Axes { axes, translation, .. } => {
@@ -479,13 +484,17 @@ impl StructuredRiccati {
         }
     }
 
+    }
+
+    internal! {
     /// The channels, as held.
-    pub fn layout(&self) -> Layout<'_> {
+    item: fn layout(&self) -> Layout<'_> {
         match &self.state {
             Blocks::Coupled(c, _) => Layout::Whole(c),
             Blocks::Decoupled { rotation, translation, .. } => Layout::Split(rotation, translation),
             Blocks::Axes { axes, translation, .. } => Layout::Axes(axes, translation),
         }
+    }
     }
 
     /// `Π = Σ₁⁻¹` (6×6, symmetric positive definite).

@@ -2,7 +2,7 @@
 //! sensors with noise and delays ([`sensors`]), the geometric tracking controller
 //! ([`controller`]), trajectories ([`trajectory`]), the loop with its fault-tolerance
 //! hook ([`runner`]), recording ([`record`]), scenario files ([`scenario`]) and the
-//! output files ([`output`], [`plots`]).
+//! output files (`output` with the features `formats` and `plots`, `plots` with `plots`).
 
 pub mod controller;
 pub mod motors;

@@ -29,7 +29,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::geometry::exp_so3;
 
-pub use crate::GRAVITY;
+pub use crate::geometry::GRAVITY;
 
 // The rigid body's true parameters (mass `m`, inertia `M` and `M⁻¹`) are the same
 // validated type as the identifier's model of eqs. (6)–(7): one name, `RigidBodyModel`.

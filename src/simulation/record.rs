@@ -4,7 +4,7 @@
 //!
 //! Two ways: [`run`] keeps every row in memory (buffers reserved before the loop, for
 //! tests and the paper's metrics); [`stream`] hands each row to a [`RecordSink`] (the
-//! CSV files of [`super::output`]) and keeps only a decimated copy of the time series
+//! CSV files of `simulation::output`, feature `formats`) and keeps only a decimated copy of the time series
 //! (at most [`MAX_PLOT_ROWS`] rows, for the plots) and the last `alpha_window` seconds
 //! of `α̂`, so its memory does not grow with the flight. Neither allocates per step.
 
@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use nalgebra::Matrix3;
 #[cfg(feature = "serde")]
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use thiserror::Error;
 
@@ -60,6 +60,17 @@ fn one_based<S: serde::Serializer>(rotor: &Option<usize>, s: S) -> Result<S::Ok,
     }
 }
 
+/// The inverse of `one_based`: `summary.json`'s 1-based rotor back to the library's
+/// 0-based index (a rotor 0 in the file is an error).
+#[cfg(feature = "serde")]
+fn from_one_based<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
+    match <Option<usize> as serde::Deserialize>::deserialize(d)? {
+        Some(0) => Err(serde::de::Error::custom("rotor numbers in summary.json start at 1")),
+        Some(r) => Ok(Some(r - 1)),
+        None => Ok(None),
+    }
+}
+
 /// How to run and what to record.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RecordOptions {
@@ -69,14 +80,14 @@ pub struct RecordOptions {
     pub output_rate: f64,
     /// Record the flight log (every step).
     pub flight_log: bool,
-    /// Window at the end of the run over which `alpha_hat` is averaged, s (5 in the issue).
+    /// Window at the end of the run over which `alpha_hat` is averaged, s (5 for the paper's claims).
     pub alpha_window: f64,
 }
 
 /// The summary of a run (`summary.json`). Rotor numbers are 0-based here and 1-based
 /// in the JSON.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize))]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[non_exhaustive]
 pub struct Summary {
     /// Scenario name.
@@ -95,7 +106,7 @@ pub struct Summary {
     pub fault_time_s: Option<f64>,
     /// Rotor the fault-tolerance loop isolated, 0-based (1-based in `summary.json`;
     /// null if none or no FTC).
-    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based"))]
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based", deserialize_with = "from_one_based"))]
     pub isolated_rotor: Option<usize>,
     /// Mean `α̂_i` per rotor over the last `alpha_window` seconds (null without FTC).
     pub alpha_hat: Option<Vec<f64>>,
@@ -146,7 +157,7 @@ impl Record {
     }
 }
 
-/// Column names of the time series for `n` rotors (see the README):
+/// Column names of the time series for `n` rotors (see `docs/src/simulation.md`):
 /// `t`, true position `x y z`, reference `x_ref y_ref z_ref`, velocity `vx vy vz`,
 /// attitude `roll_deg pitch_deg yaw_deg` (Z-Y-X Euler angles of `R`), body rates
 /// `p q r`, commanded wrench `tau_x_cmd tau_y_cmd tau_z_cmd thrust_cmd`,

@@ -229,7 +229,7 @@ mod tests {
         assert_eq!(delay_steps(0.1, 1e-3), 100);
         assert_eq!(delay_steps(0.0, 1e-3), 0);
         assert_eq!(delay_steps(-1.0, 1e-3), 0);
-        // The step of issue 11 (5e-324): d / h overflows; saturated, then refused.
+        // The step that once indexed out of bounds (5e-324): d / h overflows; saturated, then refused.
         assert_eq!(delay_steps(0.02, 5e-324), MAX_DELAY_STEPS + 1);
         assert_eq!(delay_steps(1e20, 1e-3), MAX_DELAY_STEPS + 1);
         let e = Sensors::new(NoiseLevels::PAPER, Delays::PAPER, 5e-324, 1).unwrap_err();

@@ -706,7 +706,7 @@ pub const PAPER_CASE1_WAYPOINTS_HEIGHT_UP: [[f64; 3]; 5] =
     [[20.0, 6.0, 0.2], [20.0, 8.0, 3.0], [39.0, 5.0, 5.0], [0.0, 0.0, 0.0], [1.0, 5.0, 6.0]];
 
 /// Total time of the case 1 path (s). The paper does not give it; 40 s keeps the
-/// speeds moderate (see the README table).
+/// speeds moderate (see the table in `docs/src/simulation.md`).
 pub const PAPER_CASE1_DURATION_S: f64 = 40.0;
 
 /// Case 1 waypoints in the world frame (z down): the paper's heights negated.
