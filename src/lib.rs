@@ -131,6 +131,7 @@ macro_rules! internal {
     ($(#[$meta:meta])* item: $($item:tt)*) => {
         $(#[$meta])*
         #[cfg(feature = "internals")]
+        #[cfg_attr(docsrs, doc(cfg(feature = "internals")))]
         pub $($item)*
         $(#[$meta])*
         #[cfg(not(feature = "internals"))]

@@ -21,6 +21,7 @@
 //! accepted: [`Airframe::coincident_pairs`] lists them, and `check` notes them.
 
 #[cfg(feature = "formats")]
+#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod file;
 pub mod presets;
 pub mod px4;

@@ -9,6 +9,7 @@
 pub mod accuracy;
 pub mod fault_loop;
 #[cfg(all(feature = "formats", feature = "plots", feature = "parallel"))]
+#[cfg_attr(docsrs, doc(cfg(all(feature = "formats", feature = "plots", feature = "parallel"))))]
 pub mod paper;
 
 pub use fault_loop::{tuned_monitor_config, Alignment, FaultTolerantLoop, FtcError, LoopFailure, LoopSettings, Timing};

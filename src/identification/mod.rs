@@ -14,6 +14,7 @@
 
 pub mod estimator;
 #[cfg(feature = "formats")]
+#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod log;
 pub mod model;
 pub mod reference;

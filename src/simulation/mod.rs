@@ -7,9 +7,11 @@
 pub mod controller;
 pub mod motors;
 #[cfg(all(feature = "formats", feature = "plots"))]
+#[cfg_attr(docsrs, doc(cfg(all(feature = "formats", feature = "plots"))))]
 pub mod output;
 pub mod plant;
 #[cfg(feature = "plots")]
+#[cfg_attr(docsrs, doc(cfg(feature = "plots")))]
 pub mod plots;
 pub mod record;
 pub mod runner;
