@@ -1,4 +1,4 @@
-//! Safe output files, shared by the CLI and [`crate::ftc::paper`].
+//! Safe output files, shared by the CLI, `simulation::output` and `ftc::paper`.
 //!
 //! - **Atomic files** ([`AtomicFile`]): every file is written under a temporary name in
 //!   its target folder (`.rotor-ftc-tmp.<pid>.<n>.<name>`) and renamed into place when

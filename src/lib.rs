@@ -14,7 +14,7 @@
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
 //! | [`simulation`] | plant (1), motors, sensors, controller, trajectories, scenarios | eq. (1), §4 |
 //! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
-//! | `files` (feature `formats`) | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
+//! | [`files`] | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
 //! | `campaign` (feature `campaign`) | fault campaigns: every rotor × α × onset × seed, the rows and their statistics | §4 generalised |
 //!
 //! Conventions: world frame z down (gravity `+z`), body frame front-right-down,
@@ -93,13 +93,12 @@
 //! | `proptest` | no | public strategies for downstream property tests (`rotor_ftc::proptest`) | proptest |
 //! | `internals` | no | test-only entry points of the identifier for the crate's own tests and benches; no API promise | — |
 //!
-//! The safe output files (`rotor_ftc::files`) come with `formats`.
-//!
-//! MSRV: **Rust 1.89** (`rust-version` in `Cargo.toml`), because of the output folder's
-//! lock (`std::fs::File::try_lock`, stable since 1.89) in `rotor_ftc::files`, which needs the
-//! feature `formats`. The math core (`default-features = false`) needs only the highest
-//! `rust-version` among its locked dependencies, **1.87** (nalgebra 0.34); the `proptest`
-//! feature needs 1.88 (proptest's own). `tests/msrv.rs` checks the dependencies' floors.
+//! MSRV: **Rust 1.89** (`rust-version` in `Cargo.toml`) under every feature set, the math
+//! core included: the crate's own code needs it for the output folder's lock
+//! (`std::fs::File::try_lock`, stable since 1.89) in [`files`], which the core compiles
+//! too (the scenario checks use its file-name rule). The dependencies alone need less:
+//! 1.87 for the core and the default build (nalgebra 0.34), 1.88 with `proptest`.
+//! `tests/msrv.rs` checks the dependencies' floors.
 //!
 //! ## The paper's equations, item by item
 //!
@@ -147,8 +146,6 @@ pub mod allocation;
 #[cfg(feature = "campaign")]
 #[cfg_attr(docsrs, doc(cfg(feature = "campaign")))]
 pub mod campaign;
-#[cfg(feature = "formats")]
-#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod files;
 pub mod ftc;
 pub mod geometry;

@@ -1,4 +1,4 @@
-//! Property-testing support (feature `proptest`): public [proptest] strategies for
+//! Property-testing support (feature `proptest`): public [proptest](mod@::proptest) strategies for
 //! random airframes, their allocation matrices, faults and wrench noise, so that a
 //! flight stack or a design tool can state its own invariants over the same families
 //! of airframes the crate is tested on.
