@@ -2,7 +2,7 @@
 //! flies it (`Campaign::run`: scenario clone, loop construction, 40 s at 1 kHz with FTC,
 //! the row), for a loss that is survived (α = 0.3) and one that diverges (α = 0, the
 //! run stops at 50 m). The throughput goal, 1 000 case-1 runs in 40 s on 2 cores, needs
-//! ≤ 80 ms of one core per run on average (README, "Fault campaigns": the whole
+//! ≤ 80 ms of one core per run on average (`docs/src/campaigns.md`, "Throughput": the whole
 //! campaign measured with `--jobs 1` and `--jobs 2`).
 
 use std::hint::black_box;

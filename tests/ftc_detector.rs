@@ -218,7 +218,7 @@ fn the_paper_cases_are_declared_within_a_tenth_of_a_second_once_and_fly_close() 
 }
 
 /// The accuracy and latency goals, shortened: every rotor, three losses, one onset and seed (the full
-/// campaign is the README table). Each run: one declaration, the right rotor, the factor
+/// campaign is the table of `docs/src/detector.md`). Each run: one declaration, the right rotor, the factor
 /// within 0.05, latency at most 0.1 s.
 #[test]
 fn a_shortened_campaign_meets_the_goals_run_by_run() {

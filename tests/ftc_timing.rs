@@ -54,7 +54,7 @@ fn per_sample_bias(name: &str, alignment: Alignment) -> f64 {
     (0..s.airframe.rotor_count()).map(|k| (st.mean_sd(k).unwrap().0 - 1.0).abs()).fold(0.0, f64::max)
 }
 
-/// Measured (README): matched bias ≤ 0.004, raw bias ≈ 0.11 (case 1) and 0.15 (case 2).
+/// Measured (`docs/src/ftc.md`): matched bias ≤ 0.004, raw bias ≈ 0.11 (case 1) and 0.15 (case 2).
 #[test]
 fn alignment_removes_the_bias_of_the_per_sample_factors() {
     for name in ["paper-case1", "paper-case2"] {

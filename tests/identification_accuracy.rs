@@ -1,6 +1,6 @@
 //! Identification accuracy on the case-1 flight: the simulator's true
 //! wrench in `timeseries.csv`, and the paper's identifier measured against it from the FTC
-//! start to the fault (README, "Identification accuracy on the case-1 flight").
+//! start to the fault (`docs/src/identification.md`, "Identification accuracy on the case-1 flight").
 
 use rotor_ftc::ftc::accuracy::{identification_accuracy, IdentificationAccuracy};
 use rotor_ftc::ftc::FaultTolerantLoop;
@@ -56,11 +56,11 @@ fn case1(noise: Option<NoiseLevels>) -> IdentificationAccuracy {
     a
 }
 
-/// Measured on case 1 (seed 1, paper noise, delays, 0.8× model), 5 s .. 10 s (README):
+/// Measured on case 1 (seed 1, paper noise, delays, 0.8× model), 5 s .. 10 s (`docs/src/identification.md`):
 /// thrust 0.78 % aligned (0.85 % unaligned) — the goal (≤ 1.5 %) is met; torque ratio 0.94
 /// aligned (1.02 unaligned) — the goal (≤ 0.4) is NOT met: the figure is pinned in its
 /// band so a regression shows, and an improvement below 0.4 must update this test and the
-/// README.
+/// guide (`docs/src/identification.md`).
 #[test]
 fn case1_identification_accuracy_before_the_fault() {
     let a = case1(None);
@@ -70,7 +70,11 @@ fn case1_identification_accuracy_before_the_fault() {
     assert!(a.aligned.thrust_error_percent <= 1.5, "{:?}", a.aligned);
     assert!(a.unaligned.thrust_error_percent <= 1.5, "{:?}", a.unaligned);
     // Goal not met: torque ratio measured 0.94 (aligned); pinned to its order.
-    assert!(a.aligned.torque_error_ratio > 0.4, "goal met now: update the test and README: {:?}", a.aligned);
+    assert!(
+        a.aligned.torque_error_ratio > 0.4,
+        "goal met now: update the test and docs/src/identification.md: {:?}",
+        a.aligned
+    );
     assert!(a.aligned.torque_error_ratio < 1.2, "regression: {:?}", a.aligned);
     // The alignment helps both channels (the instants the identifier sees).
     assert!(a.aligned.torque_rms_error < a.unaligned.torque_rms_error, "{a:?}");

@@ -364,7 +364,7 @@ fn rotor_commanded_near_zero_is_not_identifiable() {
 
 // ---------------------------------------------------------------------------------
 // On the crate's public strategies (feature `proptest`), as a dependent would write
-// them (the README's "Using the crate" shows the first one).
+// them (`docs/src/library.md` shows the first one).
 // ---------------------------------------------------------------------------------
 
 mod public_strategies {

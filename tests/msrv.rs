@@ -3,7 +3,7 @@
 //! binary needs (normal and build dependencies, for this platform), read from the
 //! registry metadata of exactly the versions in `Cargo.lock` (`cargo metadata`). Checked
 //! for the core (`--no-default-features`), the default features, and every feature
-//! (`proptest`'s own floor is higher; the README says so).
+//! (`proptest`'s own floor is higher; `docs/src/library.md` says so).
 //!
 //! No other toolchain can be installed here, so this checks the dependencies' floors,
 //! not that this crate's own code compiles on the declared version (a use of a newer
@@ -13,7 +13,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
 
 /// The floor with `--all-features`: `proptest` 1.x (feature `proptest`) declares 1.88.
-/// The README's "Using the crate" states it.
+/// `docs/src/library.md` states it.
 const ALL_FEATURES_FLOOR: &str = "1.88";
 
 /// The floor of this crate's own code: `std::fs::File::try_lock` (stable since 1.89),
@@ -122,7 +122,7 @@ fn declared_rust_version_is_the_floor_of_the_locked_dependencies() {
     assert_eq!(
         all_floor,
         parse(ALL_FEATURES_FLOOR),
-        "with every feature the floor is {all_who}; update ALL_FEATURES_FLOOR and the README"
+        "with every feature the floor is {all_who}; update ALL_FEATURES_FLOOR and docs/src/library.md"
     );
 }
 

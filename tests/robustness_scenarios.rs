@@ -1,7 +1,7 @@
 //! Robustness: damaged and extreme scenarios and airframes, through the
 //! library and the CLI. Never a panic, an abort or an unbounded allocation; a bad value
-//! is an error naming the file and the field; what is accepted is within the README's
-//! limits and runs to a finite result (or a reported divergence).
+//! is an error naming the file and the field; what is accepted is within the stated
+//! limits (`docs/src/limits.md`) and runs to a finite result (or a reported divergence).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -56,7 +56,7 @@ fn the_issues_panics_and_aborts_are_named_errors() {
     // Steps within the limits but too many of them: the ratio is named.
     let e = load(&GOOD.replace("duration = 0.2", "duration = 50000.0")).unwrap_err();
     assert!(e.contains("`duration`: expected at most 1e7 steps"), "{e}");
-    // The limits themselves are accepted (the corners of the README's table).
+    // The limits themselves are accepted (the corners of the limits table, `docs/src/limits.md`).
     let corner = GOOD.replace("duration = 0.2", "duration = 1.0\nstep = 1e-5")
         + "[delays]\nvelocity = 1.0\nposition = 1.0\nattitude = 1.0\nangular_velocity = 1.0\n";
     let s = load(&corner).unwrap();

@@ -149,7 +149,7 @@ fn malformed_scenarios_exit_2_naming_the_field() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `scenarios/example.toml`, the README's format with every key, runs and completes.
+/// `scenarios/example.toml`, the scenario format of `docs/src/simulation.md` with every key, runs and completes.
 #[test]
 fn example_scenario_with_every_key_runs() {
     let dir = temp_dir("example");

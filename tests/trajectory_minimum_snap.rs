@@ -429,7 +429,7 @@ fn distance_proportional_times_swing_out_as_notes_say() {
     assert!((t[0] / t[1] - ratio).abs() < 1e-12);
 }
 
-/// Prints the comparison table of the README (run with `--nocapture`) and checks
+/// Prints the comparison table of `docs/src/simulation.md` (run with `--nocapture`) and checks
 /// its ordering: the min-snap-cost split has the smallest cost of all rules.
 #[test]
 fn time_allocation_comparison_table() {
