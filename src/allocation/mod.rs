@@ -22,6 +22,8 @@ pub mod acai;
 pub mod assumptions;
 pub mod double_fault;
 mod interop;
+#[cfg(feature = "formats")]
+pub mod review;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;

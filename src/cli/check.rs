@@ -9,24 +9,14 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
-use clap::Args;
-use serde::Serialize;
-
 use super::{CliError, CliResult};
+use clap::Args;
 use rotor_ftc::airframe::{presets, Airframe};
-use rotor_ftc::allocation::acai::{self, FacetNormals};
-use rotor_ftc::allocation::assumptions::{self, AssumptionReport};
-use rotor_ftc::allocation::double_fault;
+use rotor_ftc::allocation::assumptions::AssumptionReport;
+use rotor_ftc::allocation::review::{
+    pair_list as pairs, rotor_list as list, DesignReview, ReviewFigures, NOISE_MARGIN_ALPHA,
+};
 use rotor_ftc::allocation::RANK_TOLERANCE;
-use rotor_ftc::isolation::monitor::MonitorConfig;
-use rotor_ftc::isolation::Isolator;
-
-/// The fault factor at which the noise margin at hover is stated (issue 10: α = 0.5).
-const NOISE_MARGIN_ALPHA: f64 = 0.5;
-
-/// A thrust axis whose horizontal component exceeds this (the axis is a unit vector)
-/// is reported as tilted.
-const TILT_TOLERANCE: f64 = 1e-9;
 
 /// Arguments of `rotor-ftc check`.
 #[derive(Debug, Args)]
@@ -51,196 +41,13 @@ pub fn run(args: &CheckArgs) -> CliResult {
         }
     }
     let airframe = Airframe::load(&args.airframe)?;
-    let report = assumptions::check(&airframe.allocation_matrix())?;
-    let review = Review::new(&airframe, &report, args.alpha)?;
-    let tilted = tilted_rotors(&airframe);
-    let mut notes = notes(&report, &tilted);
-    let coincident = airframe.coincident_pairs();
-    if !coincident.is_empty() {
-        notes.push(format!(
-            "rotors {} share a position (coaxial pairs of a table without heights): accepted; \
-             the check needs only their columns, which differ by spin",
-            pairs(&one_based(&coincident))
-        ));
-    }
-    notes.extend(review.notes.iter().cloned());
-    // The library's rotor indices are 0-based; what people read is 1-based.
-    let shown = one_based_report(&report);
+    let review = DesignReview::new(&airframe, &source(&args.airframe), args.alpha)?;
     if args.json {
-        let out = JsonReport {
-            name: airframe.name(),
-            source: source(&args.airframe),
-            report: &shown,
-            tilted_rotors: &tilted,
-            coincident_rotors: one_based(&coincident),
-            review: &review.json,
-            notes: &notes,
-        };
-        emit(&(serde_json::to_string_pretty(&out)? + "\n"))?;
+        emit(&(serde_json::to_string_pretty(&review)? + "\n"))?;
     } else {
-        emit(&table(&airframe, &args.airframe, &shown, &review, &notes))?;
+        emit(&table(&airframe, &args.airframe, &review))?;
     }
-    Ok(if review.json.isolable_by_loop { ExitCode::SUCCESS } else { ExitCode::from(1) })
-}
-
-/// The `--json` object: the airframe's name and source, then every field of the
-/// [`AssumptionReport`] in its declared order, then the tilted and coincident rotors, the
-/// review's fields and the notes.
-#[derive(Serialize)]
-struct JsonReport<'a> {
-    name: &'a str,
-    source: String,
-    #[serde(flatten)]
-    report: &'a AssumptionReport,
-    tilted_rotors: &'a [usize],
-    coincident_rotors: Vec<[usize; 2]>,
-    #[serde(flatten)]
-    review: &'a ReviewJson,
-    notes: &'a [String],
-}
-
-/// The noise margin of one rotor at hover, `α = 0.5` (physical units).
-#[derive(Serialize, Clone)]
-struct HoverMargin {
-    /// `‖D δ*‖` for the hover loss (row-equilibrated units).
-    equilibrated: f64,
-    /// `‖(δ*_τx, δ*_τy, δ*_τz)‖`, N·m.
-    torque_n_m: f64,
-    /// `|δ*_T|`, N.
-    thrust_n: f64,
-}
-
-/// The review's JSON fields (arrays in rotor order; rotors 1-based).
-#[derive(Serialize)]
-struct ReviewJson {
-    isolable_in_exact_arithmetic: bool,
-    isolable_by_loop: bool,
-    min_confidence: f64,
-    separation: Option<Vec<f64>>,
-    nearest_rotor: Option<Vec<usize>>,
-    noise_margin: Option<Vec<f64>>,
-    noise_margin_hover: Option<Vec<Option<HoverMargin>>>,
-    acai: Option<f64>,
-    acai_after_loss: Option<Vec<f64>>,
-    alpha: Option<f64>,
-    acai_with_alpha: Option<Vec<f64>>,
-    acai_skipped: Option<String>,
-    double_fault_ambiguous_pairs: Vec<[usize; 2]>,
-    double_fault_algebraic_pairs: Vec<[usize; 2]>,
-}
-
-/// Everything the review computes beyond the assumption checker.
-struct Review {
-    json: ReviewJson,
-    notes: Vec<String>,
-}
-
-impl Review {
-    fn new(airframe: &Airframe, report: &AssumptionReport, alpha: Option<f64>) -> Result<Review, CliError> {
-        let a = airframe.allocation_matrix();
-        let n = a.rotor_count();
-        let min_confidence = MonitorConfig::default().min_confidence;
-        let mut notes = Vec::new();
-        // The isolator's separations and relative margins are scale-free: build it on the
-        // power-of-two rescaled copy s A, so that no k_t (down to the smallest normal
-        // number) overflows A⁺; then (s A)⁺ G = W̄ / s and δ*(s A) = s δ*(A) cancel below.
-        let isolator = if report.surjective { Some(Isolator::new(&a.power_of_two_normalised())?) } else { None };
-        let hover = airframe.mass().map(acai::hover_wrench);
-        let hover_effect: Option<Vec<f64>> = match (&isolator, hover) {
-            (Some(iso), Some(g)) => {
-                Some(iso.pseudo_inverse_rows().iter().map(|r| (0..4).map(|k| r[k] * g[k]).sum()).collect())
-            }
-            _ => None,
-        };
-        let (mut separation, mut nearest, mut noise, mut noise_hover) = (None, None, None, None);
-        if let Some(iso) = &isolator {
-            let margins = (0..n).map(|i| iso.noise_margin(i)).collect::<Result<Vec<_>, _>>()?;
-            separation = Some((0..n).map(|i| iso.separation(i)).collect::<Vec<_>>());
-            nearest = Some((0..n).map(|i| iso.nearest(i) + 1).collect::<Vec<_>>());
-            noise = Some(margins.iter().map(|m| m.relative).collect::<Vec<_>>());
-            noise_hover = hover_effect.as_ref().map(|w| {
-                margins
-                    .iter()
-                    .enumerate()
-                    .map(|(i, m)| {
-                        let c = (1.0 - NOISE_MARGIN_ALPHA) * w[i];
-                        (c > 0.0).then(|| {
-                            let d = m.wrench_per_lost_effect.map(|x| c * x);
-                            let scales = a.row_scales();
-                            let eq = (0..4).map(|k| (scales[k] * d[k]).powi(2)).sum::<f64>().sqrt();
-                            HoverMargin {
-                                equilibrated: eq,
-                                torque_n_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
-                                thrust_n: d[3].abs(),
-                            }
-                        })
-                    })
-                    .collect::<Vec<_>>()
-            });
-        }
-        let isolable_by_loop =
-            report.isolable && separation.as_ref().is_some_and(|s| s.iter().all(|&x| x >= min_confidence));
-
-        // Controllability (ACAI) needs the mass and every rotor's speed limits.
-        let (mut acai_healthy, mut after_loss, mut with_alpha, mut skipped) = (None, None, None, None);
-        match (hover, airframe.effect_limits()) {
-            (Some(g), Ok(limits)) => {
-                let normals = FacetNormals::new(&a);
-                acai_healthy = normals.index(&limits, &g);
-                after_loss =
-                    (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, 0.0), &g)).collect::<Option<Vec<_>>>();
-                if let Some(al) = alpha {
-                    with_alpha =
-                        (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al), &g)).collect::<Option<Vec<_>>>();
-                }
-                if acai_healthy.is_none() {
-                    skipped = Some("rank A <= 2: the attainable set has no facets".to_string());
-                }
-            }
-            (None, _) => skipped = Some("the airframe has no mass (needed for the hover wrench m g)".into()),
-            (_, Err(e)) => skipped = Some(format!("no speed limits ({e})")),
-        }
-        if let Some(why) = &skipped {
-            notes.push(format!("controllability index (ACAI) skipped: {why}"));
-        }
-
-        let df = double_fault::double_faults(&a)?;
-        Ok(Review {
-            json: ReviewJson {
-                isolable_in_exact_arithmetic: report.isolable,
-                isolable_by_loop,
-                min_confidence,
-                separation,
-                nearest_rotor: nearest,
-                noise_margin: noise,
-                noise_margin_hover: noise_hover,
-                acai: acai_healthy,
-                acai_after_loss: after_loss,
-                alpha,
-                acai_with_alpha: with_alpha,
-                acai_skipped: skipped,
-                double_fault_ambiguous_pairs: one_based(&df.physical),
-                double_fault_algebraic_pairs: one_based(&df.algebraic),
-            },
-            notes,
-        })
-    }
-}
-
-/// The report with every rotor index 1-based, for output.
-fn one_based_report(r: &AssumptionReport) -> AssumptionReport {
-    let mut out = r.clone();
-    out.parallel_pairs = one_based(&r.parallel_pairs);
-    out.rank_deficient_row_deletions = one_based(&r.rank_deficient_row_deletions);
-    out.zero_columns = r.zero_columns.iter().map(|k| k + 1).collect();
-    out.margins.pairwise_worst = r.margins.pairwise_worst.map(|[i, j]| [i + 1, j + 1]);
-    out.margins.row_deletion_worst = r.margins.row_deletion_worst.map(|[i, j]| [i + 1, j + 1]);
-    out
-}
-
-/// 0-based pairs of the library → 1-based pairs for people and JSON.
-fn one_based(p: &[[usize; 2]]) -> Vec<[usize; 2]> {
-    p.iter().map(|[i, j]| [i + 1, j + 1]).collect()
+    Ok(if review.figures.isolable_by_loop { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
 /// Write to stdout; a closed pipe (`rotor-ftc check x | head`) is not an error.
@@ -261,46 +68,6 @@ fn source(arg: &str) -> String {
     }
 }
 
-/// 1-based rotors whose thrust axis is not along body z.
-fn tilted_rotors(airframe: &Airframe) -> Vec<usize> {
-    let rotors = airframe.rotors();
-    (0..rotors.len()).filter(|&i| rotors[i].axis.xy().norm() > TILT_TOLERANCE).map(|i| i + 1).collect()
-}
-
-fn list(items: &[usize]) -> String {
-    items.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ")
-}
-
-fn pairs(items: &[[usize; 2]]) -> String {
-    items.iter().map(|[i, j]| format!("[{i}, {j}]")).collect::<Vec<_>>().join(", ")
-}
-
-fn notes(report: &AssumptionReport, tilted: &[usize]) -> Vec<String> {
-    let mut notes = Vec::new();
-    if !tilted.is_empty() {
-        notes.push(format!(
-            "rotors {} have tilted thrust axes: their lateral force k_t (a_x, a_y) is outside model (1), \
-             which has thrust along body -z only; the check uses the torques and the -z thrust component",
-            list(tilted)
-        ));
-    }
-    if report.surjective && !report.paper_rotor_count {
-        notes.push(format!(
-            "n = {} < 6 violates the paper's Assumption 3, but the proof of Theorem 1 needs only rank A = 4 \
-             (proofs/least_rotor_count.md)",
-            report.rotors
-        ));
-    }
-    if report.surjective && !report.redundant {
-        notes.push(
-            "n = 4: A is invertible, W = A^-1 [tau; T] directly; isolation is trivial, but no rotor is redundant, \
-             so a lost rotor cannot be compensated"
-                .into(),
-        );
-    }
-    notes
-}
-
 fn pass(ok: bool) -> &'static str {
     if ok {
         "pass"
@@ -314,7 +81,8 @@ fn margin(value: f64, worst: Option<[usize; 2]>, what: &str) -> (String, String)
     (format!("{value:.3e}"), worst)
 }
 
-fn table(airframe: &Airframe, arg: &str, r: &AssumptionReport, review: &Review, notes: &[String]) -> String {
+fn table(airframe: &Airframe, arg: &str, review: &DesignReview) -> String {
+    let (r, notes) = (&review.report, &review.notes);
     let mut rows: Vec<[String; 4]> = Vec::new();
     let count = format!(
         "paper's Assumption 3 asks n >= 6: {}; the proof needs n >= 4: {}",
@@ -383,8 +151,8 @@ fn table(airframe: &Airframe, arg: &str, r: &AssumptionReport, review: &Review, 
     let mut out = String::new();
     let origin = if presets::by_name(arg).is_some() { "preset".to_string() } else { arg.to_string() };
     let _ = writeln!(out, "airframe: {} ({origin}), {} rotors", airframe.name(), r.rotors);
-    let _ = writeln!(out, "verdict: {}", verdict(r, &review.json));
-    let _ = writeln!(out, "{}\n", controllability_line(&review.json));
+    let _ = writeln!(out, "verdict: {}", verdict(r, &review.figures));
+    let _ = writeln!(out, "{}\n", controllability_line(&review.figures));
     let _ =
         writeln!(out, "margins are unit-free, in [0, 1]; a condition fails when its margin <= {RANK_TOLERANCE:e}\n");
     let line = |row: &[String; 4]| {
@@ -400,8 +168,8 @@ fn table(airframe: &Airframe, arg: &str, r: &AssumptionReport, review: &Review, 
     for row in &rows {
         let _ = writeln!(out, "{}", line(row));
     }
-    let _ = writeln!(out, "\n{}", rotor_table(airframe, &review.json));
-    let j = &review.json;
+    let _ = writeln!(out, "\n{}", rotor_table(airframe, &review.figures));
+    let j = &review.figures;
     let _ = writeln!(
         out,
         "double faults (two rotors losing effect at once): physically ambiguous pairs: {}; \
@@ -416,7 +184,7 @@ fn table(airframe: &Airframe, arg: &str, r: &AssumptionReport, review: &Review, 
     out
 }
 
-fn verdict(r: &AssumptionReport, j: &ReviewJson) -> String {
+fn verdict(r: &AssumptionReport, j: &ReviewFigures) -> String {
     let low: Vec<usize> = j
         .separation
         .as_ref()
@@ -440,7 +208,7 @@ fn verdict(r: &AssumptionReport, j: &ReviewJson) -> String {
     }
 }
 
-fn controllability_line(j: &ReviewJson) -> String {
+fn controllability_line(j: &ReviewFigures) -> String {
     match (j.acai, &j.acai_after_loss) {
         (Some(h), Some(after)) => {
             let (k, worst) =
@@ -461,7 +229,7 @@ fn controllability_line(j: &ReviewJson) -> String {
     }
 }
 
-fn rotor_table(airframe: &Airframe, j: &ReviewJson) -> String {
+fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
     let n = airframe.rotor_count();
     let opt =
         |v: &Option<Vec<f64>>, i: usize, p: usize| v.as_ref().map_or("-".to_string(), |v| format!("{:.p$}", v[i]));

@@ -27,14 +27,12 @@ use clap::Args;
 use super::{CliError, CliResult};
 use rotor_ftc::airframe::Airframe;
 use rotor_ftc::files::{AtomicFile, Inputs};
-use rotor_ftc::ftc::fault_loop::{GyroChannel, Timing};
+use rotor_ftc::ftc::log_detector::{LogDetector, MAX_GYRO_DELAY_S};
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
-use rotor_ftc::isolation::detector::{DetectorConfig, DetectorEvent};
-use rotor_ftc::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError};
-use rotor_ftc::simulation::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use rotor_ftc::simulation::sensors::Delays;
+use rotor_ftc::isolation::detector::DetectorConfig;
+use rotor_ftc::isolation::monitor::{FaultMonitor, MonitorConfig, MonitorError};
 
 /// Arguments of `rotor-ftc identify`.
 #[derive(Debug, Args)]
@@ -90,71 +88,6 @@ pub struct IdentifyArgs {
     /// glr: the gyro noise, rad/s per axis and sample (the paper's: 0.001).
     #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
     pub gyro_noise: f64,
-}
-
-/// The sequential detector over a log: built at the second sample (the motor model's
-/// step is the log's), fed each row's rate with the previous row's command (a row's
-/// command drives the motors until the next row).
-struct GyroLog {
-    airframe: Airframe,
-    config: DetectorConfig,
-    delay: f64,
-    channel: Option<GyroChannel>,
-    /// The previous row's time and rate (None before the first row).
-    previous: Option<(f64, nalgebra::Vector3<f64>)>,
-    /// The previous row's commanded effect (one buffer, reused row after row).
-    previous_commanded: Vec<f64>,
-}
-
-impl GyroLog {
-    fn update(
-        &mut self,
-        t: f64,
-        omega: &nalgebra::Vector3<f64>,
-        commanded: &[f64],
-        armed: bool,
-    ) -> Result<Option<Declaration>, CliError> {
-        let Some((t0, omega0)) = self.previous else {
-            self.remember(t, omega, commanded);
-            return Ok(None);
-        };
-        if self.channel.is_none() {
-            let timing = Timing {
-                step: t - t0,
-                delays: Delays { angular_velocity: self.delay, ..Delays::NONE },
-                motor_two_zeta: MOTOR_TWO_ZETA,
-                motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
-            };
-            let mut channel =
-                GyroChannel::new(&self.airframe, timing, self.config).map_err(|e| CliError(e.to_string()))?;
-            channel.update(t0, &omega0, &self.previous_commanded, false).map_err(|e| CliError(e.to_string()))?;
-            self.channel = Some(channel);
-        }
-        // Invariant: set just above.
-        let Some(channel) = self.channel.as_mut() else { return Ok(None) };
-        let event = channel
-            .update(t, omega, &self.previous_commanded, armed)
-            .map_err(|e| CliError(format!("t = {t} s: {e}")))?;
-        self.remember(t, omega, commanded);
-        Ok(match event {
-            DetectorEvent::Declared(d) => Some(d),
-            _ => None,
-        })
-    }
-
-    fn remember(&mut self, t: f64, omega: &nalgebra::Vector3<f64>, commanded: &[f64]) {
-        self.previous = Some((t, *omega));
-        self.previous_commanded.clear();
-        self.previous_commanded.extend_from_slice(commanded);
-    }
-
-    fn declarations(&self) -> &[Declaration] {
-        self.channel.as_ref().map_or(&[], |c| c.detector().declarations())
-    }
-
-    fn factors(&self) -> Option<&[f64]> {
-        self.channel.as_ref().map(|c| c.detector().factors())
-    }
 }
 
 /// `--smooth`'s default, s.
@@ -277,21 +210,14 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
                 eprintln!("warning: {option} applies to --detector paper only; the glr decision ignores it");
             }
         }
-        if !(args.gyro_delay.is_finite() && (0.0..=1.0).contains(&args.gyro_delay)) {
+        if !(args.gyro_delay.is_finite() && (0.0..=MAX_GYRO_DELAY_S).contains(&args.gyro_delay)) {
             return Err(CliError(format!("--gyro-delay: expected a delay in [0, 1] s, got {}", args.gyro_delay)));
         }
         let config = DetectorConfig { gyro_noise: args.gyro_noise, ..DetectorConfig::default() };
         config.validate().map_err(|_| {
             CliError(format!("--gyro-noise: expected a finite number > 0 (rad/s), got {}", args.gyro_noise))
         })?;
-        Decision::Glr(GyroLog {
-            airframe: airframe.clone(),
-            config,
-            delay: args.gyro_delay,
-            channel: None,
-            previous: None,
-            previous_commanded: Vec::new(),
-        })
+        Decision::Glr(LogDetector::new(&airframe, config, args.gyro_delay)?)
     } else {
         warn_about_decision_rule(&config);
         Decision::Paper(FaultMonitor::new(&airframe.allocation_matrix(), config).map_err(|e| match e {
@@ -338,7 +264,7 @@ enum Decision {
     /// The paper's: the identified wrench through Algorithm 1 and the hold-time rule.
     Paper(FaultMonitor),
     /// The sequential detector on the gyro.
-    Glr(GyroLog),
+    Glr(LogDetector),
 }
 
 impl Decision {
@@ -359,7 +285,7 @@ impl Decision {
                 }
             }
             Decision::Glr(g) => {
-                g.update(t, omega, commanded, armed)?;
+                g.update(t, omega, commanded, armed).map_err(|e| CliError(format!("t = {t} s: {e}")))?;
             }
         }
         Ok(())

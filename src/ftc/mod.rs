@@ -8,6 +8,7 @@
 
 pub mod accuracy;
 pub mod fault_loop;
+pub mod log_detector;
 #[cfg(all(feature = "formats", feature = "plots", feature = "parallel"))]
 pub mod paper;
 

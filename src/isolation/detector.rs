@@ -125,8 +125,10 @@ pub const NUISANCE_SIGNIFICANCE: f64 = 4.0;
 /// How many steps old the samples are that the nuisance gain learns from (module docs).
 pub const NUISANCE_LAG_STEPS: usize = 100;
 
-/// Settings of the detector (module docs). All times in seconds.
+/// Settings of the detector (module docs). All times in seconds. With `serde`, the
+/// fields by name (unknown names refused), as the Python `Detector(**settings)` takes them.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct DetectorConfig {
     /// Gyro noise `σ`, rad/s per axis and sample (the paper's: 0.001). `> 0`.
     pub gyro_noise: f64,

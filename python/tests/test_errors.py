@@ -1,0 +1,87 @@
+"""Bad input raises the named RotorFtcError subclass (a ValueError), with the cause in words."""
+
+import numpy as np
+import pytest
+
+import rotor_ftc as rf
+
+HEXA = rf.Airframe.preset("paper-hexarotor")
+
+
+def raises(kind, match, f, *args, **kwargs):
+    with pytest.raises(kind, match=match) as e:
+        f(*args, **kwargs)
+    assert isinstance(e.value, rf.RotorFtcError) and isinstance(e.value, ValueError)
+    return e.value
+
+
+def test_airframe_errors(tmp_path):
+    raises(rf.AirframeError, "no preset named 'hexa'.*paper-hexarotor", rf.Airframe.preset, "hexa")
+    raises(rf.AirframeError, "no such file", rf.Airframe.from_file, tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = 'x'\n[[rotor]]\nposition = [0, 0]\n")
+    raises(rf.AirframeError, "position", rf.Airframe.from_file, bad)
+    d = HEXA.to_dict()
+    d["rotor"][2]["thrust_coefficient"] = -1.0
+    raises(rf.AirframeError, "thrust_coefficient", rf.Airframe.from_dict, d)
+
+
+def test_check_alpha_out_of_range():
+    raises(rf.InputError, r"alpha.*\[0, 1\]", rf.check, HEXA, alpha=1.5)
+
+
+def test_isolate_errors():
+    w = np.full(6, 1.5e5)
+    raises(rf.InputError, "effect: expected 6 entries", rf.isolate, HEXA, w[:5], [0, 0, 0, 1])
+    raises(rf.InputError, "wrench: expected 4 entries", rf.isolate, HEXA, w, [0, 0, 1])
+    neg = w.copy()
+    neg[3] = -1
+    raises(rf.InputError, "rotor 4 is -1", rf.isolate, HEXA, neg, [0, 0, 0, 1])
+    raises(rf.InputError, "wrench: entry 2 is NaN", rf.isolate, HEXA, w, [0, np.nan, 0, 1])
+    raises(rf.InputError, "expected 6 columns", rf.isolate_batch, HEXA, np.ones((3, 5)), np.ones((3, 4)))
+    raises(rf.InputError, "expected 3 rows", rf.isolate_batch, HEXA, np.ones((3, 6)), np.ones((2, 4)))
+    bad = np.ones((3, 6))
+    bad[1, 0] = np.inf
+    raises(rf.InputError, r"effect \(row 1\)", rf.isolate_batch, HEXA, bad, np.ones((3, 4)))
+
+
+def test_detector_errors():
+    raises(rf.SettingsError, "unknown setting `treshold`.*threshold", rf.Detector, HEXA, treshold=3)
+    raises(rf.SettingsError, "gyro_noise", rf.Detector, HEXA, gyro_noise=-1.0)
+    raises(rf.SettingsError, "gyro_delay", rf.Detector, HEXA, gyro_delay=5.0)
+    raises(rf.SettingsError, "isolate_after", rf.Detector, HEXA, isolate_after=-1.0)
+    raises(rf.SettingsError, "expected a number", rf.Detector, HEXA, window="fast")
+    det = rf.Detector(HEXA)
+    w = np.full(6, 1.5e5)
+    det.update(0.0, np.zeros(3), w)
+    det.update(0.001, np.zeros(3), w)
+    raises(rf.DetectorError, "does not follow", det.update, 0.001, np.zeros(3), w)
+    raises(rf.InputError, "omega: expected 3 entries", det.update, 0.002, np.zeros(2), w)
+    raises(rf.InputError, "effect: expected 6 entries", det.update, 0.002, np.zeros(3), w[:4])
+    raises(rf.DetectorError, "non-finite", det.update, 0.002, np.array([0, np.nan, 0]), w)
+    raises(rf.InputError, "same number of rows", det.run, np.zeros(3), np.zeros((2, 3)), np.ones((3, 6)))
+    # Without an inertia the detector cannot be built: refused when the step is known.
+    no_inertia = HEXA.to_dict()
+    no_inertia.pop("inertia")
+    det = rf.Detector(rf.Airframe.from_dict(no_inertia))
+    det.update(0.0, np.zeros(3), w)
+    raises(rf.DetectorError, "inertia", det.update, 0.001, np.zeros(3), w)
+
+
+def test_identify_errors(tmp_path):
+    raises(rf.LogError, "cannot read", rf.identify, HEXA, tmp_path / "none.csv")
+    raises(rf.LogError, "rows", rf.identify, HEXA, {"t": [0.0, 0.001], "wx": [0.0]})
+    log = tmp_path / "short.csv"
+    log.write_text("t,wx,wy,wz\n0,0,0,0\n")
+    raises(rf.LogError, "vx", rf.identify, HEXA, log)
+    raises(rf.LogError, "dict of arrays or a CSV path", rf.identify, HEXA, 42)
+
+
+def test_scenario_and_campaign_errors():
+    raises(rf.ScenarioError, "paper-case9", rf.simulate, "paper-case9")
+    raises(rf.ScenarioError, "velocty", rf.simulate, "paper-case1", set={"noise.velocty": 0.04})
+    raises(rf.ScenarioError, "noise.velocity", rf.simulate, "paper-case1", set=["noise.velocity=-1"])
+    raises(rf.ScenarioError, "KEY=VALUE", rf.simulate, "paper-case1", set=["duration"])
+    raises(rf.CampaignError, "--alpha", rf.campaign, "paper-case1", alpha=[1.5])
+    raises(rf.CampaignError, "--rotors", rf.campaign, "paper-case1", rotors=[7])
+    raises(rf.CampaignError, "jobs", rf.campaign, "paper-case1", jobs=0)

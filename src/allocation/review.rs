@@ -1,0 +1,292 @@
+//! The design review of an airframe, as `rotor-ftc check` reports it (and
+//! `rotor_ftc.check` in Python): the assumption checker's report ([`super::assumptions`]),
+//! then what the loop can do with it: each rotor's separation (the exact-wrench
+//! confidence of its fault, eq. 31), nearest rotor and noise margin (at hover with a loss
+//! to `α = 0.5` when the mass is known), the controllability index ACAI healthy and after
+//! each single loss ([`super::acai`]), the double-fault pairs ([`super::double_fault`])
+//! and notes in words.
+//!
+//! Rotor indices are 1-based in everything this module returns: it is what people read
+//! (the table, `check --json`).
+
+use serde::Serialize;
+use thiserror::Error;
+
+use super::acai::{self, FacetNormals};
+use super::assumptions::{self, AssumptionReport};
+use super::{double_fault, AllocationError};
+use crate::airframe::Airframe;
+use crate::isolation::monitor::MonitorConfig;
+use crate::isolation::{IsolationError, Isolator};
+
+/// The fault factor at which the noise margin at hover is stated: `α = 0.5`.
+pub const NOISE_MARGIN_ALPHA: f64 = 0.5;
+
+/// A thrust axis whose horizontal component exceeds this (the axis is a unit vector)
+/// is reported as tilted.
+pub const TILT_TOLERANCE: f64 = 1e-9;
+
+/// Why the review could not be made.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ReviewError {
+    /// `alpha` is not a fault factor.
+    #[error("alpha: expected a fault factor in [0, 1], got {0}")]
+    Alpha(f64),
+    /// The checker, ACAI or the double-fault analysis failed.
+    #[error(transparent)]
+    Allocation(#[from] AllocationError),
+    /// The isolator could not be built on the airframe.
+    #[error(transparent)]
+    Isolation(#[from] IsolationError),
+}
+
+/// The noise margin of one rotor at hover, `α = 0.5` (physical units).
+#[derive(Debug, Serialize, Clone, PartialEq)]
+pub struct HoverMargin {
+    /// `‖D δ*‖` for the hover loss (row-equilibrated units).
+    pub equilibrated: f64,
+    /// `‖(δ*_τx, δ*_τy, δ*_τz)‖`, N·m.
+    pub torque_n_m: f64,
+    /// `|δ*_T|`, N.
+    pub thrust_n: f64,
+}
+
+/// The review's figures beyond the checker (arrays in rotor order; rotors 1-based).
+#[derive(Debug, Serialize, Clone, PartialEq)]
+pub struct ReviewFigures {
+    /// Theorem 1's verdict (the checker's `isolable`).
+    pub isolable_in_exact_arithmetic: bool,
+    /// Isolable, and every rotor's separation reaches the monitor's `min_confidence`.
+    pub isolable_by_loop: bool,
+    /// The monitor's confidence threshold.
+    pub min_confidence: f64,
+    /// `1 − max_j cos²` between rotor `i`'s fault direction and any other (eq. 31).
+    pub separation: Option<Vec<f64>>,
+    /// The rotor whose fault direction is nearest (1-based).
+    pub nearest_rotor: Option<Vec<usize>>,
+    /// The smallest wrench error that flips the isolator, over the fault's own deficit.
+    pub noise_margin: Option<Vec<f64>>,
+    /// That error for a loss to [`NOISE_MARGIN_ALPHA`] at hover (needs the mass).
+    pub noise_margin_hover: Option<Vec<Option<HoverMargin>>>,
+    /// ACAI of the healthy airframe (Du et al. 2015).
+    pub acai: Option<f64>,
+    /// ACAI after the total loss of each rotor.
+    pub acai_after_loss: Option<Vec<f64>>,
+    /// The partial-loss factor asked for, if any.
+    pub alpha: Option<f64>,
+    /// ACAI with each rotor at `alpha` of its effect.
+    pub acai_with_alpha: Option<Vec<f64>>,
+    /// Why ACAI was not computed.
+    pub acai_skipped: Option<String>,
+    /// Pairs whose positive losses can produce the same deficit (1-based).
+    pub double_fault_ambiguous_pairs: Vec<[usize; 2]>,
+    /// Pairs with losses of either sign that can (1-based).
+    pub double_fault_algebraic_pairs: Vec<[usize; 2]>,
+}
+
+/// The whole review of one airframe (rotors 1-based throughout).
+#[derive(Debug, Serialize, Clone, PartialEq)]
+pub struct DesignReview {
+    /// The airframe's name.
+    pub name: String,
+    /// Where it came from: `preset`, or the path it was read from.
+    pub source: String,
+    /// Every field of the checker's report, rotor indices 1-based.
+    #[serde(flatten)]
+    pub report: AssumptionReport,
+    /// Rotors whose thrust axis is not along body z.
+    pub tilted_rotors: Vec<usize>,
+    /// Pairs of rotors at the same position.
+    pub coincident_rotors: Vec<[usize; 2]>,
+    /// The figures beyond the checker.
+    #[serde(flatten)]
+    pub figures: ReviewFigures,
+    /// The notes, in words.
+    pub notes: Vec<String>,
+}
+
+impl DesignReview {
+    /// The review of `airframe` (read from `source`), with the ACAI after a partial loss
+    /// to `alpha ∈ [0, 1]` of each rotor when given.
+    pub fn new(airframe: &Airframe, source: &str, alpha: Option<f64>) -> Result<DesignReview, ReviewError> {
+        if let Some(a) = alpha {
+            if !(0.0..=1.0).contains(&a) {
+                return Err(ReviewError::Alpha(a));
+            }
+        }
+        let report = assumptions::check(&airframe.allocation_matrix())?;
+        let (figures, review_notes) = figures(airframe, &report, alpha)?;
+        let tilted = tilted_rotors(airframe);
+        let mut notes = notes(&report, &tilted);
+        let coincident = airframe.coincident_pairs();
+        if !coincident.is_empty() {
+            notes.push(format!(
+                "rotors {} share a position (coaxial pairs of a table without heights): accepted; \
+                 the check needs only their columns, which differ by spin",
+                pair_list(&one_based(&coincident))
+            ));
+        }
+        notes.extend(review_notes);
+        Ok(DesignReview {
+            name: airframe.name().to_string(),
+            source: source.to_string(),
+            report: one_based_report(&report),
+            tilted_rotors: tilted,
+            coincident_rotors: one_based(&coincident),
+            figures,
+            notes,
+        })
+    }
+}
+
+/// Everything the review computes beyond the assumption checker, and its notes.
+fn figures(
+    airframe: &Airframe,
+    report: &AssumptionReport,
+    alpha: Option<f64>,
+) -> Result<(ReviewFigures, Vec<String>), ReviewError> {
+    let a = airframe.allocation_matrix();
+    let n = a.rotor_count();
+    let min_confidence = MonitorConfig::default().min_confidence;
+    let mut notes = Vec::new();
+    // The isolator's separations and relative margins are scale-free: build it on the
+    // power-of-two rescaled copy s A, so that no k_t (down to the smallest normal
+    // number) overflows A⁺; then (s A)⁺ G = W̄ / s and δ*(s A) = s δ*(A) cancel below.
+    let isolator = if report.surjective { Some(Isolator::new(&a.power_of_two_normalised())?) } else { None };
+    let hover = airframe.mass().map(acai::hover_wrench);
+    let hover_effect: Option<Vec<f64>> = match (&isolator, hover) {
+        (Some(iso), Some(g)) => {
+            Some(iso.pseudo_inverse_rows().iter().map(|r| (0..4).map(|k| r[k] * g[k]).sum()).collect())
+        }
+        _ => None,
+    };
+    let (mut separation, mut nearest, mut noise, mut noise_hover) = (None, None, None, None);
+    if let Some(iso) = &isolator {
+        let margins = (0..n).map(|i| iso.noise_margin(i)).collect::<Result<Vec<_>, _>>()?;
+        separation = Some((0..n).map(|i| iso.separation(i)).collect::<Vec<_>>());
+        nearest = Some((0..n).map(|i| iso.nearest(i) + 1).collect::<Vec<_>>());
+        noise = Some(margins.iter().map(|m| m.relative).collect::<Vec<_>>());
+        noise_hover = hover_effect.as_ref().map(|w| {
+            margins
+                .iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    let c = (1.0 - NOISE_MARGIN_ALPHA) * w[i];
+                    (c > 0.0).then(|| {
+                        let d = m.wrench_per_lost_effect.map(|x| c * x);
+                        let scales = a.row_scales();
+                        let eq = (0..4).map(|k| (scales[k] * d[k]).powi(2)).sum::<f64>().sqrt();
+                        HoverMargin {
+                            equilibrated: eq,
+                            torque_n_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+                            thrust_n: d[3].abs(),
+                        }
+                    })
+                })
+                .collect::<Vec<_>>()
+        });
+    }
+    let isolable_by_loop =
+        report.isolable && separation.as_ref().is_some_and(|s| s.iter().all(|&x| x >= min_confidence));
+
+    // Controllability (ACAI) needs the mass and every rotor's speed limits.
+    let (mut acai_healthy, mut after_loss, mut with_alpha, mut skipped) = (None, None, None, None);
+    match (hover, airframe.effect_limits()) {
+        (Some(g), Ok(limits)) => {
+            let normals = FacetNormals::new(&a);
+            acai_healthy = normals.index(&limits, &g);
+            after_loss =
+                (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, 0.0), &g)).collect::<Option<Vec<_>>>();
+            if let Some(al) = alpha {
+                with_alpha =
+                    (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al), &g)).collect::<Option<Vec<_>>>();
+            }
+            if acai_healthy.is_none() {
+                skipped = Some("rank A <= 2: the attainable set has no facets".to_string());
+            }
+        }
+        (None, _) => skipped = Some("the airframe has no mass (needed for the hover wrench m g)".into()),
+        (_, Err(e)) => skipped = Some(format!("no speed limits ({e})")),
+    }
+    if let Some(why) = &skipped {
+        notes.push(format!("controllability index (ACAI) skipped: {why}"));
+    }
+
+    let df = double_fault::double_faults(&a)?;
+    let figures = ReviewFigures {
+        isolable_in_exact_arithmetic: report.isolable,
+        isolable_by_loop,
+        min_confidence,
+        separation,
+        nearest_rotor: nearest,
+        noise_margin: noise,
+        noise_margin_hover: noise_hover,
+        acai: acai_healthy,
+        acai_after_loss: after_loss,
+        alpha,
+        acai_with_alpha: with_alpha,
+        acai_skipped: skipped,
+        double_fault_ambiguous_pairs: one_based(&df.physical),
+        double_fault_algebraic_pairs: one_based(&df.algebraic),
+    };
+    Ok((figures, notes))
+}
+
+/// The report with every rotor index 1-based, for output.
+fn one_based_report(r: &AssumptionReport) -> AssumptionReport {
+    let mut out = r.clone();
+    out.parallel_pairs = one_based(&r.parallel_pairs);
+    out.rank_deficient_row_deletions = one_based(&r.rank_deficient_row_deletions);
+    out.zero_columns = r.zero_columns.iter().map(|k| k + 1).collect();
+    out.margins.pairwise_worst = r.margins.pairwise_worst.map(|[i, j]| [i + 1, j + 1]);
+    out.margins.row_deletion_worst = r.margins.row_deletion_worst.map(|[i, j]| [i + 1, j + 1]);
+    out
+}
+
+/// 0-based pairs of the library → 1-based pairs for people and JSON.
+fn one_based(p: &[[usize; 2]]) -> Vec<[usize; 2]> {
+    p.iter().map(|[i, j]| [i + 1, j + 1]).collect()
+}
+
+/// 1-based rotors whose thrust axis is not along body z.
+fn tilted_rotors(airframe: &Airframe) -> Vec<usize> {
+    let rotors = airframe.rotors();
+    (0..rotors.len()).filter(|&i| rotors[i].axis.xy().norm() > TILT_TOLERANCE).map(|i| i + 1).collect()
+}
+
+/// Rotor numbers in words: `1, 3, 4`.
+pub fn rotor_list(items: &[usize]) -> String {
+    items.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ")
+}
+
+/// Rotor pairs in words: `[1, 4], [2, 5]`.
+pub fn pair_list(items: &[[usize; 2]]) -> String {
+    items.iter().map(|[i, j]| format!("[{i}, {j}]")).collect::<Vec<_>>().join(", ")
+}
+
+fn notes(report: &AssumptionReport, tilted: &[usize]) -> Vec<String> {
+    let mut notes = Vec::new();
+    if !tilted.is_empty() {
+        notes.push(format!(
+            "rotors {} have tilted thrust axes: their lateral force k_t (a_x, a_y) is outside model (1), \
+             which has thrust along body -z only; the check uses the torques and the -z thrust component",
+            rotor_list(tilted)
+        ));
+    }
+    if report.surjective && !report.paper_rotor_count {
+        notes.push(format!(
+            "n = {} < 6 violates the paper's Assumption 3, but the proof of Theorem 1 needs only rank A = 4 \
+             (proofs/least_rotor_count.md)",
+            report.rotors
+        ));
+    }
+    if report.surjective && !report.redundant {
+        notes.push(
+            "n = 4: A is invertible, W = A^-1 [tau; T] directly; isolation is trivial, but no rotor is redundant, \
+             so a lost rotor cannot be compensated"
+                .into(),
+        );
+    }
+    notes
+}
