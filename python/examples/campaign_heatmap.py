@@ -39,7 +39,7 @@ named = sum(r["isolated_rotor"] == r["rotor"] for r in faulty)
 print(f"{len(records)} runs; the right rotor named in {named} of {len(faulty)} faults")
 print("|alpha_hat - alpha| (rows: rotor 1..n; columns: alpha " + ", ".join(map(str, alphas)) + ")")
 for i, rotor in enumerate(rotors):
-    print(f"  rotor {rotor}: " + "  ".join("  -   " if np.isnan(x) else f"{x:.3f}" for x in error[i]))
+    print(f"  rotor {rotor}: " + "  ".join("   -   " if np.isnan(x) else f"{x:.1e}" for x in error[i]))
 
 try:
     import matplotlib
