@@ -260,7 +260,15 @@ impl PyAirframe {
     }
 }
 
-/// The design review of `rotor-ftc check --json`, as a dict with the same keys and values.
+/// The design review of an airframe. Returns a dict with the same keys and values as
+/// `rotor-ftc check --json`: `name`, `source` (`preset`, the file's path or `dict`), the
+/// checker's `rotors`, `rank`, `surjective`, `pairwise_independent`, `parallel_pairs`,
+/// `row_deletion_full_rank`, `isolable`, `margins`, …, then `isolable_in_exact_arithmetic`,
+/// `isolable_by_loop`, `min_confidence`, `separation`, `nearest_rotor`, `noise_margin`,
+/// `noise_margin_hover`, `acai`, `acai_after_loss`, `alpha`, `acai_with_alpha`,
+/// `double_fault_ambiguous_pairs`, `double_fault_algebraic_pairs` and `notes` (rotors
+/// 1-based). `alpha` in [0, 1] adds the controllability index with each rotor at that
+/// fraction of its effect; outside it raises `InputError`.
 #[pyfunction]
 #[pyo3(signature = (airframe, alpha=None))]
 fn check<'py>(py: Python<'py>, airframe: &PyAirframe, alpha: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
@@ -492,8 +500,14 @@ fn declaration_dict<'py>(py: Python<'py>, d: &Declaration) -> PyResult<Bound<'py
     Ok(out)
 }
 
-/// The sequential fault detector on the gyro, fed row by row as `rotor-ftc identify`
-/// feeds it from a flight log (the same library loop, `LogDetector`).
+/// Detector(airframe, **settings): the sequential fault detector on the gyro, fed row by
+/// row as `rotor-ftc identify` feeds it from a flight log (the same library loop,
+/// `LogDetector`: row k's rate with row k − 1's command, the nominal motor model, the gyro
+/// delay line). Settings: every field of the library's `DetectorConfig` by name
+/// (`gyro_noise`, `threshold`, `window`, `isolation_margin`, `isolation_time`,
+/// `nuisance_window`, `nuisance_prior_sd`, `refine_time`), `gyro_delay` (s, default 0.02)
+/// and `isolate_after` (s after the first row before decisions, default 1); an unknown
+/// name raises `SettingsError` listing the known ones.
 #[pyclass(name = "Detector", module = "rotor_ftc")]
 struct PyDetector {
     airframe: Airframe,
@@ -540,7 +554,9 @@ impl PyDetector {
 
     /// One row: time `t` (s), the gyro's body rates `omega` (3,) rad/s, the effect
     /// commanded at t (n,) rad²/s². Returns the declaration this row made (a dict: rotor
-    /// 1-based, time, onset, alpha, factor) or None.
+    /// 1-based, time, onset, alpha, factor: the factor as first estimated; `declarations`
+    /// holds it refined since) or None. Raises `DetectorError` for a non-finite rate or a
+    /// time that does not increase, `InputError` for a wrong length.
     fn update<'py>(
         &mut self,
         py: Python<'py>,
