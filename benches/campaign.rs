@@ -18,7 +18,7 @@ fn campaign(c: &mut Criterion) {
         rotors: "1".into(),
         alphas: "0.3".into(),
         onsets: None,
-        seeds: "1".into(),
+        seeds: "1:1".into(),
         ftc: true,
     };
     let plan = Campaign::plan(&spec).expect("the built-in scenario plans");

@@ -36,7 +36,12 @@ fn print_report(name: &str, r: &AssumptionReport) {
     println!("  pairwise independent (eq. 14):  {}   margin {:.3e}", r.pairwise_independent, r.margins.pairwise);
     println!("  isolable (Theorem 1):           {}", r.isolable);
     for [i, j] in &r.parallel_pairs {
-        println!("  rotors {i} and {j} have parallel columns: a fault on one looks like a fault on the other");
+        // The library's pairs are 0-based; people read rotor numbers 1-based.
+        println!(
+            "  rotors {} and {} have parallel columns: a fault on one looks like a fault on the other",
+            i + 1,
+            j + 1
+        );
     }
 }
 

@@ -17,6 +17,16 @@
 //! - **Inputs are never outputs**: an output that is one of the run's inputs (the same
 //!   path, or the same file through a symbolic or hard link) is refused
 //!   ([`FilesError::SameAsInput`]) before anything is written.
+//! - **One command's folder is not another's**: a folder prepared for a command
+//!   ([`OutputDir::prepare_for`]) records which (`.rotor-ftc-kind`), and another command
+//!   refuses it ([`FilesError::OtherCommand`]): `simulate` never replaces a campaign's
+//!   `summary.json`, a campaign report never a campaign's `runs.csv`.
+//! - **A refused folder is left as it was**: every check that can refuse runs before
+//!   anything is written there (no lock file is left behind, no temporary removed); a
+//!   `.rotor-ftc-tmp.*` file is only taken for a killed run's when the folder is already
+//!   rotor-ftc's (it holds the lock or manifest file), otherwise it is the user's.
+//! - **Inputs are bounded** ([`read_text`]): a text input larger than its limit (a
+//!   device such as `/dev/zero`, a wrong file) is refused instead of read forever.
 //! - **Names are names**: the file names given to an [`OutputDir`] are single path
 //!   components (no `/`, no `..`), so nothing is written outside the folder.
 //!
@@ -36,6 +46,58 @@ pub const LOCK_FILE: &str = ".rotor-ftc.lock";
 pub const MANIFEST_FILE: &str = ".rotor-ftc-manifest";
 /// Prefix of temporary files (`.rotor-ftc-tmp.<pid>.<n>.<name>`).
 pub const TEMP_PREFIX: &str = ".rotor-ftc-tmp.";
+/// Name of the file naming the command whose folder it is.
+pub const KIND_FILE: &str = ".rotor-ftc-kind";
+/// The most bytes [`read_text`] reads of a scenario, airframe or parameter file.
+pub const MAX_TEXT_BYTES: u64 = 16 << 20;
+
+/// Read the text file `path`, refusing it past `limit` bytes (so that `/dev/zero` or a
+/// wrong multi-gigabyte file is an error, not a hang). The error is the system's, or
+/// `InvalidData` naming the limit.
+pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
+    let mut text = String::new();
+    File::open(path)?.take(limit + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {} MiB: not a text input of rotor-ftc", limit >> 20),
+        ));
+    }
+    Ok(text)
+}
+
+/// A reader that fails once a line (bytes between newlines) is longer than `max_line`
+/// bytes: a CSV reader on `/dev/zero` stops with an error instead of growing one record
+/// forever.
+#[derive(Debug)]
+pub struct LineBound<R> {
+    inner: R,
+    max_line: usize,
+    current: usize,
+}
+
+impl<R> LineBound<R> {
+    /// Wrap `inner`, allowing lines of at most `max_line` bytes.
+    pub fn new(inner: R, max_line: usize) -> Self {
+        LineBound { inner, max_line, current: 0 }
+    }
+}
+
+impl<R: Read> Read for LineBound<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            self.current = if b == b'\n' { 0 } else { self.current + 1 };
+            if self.current > self.max_line {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("a line longer than {} bytes: not a text log", self.max_line),
+                ));
+            }
+        }
+        Ok(n)
+    }
+}
 
 /// Why an output could not be prepared or written. Messages name the path.
 #[derive(Debug, Error)]
@@ -80,6 +142,26 @@ pub enum FilesError {
         output: String,
         /// The input path.
         input: String,
+    },
+    /// The folder holds another command's output.
+    #[error("{path}: holds the output of `rotor-ftc {found}`; `rotor-ftc {wanted}` does not write into another command's folder: choose another folder")]
+    OtherCommand {
+        /// The folder.
+        path: String,
+        /// The command whose folder it is.
+        found: String,
+        /// The command that was refused.
+        wanted: String,
+    },
+    /// The output path is a symbolic link to nothing.
+    #[error(
+        "{path}: is a symbolic link to {target}, which does not exist; create that folder or choose another output"
+    )]
+    DanglingLink {
+        /// The link.
+        path: String,
+        /// Where it points.
+        target: String,
     },
     /// A file name that is not a single plain component.
     #[error("`{name}`: expected a plain file name (no `/`, `\\`, `..` or leading `.`)")]
@@ -271,18 +353,91 @@ pub struct OutputDir {
 impl OutputDir {
     /// Prepare `path` for writing: create it if needed, take its lock, refuse it if it
     /// holds files rotor-ftc did not write (unless `force`), remove temporaries left by
-    /// killed runs. Outputs will be refused if they are one of `inputs`.
+    /// killed runs. Outputs will be refused if they are one of `inputs`. A refused
+    /// folder is left unchanged (module docs).
     pub fn prepare(path: &Path, inputs: Inputs, force: bool) -> Result<OutputDir, FilesError> {
-        let lock = Self::create_and_lock(path)?;
-        let mut dir = OutputDir { path: path.to_path_buf(), _lock: Some(lock), manifest: BTreeSet::new(), inputs };
-        dir.check_contents(force)?;
-        Ok(dir)
+        Self::prepare_inner(path, None, inputs, force)
     }
 
-    fn create_and_lock(path: &Path) -> Result<File, FilesError> {
+    /// [`prepare`](Self::prepare) for the command `kind` (`simulate`, `campaign`, …): a
+    /// folder that holds another command's output is refused, even with `force`, and the
+    /// folder is marked as `kind`'s.
+    pub fn prepare_for(path: &Path, kind: &str, inputs: Inputs, force: bool) -> Result<OutputDir, FilesError> {
+        Self::prepare_inner(path, Some(kind), inputs, force)
+    }
+
+    fn prepare_inner(path: &Path, kind: Option<&str>, inputs: Inputs, force: bool) -> Result<OutputDir, FilesError> {
+        if path.symlink_metadata().is_ok() && !path.exists() {
+            let target = std::fs::read_link(path).map(|t| t.display().to_string()).unwrap_or_default();
+            return Err(FilesError::DanglingLink { path: path.display().to_string(), target });
+        }
         if path.exists() && !path.is_dir() {
             return Err(FilesError::NotADirectory { path: path.display().to_string() });
         }
+        let mut dir = OutputDir { path: path.to_path_buf(), _lock: None, manifest: BTreeSet::new(), inputs };
+        // Every refusal before the first write: nothing of a refused folder changes.
+        if path.is_dir() {
+            dir.check_contents(kind, force)?;
+        }
+        let lock_existed = path.join(LOCK_FILE).exists();
+        let was_ours = dir.is_ours();
+        dir._lock = Some(Self::create_and_lock(path)?);
+        // Again under the lock (another run may have written in between).
+        if let Err(e) = dir.check_contents(kind, force) {
+            dir._lock = None;
+            if !lock_existed {
+                let _ = std::fs::remove_file(path.join(LOCK_FILE));
+            }
+            return Err(e);
+        }
+        if was_ours {
+            dir.remove_stale_temporaries();
+        }
+        if let Some(kind) = kind {
+            if dir.kind().as_deref() != Some(kind) {
+                let target = path.join(KIND_FILE);
+                let mut f = AtomicFile::create(&target, &Inputs::default())?;
+                f.write_all(kind.as_bytes()).map_err(io_err(&target, "write"))?;
+                f.commit()?;
+            }
+        }
+        Ok(dir)
+    }
+
+    /// The command whose folder this is: its kind file, or for a folder written before
+    /// kind files, what its manifest shows (`campaign.json`: a campaign; `timeseries.csv`:
+    /// a simulation).
+    fn kind(&self) -> Option<String> {
+        if let Ok(text) = std::fs::read_to_string(self.path.join(KIND_FILE)) {
+            return Some(text.trim().to_string());
+        }
+        if self.manifest.contains("campaign.json") {
+            Some("campaign".into())
+        } else if self.manifest.contains("timeseries.csv") {
+            Some("simulate".into())
+        } else {
+            None
+        }
+    }
+
+    /// Whether rotor-ftc has prepared this folder before (its lock or manifest is there).
+    fn is_ours(&self) -> bool {
+        self.path.join(LOCK_FILE).exists() || self.path.join(MANIFEST_FILE).exists()
+    }
+
+    /// Remove the temporaries of killed runs (only for a folder that was already ours).
+    fn remove_stale_temporaries(&self) {
+        let Ok(entries) = std::fs::read_dir(&self.path) else { return };
+        for entry in entries.flatten() {
+            if entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX) {
+                // Left by a killed run (the lock is ours, so no live run owns it; and the
+                // folder was rotor-ftc's before, so it is not the user's).
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+
+    fn create_and_lock(path: &Path) -> Result<File, FilesError> {
         std::fs::create_dir_all(path).map_err(io_err(path, "create the folder"))?;
         let lock_path = path.join(LOCK_FILE);
         let mut lock = OpenOptions::new()
@@ -313,22 +468,33 @@ impl OutputDir {
         Ok(lock)
     }
 
-    fn check_contents(&mut self, force: bool) -> Result<(), FilesError> {
+    /// Read the manifest and refuse the folder if it is another command's (`kind`) or
+    /// holds names rotor-ftc did not write (unless `force`); writes nothing.
+    fn check_contents(&mut self, kind: Option<&str>, force: bool) -> Result<(), FilesError> {
         let manifest_path = self.path.join(MANIFEST_FILE);
+        self.manifest.clear();
         if let Ok(text) = std::fs::read_to_string(&manifest_path) {
             self.manifest = text.lines().map(str::trim).filter(|l| !l.is_empty()).map(String::from).collect();
         }
+        if let (Some(wanted), Some(found)) = (kind, self.kind()) {
+            if wanted != found {
+                return Err(FilesError::OtherCommand {
+                    path: self.path.display().to_string(),
+                    found,
+                    wanted: wanted.into(),
+                });
+            }
+        }
+        let ours = self.is_ours();
         let entries = std::fs::read_dir(&self.path).map_err(io_err(&self.path, "list the folder"))?;
         let mut foreign = Vec::new();
         for entry in entries {
             let entry = entry.map_err(io_err(&self.path, "list the folder"))?;
             let name = entry.file_name().to_string_lossy().into_owned();
-            if name == LOCK_FILE || name == MANIFEST_FILE {
+            if name == LOCK_FILE || name == MANIFEST_FILE || name == KIND_FILE {
                 continue;
             }
-            if name.starts_with(TEMP_PREFIX) {
-                // Left by a killed run (the lock is ours, so no live run owns it).
-                let _ = std::fs::remove_file(entry.path());
+            if ours && name.starts_with(TEMP_PREFIX) {
                 continue;
             }
             if !self.manifest.contains(&name) {
@@ -345,6 +511,11 @@ impl OutputDir {
             return Err(FilesError::Foreign { path: self.path.display().to_string(), files });
         }
         Ok(())
+    }
+
+    /// Whether `name` is in the manifest (a file rotor-ftc wrote here).
+    pub fn holds(&self, name: &str) -> bool {
+        self.manifest.contains(name)
     }
 
     /// The folder.
@@ -412,14 +583,21 @@ impl OutputDir {
     /// `force`.
     pub fn subdir(&mut self, name: &str, force: bool) -> Result<OutputDir, FilesError> {
         self.check_names(&[name])?;
+        // Ours if an earlier run recorded it here (it may have been killed before the
+        // subfolder's own manifest was written).
+        let recorded = self.manifest.contains(name);
         self.record(name)?;
         let path = self.path.join(name);
         if path.exists() && !path.is_dir() {
             return Err(FilesError::NotADirectory { path: path.display().to_string() });
         }
-        std::fs::create_dir_all(&path).map_err(io_err(&path, "create the folder"))?;
         let mut dir = OutputDir { path, _lock: None, manifest: BTreeSet::new(), inputs: self.inputs.clone() };
-        dir.check_contents(force)?;
+        let was_ours = recorded || dir.is_ours();
+        std::fs::create_dir_all(&dir.path).map_err(io_err(&dir.path, "create the folder"))?;
+        dir.check_contents(None, force)?;
+        if was_ours {
+            dir.remove_stale_temporaries();
+        }
         Ok(dir)
     }
 }

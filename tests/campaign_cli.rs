@@ -42,7 +42,7 @@ const SMALL: [&str; 12] = [
     "--onset",
     "8,10",
     "--seeds",
-    "2",
+    "1:2",
 ];
 
 fn small(dir: &Path, extra: &[&str]) -> Output {
@@ -301,7 +301,7 @@ fn a_killed_campaign_resumes_to_the_same_rows() {
     let (a, k) = (dir.join("a"), dir.join("k"));
     let args = |out: &Path| -> Vec<String> {
         let mut v: Vec<String> = SMALL.iter().map(|s| s.to_string()).collect();
-        v[11] = "6".into(); // 6 seeds: 54 runs
+        v[11] = "1:6".into(); // 6 seeds: 54 runs
         v.extend(["--jobs".into(), "1".into(), "--out".into(), out.display().to_string()]);
         v
     };

@@ -47,10 +47,10 @@ fn acai_of_du_et_al_hexarotor_is_1_4861_healthy_and_0_after_any_loss() {
     // Du et al.: 1.4861; an independent numpy implementation: 1.48605.
     assert!((healthy - 1.48605).abs() < 5e-5, "{healthy}");
     for i in 0..6 {
-        let lost = normals.index(&acai::with_loss(&limits, i, 0.0), &g).unwrap();
+        let lost = normals.index(&acai::with_loss(&limits, i, 0.0).unwrap(), &g).unwrap();
         assert!(lost.abs() < 1e-9, "rotor {}: {lost}", i + 1);
         // A partial loss lies in between, and more loss is never better.
-        let half = normals.index(&acai::with_loss(&limits, i, 0.5), &g).unwrap();
+        let half = normals.index(&acai::with_loss(&limits, i, 0.5).unwrap(), &g).unwrap();
         assert!(half > 1e-3 && half < healthy, "{half}");
     }
     // Insensitive to g between 9.80 and 9.81 (the nearest facet is a torque direction).

@@ -119,12 +119,53 @@ fn scenario_fault_rotor_is_one_based_in_the_file_zero_based_in_the_library() {
 /// The checker's pairs name columns of the library's matrix: 0-based. The printed
 /// eq. (36) has columns 6 and 8 (1-based, as printed) equal: indices [5, 7].
 #[test]
-#[ignore = "AssumptionReport pairs are 1-based until the design-review branch lands (issue 13 item 3)"]
 fn checker_pairs_are_zero_based() {
     let r = assumptions::check(&presets::paper_octorotor_as_printed().allocation_matrix()).unwrap();
     assert_eq!(r.parallel_pairs, vec![[5, 7]]);
     assert_eq!(r.margins.pairwise_worst, Some([5, 7]));
     assert_eq!(r.rank_deficient_row_deletions, vec![[5, 7]]);
+}
+
+#[test]
+fn library_errors_hold_zero_based_rotors_and_say_one_based_ones() {
+    use rotor_ftc::allocation::acai::{self, AcaiError};
+    use rotor_ftc::allocation::AllocationError;
+    let mut cols = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+    cols[2][1] = f64::NAN;
+    let e = AllocationMatrix::try_from_columns(cols).unwrap_err();
+    assert!(matches!(e, AllocationError::NotFinite { row: 1, col: 2, .. }), "{e:?}");
+    assert!(e.to_string().contains("row 2, rotor 3"), "{e}");
+    let a = AllocationMatrix::from_columns([[1.0; 4], [2.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]]);
+    let e = a.try_column(3).unwrap_err();
+    assert!(matches!(e, AllocationError::OutOfRange { index: 3, .. }) && e.to_string().contains("rotor 4"), "{e}");
+    let e = acai::with_loss(&[[0.0, 1.0]; 3], 3, 0.5).unwrap_err();
+    assert_eq!(e, AcaiError::RotorOutOfRange { rotor: 3, rotors: 3 });
+    assert!(e.to_string().contains("rotor 4"), "{e}");
+}
+
+#[test]
+fn the_living_report_numbers_rotors_as_the_airframe_does() {
+    // X8 as printed (columns 5 and 7, 0-based, equal) with rotor 2 dead: the pair is
+    // still [5, 7], not [4, 6] among the seven living rotors.
+    let a = presets::paper_octorotor_as_printed().allocation_matrix();
+    let mut factors = vec![1.0; 8];
+    factors[2] = 0.0;
+    let model = FaultModel::with_factors(&a, &factors).unwrap();
+    assert_eq!(model.living_report().parallel_pairs, vec![[5, 7]]);
+    assert_eq!(model.living_report().margins.pairwise_worst, Some([5, 7]));
+}
+
+#[test]
+fn serialised_checker_reports_are_one_based_like_check_json() {
+    let r = assumptions::check(&presets::paper_octorotor_as_printed().allocation_matrix()).unwrap();
+    let v = serde_json::to_value(&r).unwrap();
+    let cli = json(&bin().args(["check", "paper-octorotor", "--json"]).output().unwrap());
+    for key in ["parallel_pairs", "rank_deficient_row_deletions", "zero_columns"] {
+        assert_eq!(v[key], cli[key], "{key}");
+    }
+    assert_eq!(v["parallel_pairs"], serde_json::json!([[6, 8]]));
+    assert_eq!(v["margins"]["pairwise_worst"], serde_json::json!([6, 8]));
+    assert_eq!(v["margins"]["pairwise_worst"], cli["margins"]["pairwise_worst"]);
 }
 
 // ---------------------------------------------------------------------------------

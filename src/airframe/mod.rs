@@ -364,6 +364,10 @@ impl Airframe {
 
     /// A copy with mass, inertia and both rotor coefficients scaled by `factor`:
     /// the parameter mismatch of §4 (`factor = 0.8` for the controller's model).
+    ///
+    /// # Panics
+    /// If `factor` is not a finite number `> 0` (a negative mass is no airframe);
+    /// [`Airframe::try_scaled_parameters`] returns an error instead.
     pub fn scaled(&self, factor: f64) -> Airframe {
         self.scaled_parameters(factor, factor, factor, factor)
     }
@@ -371,6 +375,9 @@ impl Airframe {
     /// A copy with each parameter scaled by its own factor: mass, inertia, every
     /// rotor's `k_t` and `k_d` (a non-uniform mismatch; [`Airframe::scaled`] is the
     /// uniform one).
+    ///
+    /// # Panics
+    /// If a factor is not a finite number `> 0`; see [`Airframe::try_scaled_parameters`].
     pub fn scaled_parameters(
         &self,
         mass: f64,
@@ -378,6 +385,52 @@ impl Airframe {
         thrust_coefficient: f64,
         torque_coefficient: f64,
     ) -> Airframe {
+        match self.try_scaled_parameters(mass, inertia, thrust_coefficient, torque_coefficient) {
+            Ok(a) => a,
+            Err(e) => panic!("Airframe::scaled_parameters: {e}"),
+        }
+    }
+
+    /// [`Airframe::scaled_parameters`], or [`AirframeError::Field`] naming the factor when
+    /// one is not a finite number `> 0` or a scaled value is not finite, so the copy
+    /// passes the same validation as the original.
+    pub fn try_scaled_parameters(
+        &self,
+        mass: f64,
+        inertia: f64,
+        thrust_coefficient: f64,
+        torque_coefficient: f64,
+    ) -> Result<Airframe, AirframeError> {
+        let factors = [
+            ("mass", mass),
+            ("inertia", inertia),
+            ("thrust_coefficient", thrust_coefficient),
+            ("torque_coefficient", torque_coefficient),
+        ];
+        for (name, f) in factors {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(AirframeError::field(
+                    &self.name,
+                    format!("scale factor of `{name}`"),
+                    format!("a finite number > 0, got {f}"),
+                ));
+            }
+        }
+        let out = self.scaled_unchecked(mass, inertia, thrust_coefficient, torque_coefficient);
+        let finite = out.mass.is_none_or(f64::is_finite)
+            && out.inertia.is_none_or(|j| j.iter().all(|x| x.is_finite()))
+            && out.rotors.iter().all(|r| r.thrust_coefficient.is_finite() && r.torque_coefficient.is_finite());
+        if !finite {
+            return Err(AirframeError::field(
+                &self.name,
+                "scale factors",
+                "scaled values that stay finite (an overflow)",
+            ));
+        }
+        Ok(out)
+    }
+
+    fn scaled_unchecked(&self, mass: f64, inertia: f64, thrust_coefficient: f64, torque_coefficient: f64) -> Airframe {
         let mut out = self.clone();
         out.mass = self.mass.map(|m| m * mass);
         out.inertia = self.inertia.map(|j| j * inertia);
@@ -405,7 +458,7 @@ impl Airframe {
                 message: "expected an airframe file (.toml or PX4 parameters), got a directory".into(),
             });
         }
-        let text = std::fs::read_to_string(path)
+        let text = crate::files::read_text(path, crate::files::MAX_TEXT_BYTES)
             .map_err(|e| AirframeError::Io { origin: name_or_path.to_string(), message: e.to_string() })?;
         if path.extension().is_some_and(|e| e == "toml") {
             #[cfg(feature = "formats")]

@@ -16,7 +16,8 @@
 //! Strict like the TOML reader: a `param set` line without a value, a `CA_ROTOR…` name
 //! other than `CA_ROTOR_COUNT` and `CA_ROTORk_{PX,PY,PZ,AX,AY,AZ,KM,CT}`, an index `k` at
 //! or above `CA_ROTOR_COUNT`, or a parameter given twice is an error naming the line and
-//! the parameter. Other `CA_*` parameters (servos, control surfaces) are ignored.
+//! the parameter. A zero-padded index (`CA_ROTOR00_PX`) is not PX4's and is refused,
+//! not read as a rotor at the origin. Other `CA_*` parameters (servos, control surfaces) are ignored.
 
 use std::collections::BTreeMap;
 
@@ -53,7 +54,9 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
         }
         let field = format!("`{name}` (line {line})");
         let parsed = rest.split_once('_').and_then(|(k, suffix)| {
-            let k: usize = k.parse().ok().filter(|_| k.bytes().all(|b| b.is_ascii_digit()))?;
+            // PX4 writes the index without leading zeros: `CA_ROTOR00_PX` is not rotor 0's.
+            let plain = k.bytes().all(|b| b.is_ascii_digit()) && (k == "0" || !k.starts_with('0'));
+            let k: usize = k.parse().ok().filter(|_| plain)?;
             ROTOR_SUFFIXES.contains(&suffix).then_some(k)
         });
         match parsed {
@@ -62,8 +65,8 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
                     origin,
                     field,
                     format!(
-                        "a known rotor parameter (CA_ROTOR_COUNT or CA_ROTORk_ with k a rotor index and one of {}); \
-                         this name is unknown",
+                        "a known rotor parameter (CA_ROTOR_COUNT or CA_ROTORk_ with k a rotor index written \
+                         without leading zeros, as PX4 does, and one of {}); this name is unknown",
                         ROTOR_SUFFIXES.join(", ")
                     ),
                 ))
@@ -182,8 +185,14 @@ mod tests {
         assert_eq!(
             refusal(&format!("{head}param set CA_ROTOR0_PQ 1\n")),
             "f.px4: `CA_ROTOR0_PQ` (line 2): expected a known rotor parameter (CA_ROTOR_COUNT or CA_ROTORk_ with k a \
-             rotor index and one of PX, PY, PZ, AX, AY, AZ, KM, CT); this name is unknown"
+             rotor index written without leading zeros, as PX4 does, and one of PX, PY, PZ, AX, AY, AZ, KM, CT); this \
+             name is unknown"
         );
+        // Zero-padded indices are not PX4's: refused, never read as rotor 0 at the origin.
+        for padded in ["CA_ROTOR00_PX", "CA_ROTOR01_PY"] {
+            assert!(refusal(&format!("{head}param set {padded} 1\n")).contains(&format!("`{padded}` (line 2)")));
+        }
+        assert!(from_px4_str(&format!("{head}param set CA_ROTOR0_PX 1\nparam set CA_ROTOR1_PX 2\n"), "f.px4").is_ok());
         assert!(refusal(&format!("{head}param set CA_ROTORX_PX 1\n")).contains("`CA_ROTORX_PX` (line 2)"));
         assert!(refusal(&format!("{head}param set CA_ROTOR+1_PX 1\n")).contains("this name is unknown"));
         assert_eq!(

@@ -23,10 +23,43 @@
 //! (`proofs/acai_facets.md`). Normals of a lost rotor's triples are kept: they only add
 //! directions whose values are at least the distance, so one normal set serves every case.
 
-use super::{AllocationMatrix, RANK_TOLERANCE};
+use thiserror::Error;
 
-/// Standard gravity, m/s² (the hover wrench `G = (0, 0, 0, m g)`).
-pub const STANDARD_GRAVITY: f64 = 9.80665;
+use super::{AllocationMatrix, RANK_TOLERANCE};
+use crate::GRAVITY;
+
+/// Why the ACAI could not be computed. Rotors 0-based here, 1-based in the messages.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum AcaiError {
+    /// `rank A ≤ 2`: the attainable set has no facets, so there is no distance to them.
+    #[error("ACAI: rank A <= 2, the attainable set has no facets")]
+    NoFacets,
+    /// The limits do not have one `[lo, hi]` per rotor.
+    #[error("ACAI: {got} effect limits, expected {expected} (one [lo, hi] per rotor)")]
+    Length {
+        /// Rotor count.
+        expected: usize,
+        /// Limits given.
+        got: usize,
+    },
+    /// A rotor number beyond the airframe.
+    #[error("ACAI: rotor {} does not exist (the airframe has {rotors})", rotor + 1)]
+    RotorOutOfRange {
+        /// The 0-based rotor given.
+        rotor: usize,
+        /// Rotor count.
+        rotors: usize,
+    },
+    /// A fraction of effect outside `[0, 1]`.
+    #[error("ACAI: rotor {} keeps the fraction {alpha} of its effect, expected a number in [0, 1]", rotor + 1)]
+    AlphaOutOfRange {
+        /// The 0-based rotor.
+        rotor: usize,
+        /// The fraction given.
+        alpha: f64,
+    },
+}
 
 /// The unit facet normals of the zonotopes of `A` and their projections `⟨n, a_k⟩`,
 /// computed once for every set of limits.
@@ -72,10 +105,14 @@ impl FacetNormals {
     }
 
     /// `ρ(G)` for effect limits `limits[k] = [lo_k, hi_k]` (one per rotor, `lo ≤ hi`) and
-    /// the wrench `g`; `None` when there is no normal (`rank A ≤ 2`) or the lengths differ.
-    pub fn index(&self, limits: &[[f64; 2]], g: &[f64; 4]) -> Option<f64> {
-        if self.normals.is_empty() || self.projections.first().is_some_and(|p| p.len() != limits.len()) {
-            return None;
+    /// the wrench `g`; [`AcaiError::NoFacets`] when there is no normal (`rank A ≤ 2`),
+    /// [`AcaiError::Length`] when the limits are not one per rotor.
+    pub fn index(&self, limits: &[[f64; 2]], g: &[f64; 4]) -> Result<f64, AcaiError> {
+        if let Some(p) = self.projections.first().filter(|p| p.len() != limits.len()) {
+            return Err(AcaiError::Length { expected: p.len(), got: limits.len() });
+        }
+        if self.normals.is_empty() {
+            return Err(AcaiError::NoFacets);
         }
         let mut best = f64::INFINITY;
         for (nv, proj) in self.normals.iter().zip(&self.projections) {
@@ -88,28 +125,33 @@ impl FacetNormals {
             let ng = dot(nv, g);
             best = best.min(hi_sum - ng).min(ng - lo_sum);
         }
-        Some(best)
+        Ok(best)
     }
 }
 
 /// The ACAI of `A` with limits `limits` at wrench `g`, from scratch (see [`FacetNormals`]).
-pub fn acai(a: &AllocationMatrix, limits: &[[f64; 2]], g: &[f64; 4]) -> Option<f64> {
+pub fn acai(a: &AllocationMatrix, limits: &[[f64; 2]], g: &[f64; 4]) -> Result<f64, AcaiError> {
     FacetNormals::new(a).index(limits, g)
 }
 
-/// The hover wrench `G = (0, 0, 0, m g)` with `g` = [`STANDARD_GRAVITY`].
+/// The hover wrench `G = (0, 0, 0, m g)` with `g` = [`GRAVITY`](crate::GRAVITY).
 pub fn hover_wrench(mass: f64) -> [f64; 4] {
-    [0.0, 0.0, 0.0, mass * STANDARD_GRAVITY]
+    [0.0, 0.0, 0.0, mass * GRAVITY]
 }
 
 /// The limits with rotor `rotor` (0-based) keeping the fraction `alpha` of its effect:
-/// `α [lo, hi]` (`α = 0` is the complete loss, `W_rotor = 0`).
-pub fn with_loss(limits: &[[f64; 2]], rotor: usize, alpha: f64) -> Vec<[f64; 2]> {
-    let mut out = limits.to_vec();
-    if let Some(l) = out.get_mut(rotor) {
-        *l = [alpha * l[0], alpha * l[1]];
+/// `α [lo, hi]` (`α = 0` is the complete loss, `W_rotor = 0`); a rotor beyond the limits
+/// or `α` outside `[0, 1]` is an error, not ignored.
+pub fn with_loss(limits: &[[f64; 2]], rotor: usize, alpha: f64) -> Result<Vec<[f64; 2]>, AcaiError> {
+    if rotor >= limits.len() {
+        return Err(AcaiError::RotorOutOfRange { rotor, rotors: limits.len() });
     }
-    out
+    if !(0.0..=1.0).contains(&alpha) {
+        return Err(AcaiError::AlphaOutOfRange { rotor, alpha });
+    }
+    let mut out = limits.to_vec();
+    out[rotor] = [alpha * out[rotor][0], alpha * out[rotor][1]];
+    Ok(out)
 }
 
 fn raw_column(a: &AllocationMatrix, k: usize) -> [f64; 4] {
@@ -182,6 +224,6 @@ mod tests {
         let limits = [[0.0, 2.0]; 4];
         assert!((acai(&a, &limits, &[1.0, 1.0, 1.0, 0.5]).unwrap() - 0.5).abs() < 1e-15);
         assert!((acai(&a, &limits, &[3.0, 1.0, 1.0, 1.0]).unwrap() + 1.0).abs() < 1e-15);
-        assert!(acai(&a, &with_loss(&limits, 3, 0.0), &[1.0, 1.0, 1.0, 0.5]).unwrap() < 0.0);
+        assert!(acai(&a, &with_loss(&limits, 3, 0.0).unwrap(), &[1.0, 1.0, 1.0, 0.5]).unwrap() < 0.0);
     }
 }

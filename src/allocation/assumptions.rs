@@ -40,6 +40,28 @@
 #[cfg(feature = "serde")]
 use serde::Serialize;
 
+/// Rotor indices serialised 1-based, as people read them (the crate's numbering rule:
+/// JSON is for people); the fields themselves stay 0-based.
+#[cfg(feature = "serde")]
+mod one_based {
+    use serde::Serializer;
+
+    pub fn pairs<S: Serializer>(p: &[[usize; 2]], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(p.iter().map(|[i, j]| [i + 1, j + 1]))
+    }
+
+    pub fn list<S: Serializer>(p: &[usize], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(p.iter().map(|i| i + 1))
+    }
+
+    pub fn pair<S: Serializer>(p: &Option<[usize; 2]>, s: S) -> Result<S::Ok, S::Error> {
+        match p {
+            Some([i, j]) => s.serialize_some(&[i + 1, j + 1]),
+            None => s.serialize_none(),
+        }
+    }
+}
+
 use super::{AllocationError, AllocationMatrix, RANK_TOLERANCE};
 
 /// How close each condition is to failing; each margin is a pure number in `[0, 1]`,
@@ -54,13 +76,16 @@ pub struct Margins {
     /// The smallest `sin θ_ij` over column pairs of `D A`, `θ_ij` the angle between
     /// columns `i` and `j` (1 for `n < 2`). A zero column gives 0.
     pub pairwise: f64,
-    /// The 0-based pair `[i, j]` attaining [`Margins::pairwise`].
+    /// The 0-based pair `[i, j]` attaining [`Margins::pairwise`] (serialised 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pair"))]
     pub pairwise_worst: Option<[usize; 2]>,
     /// The smallest singular value over the `(n−2)`-row submatrices of the orthonormal
     /// null-space basis `N` (1 when there is nothing to delete, `n = 4`; 0 when `A` is
     /// not surjective, since then `N` does not have `n − 4` columns).
     pub row_deletion: f64,
-    /// The 0-based pair of deleted rows attaining [`Margins::row_deletion`].
+    /// The 0-based pair of deleted rows attaining [`Margins::row_deletion`] (serialised
+    /// 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pair"))]
     pub row_deletion_worst: Option<[usize; 2]>,
 }
 
@@ -91,12 +116,17 @@ pub struct AssumptionReport {
     /// 0-based pairs `[i, j]`, `i < j` (1-based only in output), whose columns are parallel (or one is zero): the
     /// pairs where the sine margin of eq. (14) or, with `rank A = 4`, the row-deletion
     /// margin of eq. (18) is at most the tolerance (one decision per pair, so the two
-    /// verdicts agree).
+    /// verdicts agree). Serialised 1-based.
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs"))]
     pub parallel_pairs: Vec<[usize; 2]>,
-    /// 0-based rotors whose column is zero (they produce no wrench at all).
+    /// 0-based rotors whose column is zero (they produce no wrench at all); serialised
+    /// 1-based.
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::list"))]
     pub zero_columns: Vec<usize>,
     /// 0-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails): with
     /// `rank A = 4`, the same list as [`AssumptionReport::parallel_pairs`]; empty otherwise.
+    /// Serialised 1-based.
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs"))]
     pub rank_deficient_row_deletions: Vec<[usize; 2]>,
     /// The tolerance every decision used ([`RANK_TOLERANCE`]).
     pub tolerance: f64,

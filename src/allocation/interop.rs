@@ -104,6 +104,6 @@ mod tests {
         assert_eq!(AllocationMatrix::try_from(&empty), Err(AllocationError::Shape { rows: 4, cols: 0 }));
         let mut nan = DMatrix::<f64>::zeros(4, 6);
         nan[(1, 3)] = f64::INFINITY;
-        assert!(matches!(AllocationMatrix::try_from(&nan), Err(AllocationError::NotFinite { row: 2, col: 4, .. })));
+        assert!(matches!(AllocationMatrix::try_from(&nan), Err(AllocationError::NotFinite { row: 1, col: 3, .. })));
     }
 }

@@ -51,12 +51,12 @@ pub enum AllocationError {
         /// Columns given.
         cols: usize,
     },
-    /// An entry is NaN or infinite.
-    #[error("allocation matrix: entry ({row}, {col}) (1-based) is {value}, expected a finite number")]
+    /// An entry is NaN or infinite (0-based in the library, 1-based in the message).
+    #[error("allocation matrix: entry (row {}, rotor {}) is {value}, expected a finite number", row + 1, col + 1)]
     NotFinite {
-        /// 1-based row.
+        /// 0-based row.
         row: usize,
-        /// 1-based column (rotor).
+        /// 0-based column (rotor).
         col: usize,
         /// The value found.
         value: f64,
@@ -102,13 +102,26 @@ pub struct AllocationMatrix {
 }
 
 impl AllocationMatrix {
-    /// Build from columns `[τx, τy, τz, T]`, one per rotor.
+    /// Build from columns `[τx, τy, τz, T]`, one per rotor, checked as
+    /// [`AllocationMatrix::try_from_columns`] checks them.
     ///
-    /// Used for airframes, whose columns are finite by validation; use
-    /// [`AllocationMatrix::from_faer`] for untrusted numbers.
+    /// # Panics
+    /// If there is no column or an entry is not finite (for airframes, whose columns
+    /// are finite by validation); [`AllocationMatrix::try_from_columns`] returns an
+    /// error instead.
     pub fn from_columns(columns: impl IntoIterator<Item = [f64; 4]>) -> Self {
+        match Self::try_from_columns(columns) {
+            Ok(a) => a,
+            Err(e) => panic!("AllocationMatrix::from_columns: {e}"),
+        }
+    }
+
+    /// Build from columns `[τx, τy, τz, T]`, one per rotor: [`AllocationError::Shape`]
+    /// without a column, [`AllocationError::NotFinite`] for a NaN or infinite entry (the
+    /// same checks as [`AllocationMatrix::from_faer`]).
+    pub fn try_from_columns(columns: impl IntoIterator<Item = [f64; 4]>) -> Result<Self, AllocationError> {
         let cols: Vec<[f64; 4]> = columns.into_iter().collect();
-        AllocationMatrix { a: Mat::from_fn(4, cols.len(), |r, c| cols[c][r]) }
+        Self::from_faer(Mat::from_fn(4, cols.len(), |r, c| cols[c][r]).as_ref())
     }
 
     /// Build from any 4×n faer matrix, checking shape and finiteness.
@@ -120,7 +133,7 @@ impl AllocationMatrix {
             for r in 0..4 {
                 let v = a[(r, c)];
                 if !v.is_finite() {
-                    return Err(AllocationError::NotFinite { row: r + 1, col: c + 1, value: v });
+                    return Err(AllocationError::NotFinite { row: r, col: c, value: v });
                 }
             }
         }
@@ -207,20 +220,24 @@ impl AllocationMatrix {
     /// `A Λ` with `Λ = diag(factors)`: the reconstructed allocation of eq. (34).
     ///
     /// # Panics
-    /// If `factors.len()` is not the rotor count; see
-    /// [`AllocationMatrix::try_with_fault_factors`].
+    /// If `factors.len()` is not the rotor count, a factor is not finite or a product
+    /// overflows; [`AllocationMatrix::try_with_fault_factors`] returns an error instead.
     pub fn with_fault_factors(&self, factors: &[f64]) -> AllocationMatrix {
-        assert_eq!(factors.len(), self.rotor_count(), "AllocationMatrix::with_fault_factors: one factor per rotor");
-        AllocationMatrix { a: Mat::from_fn(4, self.rotor_count(), |r, c| self.a[(r, c)] * factors[c]) }
+        match self.try_with_fault_factors(factors) {
+            Ok(a) => a,
+            Err(e) => panic!("AllocationMatrix::with_fault_factors: {e}"),
+        }
     }
 
-    /// `A Λ` (eq. 34), or an error when the length is wrong or a factor is not finite.
+    /// `A Λ` (eq. 34), or an error when the length is wrong, a factor is not finite, or
+    /// an entry of the product is not (an overflow): the result is always finite.
     pub fn try_with_fault_factors(&self, factors: &[f64]) -> Result<AllocationMatrix, AllocationError> {
         self.check_length("fault factors", factors.len())?;
         if let Some(c) = factors.iter().position(|f| !f.is_finite()) {
             return Err(AllocationError::NotFiniteFactor { rotor: c, value: factors[c] });
         }
-        Ok(self.with_fault_factors(factors))
+        let product = Mat::from_fn(4, self.rotor_count(), |r, c| self.a[(r, c)] * factors[c]);
+        Self::from_faer(product.as_ref())
     }
 
     /// A copy scaled by the power of two `2^e` that brings the largest entry into
@@ -460,7 +477,7 @@ mod tests {
         nan[(2, 4)] = f64::NAN;
         assert!(matches!(
             AllocationMatrix::from_faer(nan.as_ref()),
-            Err(AllocationError::NotFinite { row: 3, col: 5, .. })
+            Err(AllocationError::NotFinite { row: 2, col: 4, .. })
         ));
     }
 }

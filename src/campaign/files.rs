@@ -207,6 +207,16 @@ pub fn read_runs(path: &Path) -> Result<(Vec<RunRow>, bool), FilesError> {
     Ok((rows, torn))
 }
 
+/// Whether the file `path` holds no complete line (empty, or a header cut off before
+/// its newline): a `runs.csv` without a single run, which a fresh campaign may replace.
+pub fn holds_no_line(path: &Path) -> Result<bool, FilesError> {
+    use std::io::Read;
+    let len = std::fs::metadata(path).map_err(io(path))?.len();
+    let mut head = Vec::new();
+    File::open(path).map_err(io(path))?.take(1 << 16).read_to_end(&mut head).map_err(io(path))?;
+    Ok(!head.contains(&b'\n') && len <= head.len() as u64)
+}
+
 fn row_error(path: &Path, line: u64, e: csv::Error) -> FilesError {
     FilesError::Row {
         path: path.display().to_string(),
@@ -231,6 +241,15 @@ impl RunsFile {
         file.write_all(format!("{}\n", COLUMNS.join(",")).as_bytes()).map_err(io(path))?;
         file.flush().map_err(io(path))?;
         Ok(RunsFile { path: path.to_path_buf(), file })
+    }
+
+    /// [`create`](Self::create), or, where `path` holds no complete line
+    /// ([`holds_no_line`]: the disk filled while the header was written), replace it.
+    pub fn create_or_replace_empty(path: &Path) -> Result<RunsFile, FilesError> {
+        if path.exists() && holds_no_line(path)? {
+            std::fs::remove_file(path).map_err(io(path))?;
+        }
+        Self::create(path)
     }
 
     /// Open an existing `path` to continue it: cut a torn last line off and return the

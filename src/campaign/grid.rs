@@ -27,6 +27,14 @@ pub enum GridError {
         /// What was given.
         got: String,
     },
+    /// The grid is larger than a campaign may be.
+    #[error("the grid is too large: expected {what}, got {got}; split it into several campaigns")]
+    TooLarge {
+        /// The limit.
+        what: String,
+        /// The counts.
+        got: String,
+    },
 }
 
 fn bad(argument: &'static str, expected: impl Into<String>, got: &str) -> GridError {
@@ -158,26 +166,32 @@ pub fn parse_shard(text: &str) -> Result<Shard, GridError> {
     Ok(Shard { index: k - 1, count: n })
 }
 
-/// `N` (seeds 1..=N) or `A:B` (A..=B inclusive).
+/// The most runs a campaign may plan ([`check_size`]): a million runs is about 11 days of
+/// one core at case 1's 1 s per run; beyond that the plan itself (one key per run) would
+/// need gigabytes.
+pub const MAX_RUNS: usize = 1_000_000;
+
+/// The most `--set` combinations: each is a scenario loaded and checked before the first
+/// run.
+pub const MAX_SETTINGS: usize = 1_000;
+
+/// `A:B`: the seeds `A..=B` (at most [`MAX_RUNS`] of them). A bare number is refused: a
+/// reader cannot tell whether `--seeds 20` means twenty seeds or seed 20, so it must be
+/// written `1:20` or `20:20`.
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>, GridError> {
-    let expected = "N (seeds 1..N, N >= 1) or A:B (A <= B)";
+    let expected = "A:B, the seeds A to B inclusive with A <= B (e.g. 1:5 for five seeds, 7:7 for seed 7 alone)";
     let number = |s: &str| s.trim().parse::<u64>().map_err(|_| bad("--seeds", expected, text));
-    match text.split_once(':') {
-        None => {
-            let n = number(text)?;
-            if n == 0 {
-                return Err(bad("--seeds", expected, text));
-            }
-            Ok((1..=n).collect())
-        }
-        Some((a, b)) => {
-            let (a, b) = (number(a)?, number(b)?);
-            if a > b {
-                return Err(bad("--seeds", expected, text));
-            }
-            Ok((a..=b).collect())
-        }
+    let Some((a, b)) = text.split_once(':') else {
+        return Err(bad("--seeds", expected, text));
+    };
+    let (a, b) = (number(a)?, number(b)?);
+    if a > b {
+        return Err(bad("--seeds", expected, text));
     }
+    if b - a >= MAX_RUNS as u64 {
+        return Err(bad("--seeds", format!("at most {MAX_RUNS} seeds"), text));
+    }
+    Ok((a..=b).collect())
 }
 
 /// `all` or a list of 1-based rotor numbers `1,3` (each from 1 to `rotor_count`, no
@@ -200,42 +214,86 @@ pub fn parse_rotors(text: &str, rotor_count: usize) -> Result<Vec<usize>, GridEr
 
 /// A list of numbers `0,0.3,0.6` or a range `A:B:STEP` (`A, A + STEP, …` up to `B`
 /// inclusive, within `10⁻⁹ STEP`; each value rounded to 12 decimals so `0:1:0.1` gives
-/// `0.3`, not `0.30000000000000004`). Every value must lie in `[lo, hi]`.
+/// `0.3`, not `0.30000000000000004`). Every value must lie in `[lo, hi]`, appear once,
+/// and there may be at most [`MAX_RUNS`] of them (the count of a range is checked
+/// before anything is allocated, so a tiny `STEP` is refused, not wrapped to zero).
+/// `-0` reads as `0`. Time and memory are `O(n log n)` in the number of values.
 pub fn parse_values(argument: &'static str, text: &str, lo: f64, hi: f64) -> Result<Vec<f64>, GridError> {
-    let expected = format!("numbers in [{lo}, {hi}] separated by commas, or A:B:STEP with A <= B and STEP > 0");
+    let expected =
+        format!("numbers in [{}, {}] separated by commas, or A:B:STEP with A <= B and STEP > 0", shown(lo), shown(hi));
     let number = |s: &str| -> Result<f64, GridError> {
         let v: f64 = s.trim().parse().map_err(|_| bad(argument, expected.clone(), text))?;
         if v.is_finite() && (lo..=hi).contains(&v) {
-            Ok(v)
+            Ok(v + 0.0)
         } else {
             Err(bad(argument, expected.clone(), text))
         }
     };
+    let too_many = || bad(argument, format!("at most {MAX_RUNS} values"), text);
     let parts: Vec<&str> = text.split(':').collect();
     let values = match parts.as_slice() {
-        [list] => list.split(',').map(number).collect::<Result<Vec<f64>, _>>()?,
+        [list] => {
+            if list.split(',').count() > MAX_RUNS {
+                return Err(too_many());
+            }
+            list.split(',').map(number).collect::<Result<Vec<f64>, _>>()?
+        }
         [a, b, step] => {
             let (a, b) = (number(a)?, number(b)?);
             let step: f64 = step.trim().parse().map_err(|_| bad(argument, expected.clone(), text))?;
             if !(step.is_finite() && step > 0.0) || a > b {
                 return Err(bad(argument, expected, text));
             }
-            let count = ((b - a) / step + 1e-9).floor() as usize + 1;
-            if count > 1_000_000 {
-                return Err(bad(argument, "at most a million values", text));
+            // In floating point first: a count beyond `usize` must not wrap.
+            let count = ((b - a) / step + 1e-9).floor() + 1.0;
+            if !(count <= MAX_RUNS as f64) {
+                return Err(too_many());
             }
-            (0..count).map(|k| round12(a + k as f64 * step).min(b)).collect()
+            (0..count as usize).map(|k| (round12(a + k as f64 * step).min(b)) + 0.0).collect()
         }
         _ => return Err(bad(argument, expected, text)),
     };
-    let mut seen: Vec<f64> = Vec::with_capacity(values.len());
-    for v in values {
-        if seen.contains(&v) {
-            return Err(bad(argument, "each value once", text));
-        }
-        seen.push(v);
+    let mut sorted = values.clone();
+    sorted.sort_by(f64::total_cmp);
+    if sorted.windows(2).any(|w| w[0] == w[1]) {
+        return Err(bad(argument, "each value once", text));
     }
-    Ok(seen)
+    Ok(values)
+}
+
+/// The number of runs of a grid, `settings × seeds × (1 + rotors × alphas × onsets)`, or
+/// a refusal naming the counts when it exceeds [`MAX_RUNS`] (or [`MAX_SETTINGS`]
+/// combinations), computed without overflow.
+pub fn check_size(
+    settings: usize,
+    seeds: usize,
+    rotors: usize,
+    alphas: usize,
+    onsets: usize,
+) -> Result<usize, GridError> {
+    let faults = rotors.checked_mul(alphas).and_then(|n| n.checked_mul(onsets)).and_then(|n| n.checked_add(1));
+    let total = faults.and_then(|n| n.checked_mul(seeds)).and_then(|n| n.checked_mul(settings));
+    let got = format!(
+        "{settings} combinations × {seeds} seeds × (1 + {rotors} rotors × {alphas} α × {onsets} onsets) = {}",
+        total.map_or("more than 2^64".into(), |t| t.to_string())
+    );
+    if settings > MAX_SETTINGS {
+        return Err(GridError::TooLarge { what: format!("at most {MAX_SETTINGS} --set combinations"), got });
+    }
+    match total {
+        Some(t) if t <= MAX_RUNS => Ok(t),
+        _ => Err(GridError::TooLarge { what: format!("at most {MAX_RUNS} runs"), got }),
+    }
+}
+
+/// A number for a message: plain for ordinary magnitudes, `1.7976931348623157e308` style
+/// otherwise (never 309 digits).
+pub fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 fn round12(x: f64) -> f64 {
@@ -309,9 +367,10 @@ mod tests {
 
     #[test]
     fn seeds_rotors_and_shards() {
-        assert_eq!(parse_seeds("3").unwrap(), vec![1, 2, 3]);
+        assert_eq!(parse_seeds("1:3").unwrap(), vec![1, 2, 3]);
         assert_eq!(parse_seeds("4:6").unwrap(), vec![4, 5, 6]);
-        for bad in ["0", "6:4", "x", "-1", "1:"] {
+        assert_eq!(parse_seeds("9701:9701").unwrap(), vec![9701]);
+        for bad in ["0", "3", "9701", "6:4", "x", "-1", "1:", "1:18446744073709551615"] {
             assert!(parse_seeds(bad).is_err(), "{bad}");
         }
         assert_eq!(parse_rotors("all", 3).unwrap(), vec![0, 1, 2]);

@@ -87,11 +87,65 @@ pub struct Campaign {
     pub ftc: bool,
 }
 
+/// The scenario keys a campaign sets itself, run by run: a `--set` of them would label
+/// groups with values no run used.
+pub const GRID_KEYS: [(&str, &str); 2] = [("seed", "--seeds A:B"), ("fault", "--rotors, --alpha and --onset")];
+
+/// Refuse sweeps that would fly a run twice or label it wrongly: a key given twice, a
+/// value given twice for one key (compared as TOML values: `12` and ` 12` are one), or
+/// a key the grid sets itself ([`GRID_KEYS`]).
+pub fn check_sweeps(sweeps: &[(String, Vec<String>)]) -> Result<(), CampaignError> {
+    let refuse = |message: String| Err(CampaignError::Argument { argument: "--set", message });
+    let mut keys = std::collections::HashSet::new();
+    for (key, values) in sweeps {
+        if let Some((_, instead)) = GRID_KEYS.iter().find(|(k, _)| k == key) {
+            return refuse(format!("`{key}` is set by the campaign for every run: use {instead} instead"));
+        }
+        if !keys.insert(key.as_str()) {
+            return refuse(format!("`{key}` is given twice: give its values once, `{key}=V1,V2`"));
+        }
+        let mut seen = std::collections::HashSet::new();
+        for v in values {
+            if !seen.insert(normalised_value(v)) {
+                return refuse(format!(
+                    "`{key}={}`: the value `{}` is given twice (each run would be flown twice)",
+                    values.join(","),
+                    v.trim()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A `--set` value as TOML reads it (its text, trimmed, when it does not read).
+fn normalised_value(v: &str) -> String {
+    match format!("x = {v}").parse::<toml::Table>() {
+        Ok(t) => t.get("x").map_or_else(|| v.trim().to_string(), |x| x.to_string()),
+        Err(_) => v.trim().to_string(),
+    }
+}
+
 impl Campaign {
     /// Plan `spec`: load and validate every settings combination's scenario (a bad
     /// `--set` fails here, before any run), read the grid arguments, check that the loop
     /// can be built for every combination.
     pub fn plan(spec: &CampaignSpec) -> Result<Campaign, CampaignError> {
+        check_sweeps(&spec.sweeps)?;
+        // The grid's counts first, so an oversized grid is refused before any scenario
+        // is loaded or any run list allocated.
+        let alphas = grid::parse_values("--alpha", &spec.alphas, 0.0, 1.0)?;
+        let explicit_onsets = match &spec.onsets {
+            Some(text) => Some(grid::parse_values("--onset", text, 0.0, f64::MAX)?),
+            None => None,
+        };
+        let seeds = grid::parse_seeds(&spec.seeds)?;
+        let combinations =
+            spec.sweeps.iter().try_fold(1usize, |n, (_, v)| n.checked_mul(v.len())).unwrap_or(usize::MAX);
+        let onset_count = explicit_onsets.as_ref().map_or(1, Vec::len);
+        // With one rotor, a lower bound: the exact count is checked below, once the
+        // airframe is known.
+        grid::check_size(combinations, seeds.len(), 1, alphas.len(), onset_count)?;
         let settings = grid::combinations(&spec.sweeps);
         let mut scenarios = Vec::with_capacity(settings.len());
         for s in &settings {
@@ -110,9 +164,8 @@ impl Campaign {
             });
         }
         let rotors = grid::parse_rotors(&spec.rotors, n)?;
-        let alphas = grid::parse_values("--alpha", &spec.alphas, 0.0, 1.0)?;
-        let onsets = match &spec.onsets {
-            Some(text) => grid::parse_values("--onset", text, 0.0, f64::MAX)?,
+        let onsets = match explicit_onsets {
+            Some(onsets) => onsets,
             None => match first.faults.first() {
                 Some(f) => vec![f.time],
                 None => {
@@ -123,14 +176,18 @@ impl Campaign {
                 }
             },
         };
+        grid::check_size(settings.len(), seeds.len(), rotors.len(), alphas.len(), onsets.len())?;
         let shortest = scenarios.iter().map(|s| s.duration).fold(f64::INFINITY, f64::min);
         if let Some(&t) = onsets.iter().find(|&&t| t >= shortest) {
             return Err(CampaignError::Argument {
                 argument: "--onset",
-                message: format!("{t} s is not before the end of the flight ({shortest} s)"),
+                message: format!(
+                    "{} s is not before the end of the flight ({} s)",
+                    grid::shown(t),
+                    grid::shown(shortest)
+                ),
             });
         }
-        let seeds = grid::parse_seeds(&spec.seeds)?;
         for (s, sc) in settings.iter().zip(&scenarios) {
             run::check_buildable(sc, spec.ftc)
                 .map_err(|source| CampaignError::Build { settings: s.label.clone(), source })?;

@@ -304,7 +304,8 @@ fn group(rows: &[&RunRow]) -> GroupStats {
     let errors: Vec<f64> = faulty.iter().filter(|r| correct(r)).filter_map(error).collect();
     let errors_survived: Vec<f64> =
         faulty.iter().filter(|r| correct(r) && !r.diverged).filter_map(error).map(f64::abs).collect();
-    let monitored_h = clean.iter().map(|r| r.monitored_s).sum::<f64>() / 3600.0;
+    // A fold from +0 (`sum` starts from −0, which prints as "-0.000" without runs).
+    let monitored_h = clean.iter().fold(0.0, |a, r| a + r.monitored_s) / 3600.0;
     let declarations: usize = clean.iter().map(|r| r.verdict.declarations).sum();
     let false_alarms = FalseAlarms {
         fault_free_runs: clean.len(),

@@ -1,17 +1,21 @@
 //! `rotor-ftc campaign SCENARIO [--rotors all|1,3] [--alpha LIST|A:B:STEP] [--onset
-//! LIST|A:B:STEP] [--seeds N|A:B] [--set KEY=VALUE]... [--no-ftc] [--jobs J] [--shard K/N]
-//! [--out DIR] [--resume] [--keep-runs]` and `rotor-ftc campaign-report DIR... --out DIR`.
+//! LIST|A:B:STEP] [--seeds A:B] [--set KEY=VALUE]... [--no-ftc] [--jobs J] [--shard K/N]
+//! [--out DIR] [--resume] [--keep-runs] [--yes]` and `rotor-ftc campaign-report DIR...
+//! --out DIR`.
 //!
 //! `campaign` flies every run of the grid ([`rotor_ftc::campaign`]) on `J` threads,
 //! appends each row to `DIR/runs.csv` as it finishes, and at the end writes the report
 //! (`summary.json`, `report.md`, SVG figures). It refuses (exit 2) to start a fresh
 //! campaign where `runs.csv` exists; `--resume` continues one (same arguments: checked
-//! against `campaign.json`). `campaign-report` merges the rows of several campaign
+//! against `campaign.json`, which holds the arguments, the text of the scenario and
+//! airframe files and the rotor-ftc version, so an edited scenario is refused). It says
+//! how many runs it will fly before the first, and past [`ASK_ABOVE`] runs asks first
+//! (refuses without a terminal) unless `--yes`. `campaign-report` merges the rows of several campaign
 //! folders (shards, or campaigns with and without FTC) and writes the report.
 
 use std::collections::{HashMap, HashSet};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -19,12 +23,12 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use serde_json::json;
 
-use super::{simulate, CliError, CliResult};
+use super::{scenario_args, CliError, CliResult};
 use rotor_ftc::campaign::files::{self, RunsFile, COLUMNS};
 use rotor_ftc::campaign::grid::{self, RunSpec};
 use rotor_ftc::campaign::run::RunRow;
 use rotor_ftc::campaign::{parallel, report, Campaign, CampaignSpec};
-use rotor_ftc::files::{Inputs, OutputDir};
+use rotor_ftc::files::{read_text, Inputs, OutputDir, MAX_TEXT_BYTES};
 use rotor_ftc::simulation::output;
 
 /// Arguments of `rotor-ftc campaign`.
@@ -41,8 +45,8 @@ pub struct CampaignArgs {
     /// Fault onsets, s: a list or `A:B:STEP` (default: the scenario's first fault time).
     #[arg(long)]
     pub onset: Option<String>,
-    /// Seeds: `N` (1..N) or `A:B` (inclusive).
-    #[arg(long, default_value = "1")]
+    /// Seeds `A:B`: A to B inclusive (`1:5` five seeds, `7:7` seed 7 alone).
+    #[arg(long, default_value = "1:1")]
     pub seeds: String,
     /// Override a scenario key, validated as in the file (`--set mismatch.factor=0.9`);
     /// `KEY=V1,V2` sweeps the values (commas inside `[…]`, `{…}` or quotes do not split).
@@ -70,6 +74,9 @@ pub struct CampaignArgs {
     /// Write into an output folder even if it holds files rotor-ftc did not write.
     #[arg(long)]
     pub force: bool,
+    /// Fly a grid of more than 10 000 runs without asking.
+    #[arg(long)]
+    pub yes: bool,
     /// Testing knob: stop after this many runs (no report; `--resume` continues).
     #[arg(long, hide = true)]
     pub max_runs: Option<usize>,
@@ -89,13 +96,16 @@ pub struct CampaignReportArgs {
     pub force: bool,
 }
 
-/// `KEY=VALUE` → `(key, value)`; the error names the argument.
-pub fn parse_set(text: &str) -> Result<(String, String), CliError> {
-    match text.split_once('=') {
-        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
-        _ => Err(CliError(format!("`--set {text}`: expected KEY=VALUE, e.g. --set noise.velocity=0.04"))),
-    }
-}
+/// Past this many runs (in this shard) a campaign asks before flying, unless `--yes`.
+pub const ASK_ABOVE: usize = 10_000;
+
+/// The most worker threads `--jobs` may ask for.
+pub const MAX_JOBS: usize = 1024;
+
+/// The command whose folders `campaign` writes (`rotor_ftc::files::OutputDir::prepare_for`).
+const KIND: &str = "campaign";
+/// The command whose folders `campaign-report` writes when not into a campaign's folder.
+const REPORT_KIND: &str = "campaign-report";
 
 /// Progress on stderr: an indicatif bar on a terminal, otherwise a plain line every few
 /// seconds (and at the end).
@@ -155,19 +165,21 @@ impl Progress {
 
 /// Run `campaign`.
 pub fn run(args: &CampaignArgs) -> CliResult {
-    let mut sweeps = Vec::new();
-    for s in &args.set {
-        let (k, v) = parse_set(s)?;
-        sweeps.push((k, grid::split_sweep(&v)));
-    }
     let spec = CampaignSpec {
         scenario: args.scenario.clone(),
-        sweeps,
+        sweeps: scenario_args::sweeps(&args.set)?,
         rotors: args.rotors.clone(),
         alphas: args.alpha.clone(),
         onsets: args.onset.clone(),
         seeds: args.seeds.clone(),
         ftc: !args.no_ftc,
+    };
+    let jobs = match args.jobs {
+        Some(j) if j == 0 || j > MAX_JOBS => {
+            return Err(CliError(format!("`--jobs`: expected 1 to {MAX_JOBS} threads, got {j}")))
+        }
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let campaign = Campaign::plan(&spec)?;
     let shard = match &args.shard {
@@ -175,45 +187,25 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         None => grid::Shard::ALL,
     };
     let selected = shard.select(&campaign.grid.runs());
-    let jobs = match args.jobs {
-        Some(0) => return Err(CliError("`--jobs`: expected at least 1 thread, got 0".into())),
-        Some(j) => j,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    confirm(selected.len(), campaign.grid.len(), args.yes)?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("campaign-{}", campaign.scenarios[0].name)));
+    let inputs = scenario_args::scenario_inputs(&args.scenario);
+    let manifest = manifest(args, &campaign, shard, selected.len(), &inputs)?;
+    let runs_path = out.join("runs.csv");
+    let manifest_path = out.join("campaign.json");
+    // Refused before the folder is touched, and again under its lock.
+    continues(&runs_path, &manifest_path, &manifest, args.resume)?;
     // Locked for the whole campaign (a second campaign into it exits 2 naming this one).
-    let mut dir = OutputDir::prepare(&out, Inputs::new(&simulate::scenario_inputs(&args.scenario)), args.force)?;
-    let g = &campaign.grid;
-    let manifest = json!({
-        "scenario": args.scenario,
-        "set": args.set,
-        "rotors": g.rotors.iter().map(|r| r + 1).collect::<Vec<_>>(),
-        "alpha": g.alphas,
-        "onset_s": g.onsets,
-        "seeds": g.seeds,
-        "ftc": campaign.ftc,
-        "shard": format!("{}/{}", shard.index + 1, shard.count),
-        "runs": selected.len(),
-        "columns": COLUMNS,
-    });
-    let runs_path = dir.claim("runs.csv")?;
-    let manifest_path = dir.claim("campaign.json")?;
-    let (file, existing) = if runs_path.exists() {
-        if !args.resume {
+    let mut dir = OutputDir::prepare_for(&out, KIND, Inputs::new(&inputs), args.force)?;
+    // Nothing is claimed or written until the decision to start or continue is made.
+    let (file, existing) = if continues(&runs_path, &manifest_path, &manifest, args.resume)? {
+        if !dir.holds("runs.csv") {
             return Err(CliError(format!(
-                "{}: exists; add --resume to continue that campaign, or choose another --out",
+                "{}: was not written by rotor-ftc (not in the folder's manifest); --resume continues only a campaign's own runs.csv",
                 runs_path.display()
-            )));
-        }
-        let previous = files::read_manifest(&manifest_path)?;
-        if previous != manifest {
-            return Err(CliError(format!(
-                "{}: was written with other arguments ({}); --resume needs the same ones",
-                manifest_path.display(),
-                serde_json::to_string(&previous).unwrap_or_default()
             )));
         }
         let (file, rows, torn) = RunsFile::resume(&runs_path)?;
@@ -222,8 +214,12 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         }
         (file, rows)
     } else {
+        // A runs.csv without a complete line (the disk filled while its header was
+        // written) holds no run: start afresh.
+        let runs_path = dir.claim("runs.csv")?;
+        let manifest_path = dir.claim("campaign.json")?;
         files::write_manifest(&manifest_path, &manifest)?;
-        (RunsFile::create(&runs_path)?, Vec::new())
+        (RunsFile::create_or_replace_empty(&runs_path)?, Vec::new())
     };
     let wanted: HashMap<String, &RunSpec> = selected.iter().map(|s| (campaign.key(s), s)).collect();
     let mut done: HashSet<String> = HashSet::new();
@@ -242,6 +238,14 @@ pub fn run(args: &CampaignArgs) -> CliResult {
     if let Some(m) = args.max_runs {
         pending.truncate(m);
     }
+    let jobs = jobs.min(pending.len().max(1));
+    eprintln!(
+        "campaign: {} runs in the grid, {} in this shard, {} already in runs.csv: flying {} on {jobs} threads",
+        campaign.grid.len(),
+        selected.len(),
+        existing.len(),
+        pending.len()
+    );
     let keep = if args.keep_runs { Some(dir.claim("runs")?) } else { None };
     let state = Mutex::new((file, Progress::new(selected.len() as u64, existing.len() as u64), Vec::new()));
     let started = Instant::now();
@@ -273,7 +277,7 @@ pub fn run(args: &CampaignArgs) -> CliResult {
     progress.finish();
     result.map_err(|e| CliError(e.to_string()))?;
     let wall = started.elapsed().as_secs_f64();
-    println!(
+    let flown = format!(
         "{}: {} runs flown in {wall:.1} s ({:.1} runs/s on {jobs} threads), {} already there; rows in {}",
         args.scenario,
         new_rows.len(),
@@ -282,13 +286,112 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         runs_path.display()
     );
     if cut {
-        println!("stopped after {} runs (--max-runs); --resume continues", new_rows.len());
+        say!("{flown}");
+        say!("stopped after {} runs (--max-runs); --resume continues", new_rows.len());
         return Ok(ExitCode::SUCCESS);
     }
     let mut rows = existing;
     rows.extend(new_rows);
     let source = out.display().to_string();
-    write_and_print(&mut dir, &rows, &[source])
+    // The report files first: what is printed after them may go to a closed pipe.
+    let (stats, written) = report::write_report(&mut dir, &rows, &[source])?;
+    say!("{flown}");
+    print_report(&stats, &written)
+}
+
+/// Whether the campaign continues the rows of `runs` (`false`: it starts afresh), or a
+/// refusal: rows there without `resume`, or a manifest other than `manifest`. A `runs`
+/// without a complete line holds no run and starts afresh.
+fn continues(runs: &Path, manifest_path: &Path, manifest: &serde_json::Value, resume: bool) -> Result<bool, CliError> {
+    if !runs.exists() || files::holds_no_line(runs)? {
+        return Ok(false);
+    }
+    if !resume {
+        return Err(CliError(format!(
+            "{}: exists; add --resume to continue that campaign, or choose another --out",
+            runs.display()
+        )));
+    }
+    let previous = files::read_manifest(manifest_path)?;
+    if &previous != manifest {
+        return Err(CliError(format!(
+            "{}: was written with other arguments or inputs (differs in: {}); --resume needs the same ones",
+            manifest_path.display(),
+            differing_keys(&previous, manifest)
+        )));
+    }
+    Ok(true)
+}
+
+/// Say how many runs the shard holds and, past [`ASK_ABOVE`], ask (on a terminal) or
+/// refuse (without one) unless `yes`.
+fn confirm(runs: usize, grid: usize, yes: bool) -> Result<(), CliError> {
+    if runs <= ASK_ABOVE || yes {
+        return Ok(());
+    }
+    let what = format!("{runs} runs (of {grid} in the grid)");
+    if !std::io::stdin().is_terminal() {
+        return Err(CliError(format!(
+            "this campaign flies {what}, more than {ASK_ABOVE}: add --yes to fly them, or make the grid smaller"
+        )));
+    }
+    eprint!("campaign: fly {what}? [y/N] ");
+    let mut answer = String::new();
+    std::io::stdin().read_line(&mut answer).map_err(|e| CliError(format!("stdin: cannot read the answer: {e}")))?;
+    if matches!(answer.trim(), "y" | "Y" | "yes") {
+        Ok(())
+    } else {
+        Err(CliError(format!("not flown ({what}); --yes flies them without asking")))
+    }
+}
+
+/// The manifest `campaign.json`: the arguments as read (α and onsets as exact text), the
+/// text of every input file (scenario and airframe), the rotor-ftc version (built-in
+/// scenarios are part of it) and the shard, so that `--resume` continues only the same
+/// campaign.
+fn manifest(
+    args: &CampaignArgs,
+    campaign: &Campaign,
+    shard: grid::Shard,
+    runs: usize,
+    inputs: &[PathBuf],
+) -> Result<serde_json::Value, CliError> {
+    let g = &campaign.grid;
+    let exact = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let mut files = Vec::new();
+    for p in inputs.iter().filter(|p| p.is_file()) {
+        let text = read_text(p, MAX_TEXT_BYTES).map_err(|e| CliError(format!("{}: cannot read: {e}", p.display())))?;
+        files.push(json!({ "path": p.display().to_string(), "text": text }));
+    }
+    Ok(json!({
+        "scenario": args.scenario,
+        "set": args.set,
+        "rotors": g.rotors.iter().map(|r| r + 1).collect::<Vec<_>>(),
+        "alpha": exact(&g.alphas),
+        "onset_s": exact(&g.onsets),
+        "seeds": [g.seeds.first(), g.seeds.last()],
+        "ftc": campaign.ftc,
+        "shard": format!("{}/{}", shard.index + 1, shard.count),
+        "runs": runs,
+        "columns": COLUMNS,
+        "input_files": files,
+        "rotor_ftc_version": env!("CARGO_PKG_VERSION"),
+    }))
+}
+
+/// The top-level keys in which two manifests differ, comma-separated.
+fn differing_keys(a: &serde_json::Value, b: &serde_json::Value) -> String {
+    let empty = serde_json::Map::new();
+    let (ma, mb) = (a.as_object().unwrap_or(&empty), b.as_object().unwrap_or(&empty));
+    let mut keys: Vec<&String> = ma.keys().chain(mb.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let differing: Vec<&str> = keys.into_iter().filter(|k| ma.get(*k) != mb.get(*k)).map(String::as_str).collect();
+    if differing.is_empty() {
+        "its layout".into()
+    } else {
+        differing.join(", ")
+    }
 }
 
 /// The folder of one run's files under `--keep-runs`.
@@ -300,11 +403,10 @@ fn run_folder(spec: &RunSpec, campaign: &Campaign) -> String {
     }
 }
 
-fn write_and_print(dir: &mut OutputDir, rows: &[RunRow], sources: &[String]) -> CliResult {
-    let (stats, written) = report::write_report(dir, rows, sources)?;
+fn print_report(stats: &rotor_ftc::campaign::stats::CampaignStats, written: &[PathBuf]) -> CliResult {
     for g in &stats.groups {
         let fa = &g.false_alarms;
-        println!(
+        say!(
             "{} [{}] FTC {}: correct isolation {}/{}, latency median {}, false alarms {} in {:.3} h, survival {}/{}",
             g.scenario,
             g.settings,
@@ -319,7 +421,7 @@ fn write_and_print(dir: &mut OutputDir, rows: &[RunRow], sources: &[String]) -> 
         );
     }
     for p in written {
-        println!("wrote {}", p.display());
+        say!("wrote {}", p.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -329,6 +431,8 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
     let mut merged: Vec<RunRow> = Vec::new();
     let mut seen: HashMap<String, (usize, PathBuf)> = HashMap::new();
     let mut sources = Vec::new();
+    // The shards seen of each sharded campaign (its manifest without `shard` and `runs`).
+    let mut shards: HashMap<String, (usize, Vec<usize>)> = HashMap::new();
     for dir in &args.dirs {
         let path = dir.join("runs.csv");
         if !path.exists() {
@@ -348,6 +452,16 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
                         n
                     );
                 }
+            }
+            if let Some((k, n)) =
+                m.get("shard").and_then(|s| grid::parse_shard(s.as_str()?).ok()).map(|s| (s.index, s.count))
+            {
+                let mut identity = m.clone();
+                if let Some(o) = identity.as_object_mut() {
+                    o.remove("shard");
+                    o.remove("runs");
+                }
+                shards.entry(identity.to_string()).or_insert((n, Vec::new())).1.push(k);
             }
         }
         for row in rows {
@@ -373,13 +487,30 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
         }
         sources.push(dir.display().to_string());
     }
+    for (n, present) in shards.values() {
+        let missing: Vec<String> = (0..*n).filter(|k| !present.contains(k)).map(|k| format!("{}/{n}", k + 1)).collect();
+        if !missing.is_empty() {
+            eprintln!(
+                "warning: shard{} {} of a campaign in {n} shards {} not among the folders: the report covers part of its grid",
+                if missing.len() > 1 { "s" } else { "" },
+                missing.join(", "),
+                if missing.len() > 1 { "are" } else { "is" }
+            );
+        }
+    }
     let out = &args.out;
     let inputs: Vec<PathBuf> = args.dirs.iter().map(|d| d.join("runs.csv")).collect();
     let same = |d: &PathBuf| d.canonicalize().ok() == out.canonicalize().ok();
     let into_a_source = args.dirs.iter().any(same);
     // Writing the report into one of the campaign folders leaves its runs.csv alone;
-    // anywhere else the merged runs.csv must not be one of the inputs.
-    let mut dir = OutputDir::prepare(out, Inputs::new(if into_a_source { &[] } else { &inputs[..] }), args.force)?;
+    // anywhere else the folder must be a campaign report's (not a campaign's, whose
+    // runs.csv it would replace) and the merged runs.csv must not be one of the inputs.
+    let mut dir = if into_a_source {
+        OutputDir::prepare(out, Inputs::default(), args.force)?
+    } else {
+        OutputDir::prepare_for(out, REPORT_KIND, Inputs::new(&inputs), args.force)?
+    };
+    let mut merged_line = None;
     if !into_a_source {
         merged.sort_by_key(|r| r.key());
         let mut text = COLUMNS.join(",") + "\n";
@@ -387,7 +518,11 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
             text.push_str(&files::row_line(r));
         }
         dir.write("runs.csv", text.as_bytes())?;
-        println!("wrote {} ({} runs)", out.join("runs.csv").display(), merged.len());
+        merged_line = Some(format!("wrote {} ({} runs)", out.join("runs.csv").display(), merged.len()));
     }
-    write_and_print(&mut dir, &merged, &sources)
+    let (stats, written) = report::write_report(&mut dir, &merged, &sources)?;
+    if let Some(line) = merged_line {
+        say!("{line}");
+    }
+    print_report(&stats, &written)
 }

@@ -70,15 +70,16 @@ pub fn run(args: &CheckArgs) -> CliResult {
         let out = JsonReport {
             name: airframe.name(),
             source: source(&args.airframe),
-            report: &shown,
+            // Serialised 1-based by the library itself.
+            report: &report,
             tilted_rotors: &tilted,
             coincident_rotors: one_based(&coincident),
             review: &review.json,
             notes: &notes,
         };
-        emit(&(serde_json::to_string_pretty(&out)? + "\n"))?;
+        super::emit(&(serde_json::to_string_pretty(&out)? + "\n"))?;
     } else {
-        emit(&table(&airframe, &args.airframe, &shown, &review, &notes))?;
+        super::emit(&table(&airframe, &args.airframe, &shown, &review, &notes))?;
     }
     Ok(if review.json.isolable_by_loop { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -186,12 +187,13 @@ impl Review {
         match (hover, airframe.effect_limits()) {
             (Some(g), Ok(limits)) => {
                 let normals = FacetNormals::new(&a);
-                acai_healthy = normals.index(&limits, &g);
-                after_loss =
-                    (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, 0.0), &g)).collect::<Option<Vec<_>>>();
+                acai_healthy = normals.index(&limits, &g).ok();
+                let lost = |al: f64| -> Option<Vec<f64>> {
+                    (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al).ok()?, &g).ok()).collect()
+                };
+                after_loss = lost(0.0);
                 if let Some(al) = alpha {
-                    with_alpha =
-                        (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al), &g)).collect::<Option<Vec<_>>>();
+                    with_alpha = lost(al);
                 }
                 if acai_healthy.is_none() {
                     skipped = Some("rank A <= 2: the attainable set has no facets".to_string());
@@ -241,16 +243,6 @@ fn one_based_report(r: &AssumptionReport) -> AssumptionReport {
 /// 0-based pairs of the library → 1-based pairs for people and JSON.
 fn one_based(p: &[[usize; 2]]) -> Vec<[usize; 2]> {
     p.iter().map(|[i, j]| [i + 1, j + 1]).collect()
-}
-
-/// Write to stdout; a closed pipe (`rotor-ftc check x | head`) is not an error.
-fn emit(text: &str) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => other,
-    }
 }
 
 fn source(arg: &str) -> String {

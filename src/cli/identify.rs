@@ -309,7 +309,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
     if stats.samples < 2 {
         return Err(CliError(format!("{}: {} usable rows; expected at least two samples", args.log, stats.samples)));
     }
-    summary(args, &airframe, &identifier, &decision, &stats);
+    summary(args, &airframe, &identifier, &decision, &stats)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -392,7 +392,7 @@ struct Stats {
 
 fn process(
     args: &IdentifyArgs,
-    log: &mut LogReader<File>,
+    log: &mut LogReader<rotor_ftc::files::LineBound<File>>,
     identifier: &mut Identifier,
     decision: &mut Decision,
     est: &mut Est,
@@ -458,8 +458,14 @@ fn process(
     Ok(stats)
 }
 
-fn summary(args: &IdentifyArgs, airframe: &Airframe, identifier: &Identifier, decision: &Decision, stats: &Stats) {
-    println!(
+fn summary(
+    args: &IdentifyArgs,
+    airframe: &Airframe,
+    identifier: &Identifier,
+    decision: &Decision,
+    stats: &Stats,
+) -> Result<(), CliError> {
+    say!(
         "identify: {} on {} ({} rotors): {} rows used, {} skipped, t = {} .. {} s",
         args.log,
         airframe.name(),
@@ -470,16 +476,16 @@ fn summary(args: &IdentifyArgs, airframe: &Airframe, identifier: &Identifier, de
         stats.last_time
     );
     if let Some((line, column)) = &stats.first_skipped {
-        println!("skipped rows: no finite value in a used column (first: line {line}, column `{column}`)");
+        say!("skipped rows: no finite value in a used column (first: line {line}, column `{column}`)");
     }
     let w = identifier.wrench();
-    println!("final wrench: tau = ({:.6}, {:.6}, {:.6}) N m, thrust = {:.6} N", w[0], w[1], w[2], w[3]);
+    say!("final wrench: tau = ({:.6}, {:.6}, {:.6}) N m, thrust = {:.6} N", w[0], w[1], w[2], w[3]);
     let factors = |f: &[f64]| f.iter().map(|a| format!("{a:.4}")).collect::<Vec<_>>().join(", ");
     match decision {
-        Decision::Off => println!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count()),
+        Decision::Off => say!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count()),
         Decision::Paper(m) => {
             if let Some(d) = m.declarations().first() {
-                println!(
+                say!(
                     "fault: rotor {} declared at t = {} s (evidence from t = {} s), alpha = {:.4}",
                     d.rotor + 1,
                     d.time,
@@ -487,29 +493,30 @@ fn summary(args: &IdentifyArgs, airframe: &Airframe, identifier: &Identifier, de
                     d.alpha
                 );
                 for later in m.declarations().iter().skip(1) {
-                    println!(
+                    say!(
                         "fault: rotor {} declared at t = {} s, alpha = {:.4}",
                         later.rotor + 1,
                         later.time,
                         later.alpha
                     );
                 }
-                println!("fault factors at the end: [{}]", factors(m.alpha_estimates()));
+                say!("fault factors at the end: [{}]", factors(m.alpha_estimates()));
             } else if let Some(reason) = m.unavailable() {
-                println!("isolation: no rotor can be named on this airframe: {reason}");
+                say!("isolation: no rotor can be named on this airframe: {reason}");
             } else {
-                println!("fault: none declared");
+                say!("fault: none declared");
             }
         }
         Decision::Glr(g) => {
-            println!("decision: glr (the sequential detector on the gyro)");
+            say!("decision: glr (the sequential detector on the gyro)");
             for d in g.declarations() {
-                println!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor);
+                say!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor);
             }
             match g.factors() {
-                Some(f) if !g.declarations().is_empty() => println!("fault factors at the end: [{}]", factors(f)),
-                _ => println!("fault: none declared"),
+                Some(f) if !g.declarations().is_empty() => say!("fault factors at the end: [{}]", factors(f)),
+                _ => say!("fault: none declared"),
             }
         }
     }
+    Ok(())
 }

@@ -89,9 +89,9 @@ pub fn run(args: &IsolateArgs) -> CliResult {
     isolator.isolate(&commanded, &wrench, &mut out)?;
     check_finite(&out)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(airframe.name(), &isolator, &commanded, &out))?);
+        say!("{}", serde_json::to_string_pretty(&to_json(airframe.name(), &isolator, &commanded, &out))?);
     } else {
-        print_table(airframe.name(), &isolator, &commanded, &out);
+        print_table(airframe.name(), &isolator, &commanded, &out)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -160,8 +160,8 @@ fn to_json(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) -> se
 }
 
 #[allow(clippy::needless_range_loop)] // one row per rotor index k across five vectors
-fn print_table(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) {
-    println!("airframe   {name} ({} rotors)", commanded.len());
+fn print_table(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) -> Result<(), CliError> {
+    say!("airframe   {name} ({} rotors)", commanded.len());
     let verdict = match out.outcome {
         Outcome::Healthy => "healthy: the identified wrench is the commanded one".to_string(),
         Outcome::Isolated { rotor, alpha } => format!("isolated: rotor {}, alpha = {alpha:.6}", rotor + 1),
@@ -172,22 +172,27 @@ fn print_table(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) {
             format!("ambiguous: rotors {} and {} explain the deficit equally well", rotors[0] + 1, rotors[1] + 1)
         }
     };
-    println!("outcome    {verdict}");
-    println!(
+    say!("outcome    {verdict}");
+    say!(
         "confidence {:.4} (an exact-wrench fault of rotor {} would give {:.4})",
         out.confidence,
         out.best + 1,
         iso.separation(out.best)
     );
-    println!("deficit    |A+(A W - chi)| = {:.6e}", out.deficit_norm);
-    println!();
-    println!(
+    say!("deficit    |A+(A W - chi)| = {:.6e}", out.deficit_norm);
+    say!("");
+    say!(
         "{:>5} {:>14} {:>14} {:>12} {:>14} {:>10}",
-        "rotor", "commanded W", "residual", "alpha_i", "effect W*", "factor"
+        "rotor",
+        "commanded W",
+        "residual",
+        "alpha_i",
+        "effect W*",
+        "factor"
     );
     for k in 0..commanded.len() {
         let mark = if k == out.best { "*" } else { " " };
-        println!(
+        say!(
             "{:>4}{mark} {:>14.6e} {:>14.6e} {:>12.6} {:>14.6e} {:>10.6}",
             k + 1,
             commanded[k],
@@ -197,5 +202,6 @@ fn print_table(name: &str, iso: &Isolator, commanded: &[f64], out: &Isolation) {
             out.factors[k]
         );
     }
-    println!("(* best hypothesis, eq. 31; effect W* = W^ + N nu* of eq. 33 for it; factor = W*/W)");
+    say!("(* best hypothesis, eq. 31; effect W* = W^ + N nu* of eq. 33 for it; factor = W*/W)");
+    Ok(())
 }

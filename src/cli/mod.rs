@@ -3,12 +3,21 @@
 //! airframe), 2 for bad input (with a message naming the file, field and what was
 //! expected).
 
+/// `say!(...)`: one line to stdout through [`emit`] (`?` on its error), in place of
+/// `println!`, which panics on a full disk or a closed pipe.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::rotor_ftc_cli::emit(&format!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
 pub mod campaign;
 pub mod check;
 pub mod identify;
 pub mod import_px4;
 pub mod isolate;
 pub mod paper;
+pub mod scenario_args;
 pub mod simulate;
 
 use std::process::ExitCode;
@@ -25,6 +34,19 @@ impl<E: std::error::Error> From<E> for CliError {
 
 /// What a subcommand returns: its exit status, or a bad-input error.
 pub type CliResult = Result<ExitCode, CliError>;
+
+/// Write `text` to stdout. A closed pipe (`rotor-ftc … | head`) is not an error: what
+/// nobody reads is dropped quietly (every file of the command is written before it
+/// prints). Any other failure (`> /dev/full`) is an error naming stdout.
+pub fn emit(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError(format!("stdout: cannot write the output: {e}"))),
+        Ok(()) => Ok(()),
+    }
+}
 
 /// Show a progress line on stderr: rewritten in place on a terminal, one line per
 /// call otherwise (so a CI log stays readable). Call [`end_progress`] after the last.
@@ -49,9 +71,5 @@ pub fn end_progress() {
 
 /// A number for a message: plain for ordinary magnitudes, `1e308` style otherwise.
 pub fn number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
+    rotor_ftc::campaign::grid::shown(v)
 }

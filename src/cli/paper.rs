@@ -27,7 +27,7 @@ pub struct PaperArgs {
 /// Run `paper`.
 pub fn run(args: &PaperArgs) -> CliResult {
     // Checked before the four runs: lock, foreign files, writable.
-    let dir = OutputDir::prepare(&args.out, Inputs::default(), args.force)?;
+    let dir = OutputDir::prepare_for(&args.out, "paper", Inputs::default(), args.force)?;
     let progress = Progress::default();
     let done = std::sync::atomic::AtomicBool::new(false);
     let result = std::thread::scope(|scope| {
@@ -52,7 +52,7 @@ pub fn run(args: &PaperArgs) -> CliResult {
     for c in &report.cases {
         let w = &c.with_ftc;
         let o = &c.without_ftc;
-        println!(
+        say!(
             "{}: isolated {} (latency {} s), alpha_hat {}, RMSE after fault {} m with FTC / {} m without, stable {} / {}",
             c.case,
             w.isolated_rotor.map_or("none".into(), |r| format!("rotor {r}")),
@@ -66,11 +66,11 @@ pub fn run(args: &PaperArgs) -> CliResult {
     }
     for c in CASES {
         for ftc in [true, false] {
-            println!("wrote {}", args.out.join(paper::run_folder(&c, ftc)).display());
+            say!("wrote {}", args.out.join(paper::run_folder(&c, ftc)).display());
         }
     }
     for p in written {
-        println!("wrote {}", p.display());
+        say!("wrote {}", p.display());
     }
     Ok(ExitCode::SUCCESS)
 }

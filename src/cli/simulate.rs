@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 
-use super::{CliError, CliResult};
+use super::{scenario_args, CliError, CliResult};
 use rotor_ftc::files::{Inputs, OutputDir};
 use rotor_ftc::ftc::fault_loop::DetectorKind;
 use rotor_ftc::ftc::FaultTolerantLoop;
@@ -55,13 +55,13 @@ pub struct SimulateArgs {
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
-    let overrides = args.set.iter().map(|s| super::campaign::parse_set(s)).collect::<Result<Vec<_>, _>>()?;
+    let overrides = scenario_args::overrides(&args.set)?;
     let mut scenario = Scenario::load_with_overrides(&args.scenario, &overrides)?;
     if let Some(kind) = args.detector.as_deref().and_then(DetectorKind::from_name) {
         scenario.ftc.detector = kind;
     }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let mut dir = prepare_output(&out, &scenario_inputs(&args.scenario), args.force)?;
+    let mut dir = prepare_output(&out, &scenario_args::scenario_inputs(&args.scenario), args.force)?;
     let summary = if scenario.ftc.enabled && !args.no_ftc {
         run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &mut dir)?
     } else {
@@ -70,24 +70,10 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     Ok(exit_status(&scenario, &summary))
 }
 
-/// The files a scenario run reads: the scenario file and, if it names one, the
-/// airframe file (presets and built-ins are not files and are skipped).
-pub fn scenario_inputs(scenario: &str) -> Vec<PathBuf> {
-    let path = Path::new(scenario);
-    let mut inputs = vec![path.to_path_buf()];
-    if let Ok(text) = std::fs::read_to_string(path) {
-        if let Some(name) = text.parse::<toml::Table>().ok().and_then(|t| t.get("airframe")?.as_str().map(String::from))
-        {
-            inputs.push(path.parent().unwrap_or(Path::new("")).join(name));
-        }
-    }
-    inputs
-}
-
 /// Prepare `out` for a run's files ([`OutputDir::prepare`]) and refuse now any output
 /// that is one of `inputs`.
 pub fn prepare_output(out: &Path, inputs: &[PathBuf], force: bool) -> Result<OutputDir, CliError> {
-    let dir = OutputDir::prepare(out, Inputs::new(inputs), force)?;
+    let dir = OutputDir::prepare_for(out, "simulate", Inputs::new(inputs), force)?;
     dir.check_names(&output::RUN_FILES)?;
     Ok(dir)
 }

@@ -260,12 +260,17 @@ pub struct LogReader<R: Read> {
     commanded: Vec<f64>,
 }
 
-impl LogReader<std::fs::File> {
-    /// Open `path` for an airframe with `rotors` rotors.
+/// The longest line [`LogReader::open`] reads, bytes: a log line is a few hundred bytes;
+/// `/dev/zero` or a binary file given as a log stops at this bound with an error.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+impl LogReader<crate::files::LineBound<std::fs::File>> {
+    /// Open `path` for an airframe with `rotors` rotors (lines bounded by
+    /// [`MAX_LINE_BYTES`]).
     pub fn open(path: &str, rotors: usize) -> Result<Self, LogError> {
         let file =
             std::fs::File::open(path).map_err(|e| LogError::Read { path: path.into(), message: e.to_string() })?;
-        LogReader::new(path, file, rotors)
+        LogReader::new(path, crate::files::LineBound::new(file, MAX_LINE_BYTES), rotors)
     }
 }
 

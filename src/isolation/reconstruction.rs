@@ -23,6 +23,7 @@
 //! over every column.
 
 use crate::allocation::assumptions::{self, AssumptionReport};
+use crate::allocation::AllocationError;
 use crate::allocation::AllocationMatrix;
 
 use super::{IsolationError, Isolator, IsolatorSettings};
@@ -48,7 +49,7 @@ impl FaultModel {
     pub fn with_factors(a: &AllocationMatrix, factors: &[f64]) -> Result<Self, IsolationError> {
         let n = a.rotor_count();
         if factors.len() != n {
-            return Err(IsolationError::CommandedLength { expected: n, got: factors.len() });
+            return Err(AllocationError::Length { what: "fault factors", expected: n, got: factors.len() }.into());
         }
         if let Some((rotor, &alpha)) = factors.iter().enumerate().find(|(_, f)| !(0.0..=1.0).contains(*f)) {
             return Err(IsolationError::AlphaOutOfRange { rotor, alpha });
@@ -61,7 +62,16 @@ impl FaultModel {
             // Every rotor dead: check the zero matrix of one column, which is not isolable.
             assumptions::check(&AllocationMatrix::from_columns([[0.0; 4]]))?
         } else {
-            assumptions::check(&AllocationMatrix::from_columns(living))?
+            // Checked on the living columns, numbered back as the airframe's rotors.
+            let index: Vec<usize> = (0..n).filter(|&k| factors[k] > 0.0).collect();
+            let mut r = assumptions::check(&AllocationMatrix::from_columns(living))?;
+            let pair = |[i, j]: [usize; 2]| [index[i], index[j]];
+            r.parallel_pairs = r.parallel_pairs.into_iter().map(pair).collect();
+            r.rank_deficient_row_deletions = r.rank_deficient_row_deletions.into_iter().map(pair).collect();
+            r.zero_columns = r.zero_columns.into_iter().map(|i| index[i]).collect();
+            r.margins.pairwise_worst = r.margins.pairwise_worst.map(pair);
+            r.margins.row_deletion_worst = r.margins.row_deletion_worst.map(pair);
+            r
         };
         Ok(FaultModel {
             healthy: a.clone(),
@@ -118,7 +128,8 @@ impl FaultModel {
     }
 
     /// The checker on the living rotors of `Â` (those with factor `> 0`); its rotor
-    /// numbers count living rotors only (see [`FaultModel::living`]).
+    /// numbers are the airframe's (0-based), as everywhere in the library, though only
+    /// living rotors appear in it (`rotors` counts the living ones).
     pub fn living_report(&self) -> &AssumptionReport {
         &self.living_report
     }
@@ -156,8 +167,7 @@ impl FaultModel {
         if !r.surjective {
             return format!("the {} living rotors span a wrench space of rank {} < 4", living.len(), r.rank);
         }
-        let pairs: Vec<String> =
-            r.parallel_pairs.iter().map(|[a, b]| format!("({}, {})", living[*a] + 1, living[*b] + 1)).collect();
+        let pairs: Vec<String> = r.parallel_pairs.iter().map(|[a, b]| format!("({}, {})", a + 1, b + 1)).collect();
         format!("living rotors with parallel columns (eq. 14): {}", pairs.join(", "))
     }
 }

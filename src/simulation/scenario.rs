@@ -1094,7 +1094,7 @@ impl ScenarioSource {
     fn locate(name_or_path: &str) -> Result<ScenarioSource, ScenarioError> {
         let path = Path::new(name_or_path);
         if path.exists() {
-            let text = std::fs::read_to_string(path)
+            let text = crate::files::read_text(path, crate::files::MAX_TEXT_BYTES)
                 .map_err(|e| ScenarioError::Io { origin: name_or_path.to_string(), message: e.to_string() })?;
             let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
