@@ -13,10 +13,12 @@
 //! Writers, 1-based: `check --json` and its table, `isolate --json` and its text,
 //! `summary.json`, the columns of `timeseries.csv` and `flight_log.csv`.
 //!
-//! Not yet converted on this branch: `AssumptionReport`'s pairs are still 1-based in the
-//! library (the design-review branch changes them; their test is ignored until then and
-//! fails today), and `Summary.isolated_rotor` is 1-based in the library (the robustness
-//! branch makes it 0-based; `summary.json`, checked here, stays 1-based).
+//! Also walked: the library's errors (`AllocationError::{NotFinite, OutOfRange}`,
+//! `AcaiError`: 0-based fields, 1-based messages), `FaultModel::living_report()` (the
+//! airframe's numbers, not the living rotors' count), and the serialisation of
+//! `AssumptionReport` (1-based, the same as `check --json` under the same keys).
+//! `Summary.isolated_rotor` is 0-based in the library and serialised 1-based the same
+//! way (`summary.json`, checked here).
 
 use std::path::PathBuf;
 use std::process::Command;
