@@ -246,7 +246,7 @@ pub fn parse_values(argument: &'static str, text: &str, lo: f64, hi: f64) -> Res
             }
             // In floating point first: a count beyond `usize` must not wrap.
             let count = ((b - a) / step + 1e-9).floor() + 1.0;
-            if !(count <= MAX_RUNS as f64) {
+            if !count.is_finite() || count > MAX_RUNS as f64 {
                 return Err(too_many());
             }
             (0..count as usize).map(|k| (round12(a + k as f64 * step).min(b)) + 0.0).collect()
