@@ -6,8 +6,11 @@
 //! each single loss ([`super::acai`]), the double-fault pairs ([`super::double_fault`])
 //! and notes in words.
 //!
-//! Rotor indices are 1-based in everything this module returns: it is what people read
-//! (the table, `check --json`).
+//! Rotor indices are 1-based in everything this module adds to the checker's report: it
+//! is what people read (the table, `check --json`). The checker's own
+//! [`AssumptionReport`] keeps the library's 0-based indices and serialises them 1-based,
+//! like every `AssumptionReport`; [`DesignReview::report_one_based`] gives it 1-based for a
+//! table.
 
 use serde::Serialize;
 use thiserror::Error;
@@ -85,14 +88,15 @@ pub struct ReviewFigures {
     pub double_fault_algebraic_pairs: Vec<[usize; 2]>,
 }
 
-/// The whole review of one airframe (rotors 1-based throughout).
+/// The whole review of one airframe (rotors 1-based, except inside `report`, which is
+/// 0-based in memory and 1-based when serialised).
 #[derive(Debug, Serialize, Clone, PartialEq)]
 pub struct DesignReview {
     /// The airframe's name.
     pub name: String,
     /// Where it came from: `preset`, or the path it was read from.
     pub source: String,
-    /// Every field of the checker's report, rotor indices 1-based.
+    /// Every field of the checker's report (0-based in memory; serialised 1-based).
     #[serde(flatten)]
     pub report: AssumptionReport,
     /// Rotors whose thrust axis is not along body z.
@@ -131,12 +135,17 @@ impl DesignReview {
         Ok(DesignReview {
             name: airframe.name().to_string(),
             source: source.to_string(),
-            report: one_based_report(&report),
+            report,
             tilted_rotors: tilted,
             coincident_rotors: one_based(&coincident),
             figures,
             notes,
         })
+    }
+
+    /// The checker's report with every rotor index 1-based, for a table people read.
+    pub fn report_one_based(&self) -> AssumptionReport {
+        one_based_report(&self.report)
     }
 }
 
@@ -195,12 +204,13 @@ fn figures(
     match (hover, airframe.effect_limits()) {
         (Some(g), Ok(limits)) => {
             let normals = FacetNormals::new(&a);
-            acai_healthy = normals.index(&limits, &g);
-            after_loss =
-                (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, 0.0), &g)).collect::<Option<Vec<_>>>();
+            acai_healthy = normals.index(&limits, &g).ok();
+            let lost = |al: f64| -> Option<Vec<f64>> {
+                (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al).ok()?, &g).ok()).collect()
+            };
+            after_loss = lost(0.0);
             if let Some(al) = alpha {
-                with_alpha =
-                    (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al), &g)).collect::<Option<Vec<_>>>();
+                with_alpha = lost(al);
             }
             if acai_healthy.is_none() {
                 skipped = Some("rank A <= 2: the attainable set has no facets".to_string());

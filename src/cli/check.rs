@@ -43,21 +43,11 @@ pub fn run(args: &CheckArgs) -> CliResult {
     let airframe = Airframe::load(&args.airframe)?;
     let review = DesignReview::new(&airframe, &source(&args.airframe), args.alpha)?;
     if args.json {
-        emit(&(serde_json::to_string_pretty(&review)? + "\n"))?;
+        super::emit(&(serde_json::to_string_pretty(&review)? + "\n"))?;
     } else {
-        emit(&table(&airframe, &args.airframe, &review))?;
+        super::emit(&table(&airframe, &args.airframe, &review))?;
     }
     Ok(if review.figures.isolable_by_loop { ExitCode::SUCCESS } else { ExitCode::from(1) })
-}
-
-/// Write to stdout; a closed pipe (`rotor-ftc check x | head`) is not an error.
-fn emit(text: &str) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => other,
-    }
 }
 
 fn source(arg: &str) -> String {
@@ -82,7 +72,8 @@ fn margin(value: f64, worst: Option<[usize; 2]>, what: &str) -> (String, String)
 }
 
 fn table(airframe: &Airframe, arg: &str, review: &DesignReview) -> String {
-    let (r, notes) = (&review.report, &review.notes);
+    let shown = review.report_one_based();
+    let (r, notes) = (&shown, &review.notes);
     let mut rows: Vec<[String; 4]> = Vec::new();
     let count = format!(
         "paper's Assumption 3 asks n >= 6: {}; the proof needs n >= 4: {}",
