@@ -135,3 +135,143 @@ fn mismatched_lengths_and_unwritable_paths_are_errors_naming_the_file() {
     assert!(matches!(err, PlotError::Draw { .. }), "{err:?}");
     assert!(err.to_string().contains("no_such_dir"), "{err}");
 }
+
+#[path = "support/svg_reading.rs"]
+mod svg_reading;
+
+use rotor_ftc::simulation::plots::{
+    chart, fault_factor_lines, path_3d_marked, point_marks, rotor_style, Chart, Dash, Line, Mark, Marker, PointMark,
+    Rgb, YScale, DISTINCT_STYLES, HEALTHY_GREY, PALETTE,
+};
+
+#[test]
+fn rotor_styles_tell_64_rotors_apart_palette_first_then_markers() {
+    let styles: Vec<(Rgb, Marker)> = (0..64).map(rotor_style).collect();
+    let mut distinct = styles.clone();
+    distinct.sort_by_key(|(c, m)| (c.0, c.1, c.2, *m as u8));
+    distinct.dedup();
+    assert_eq!(distinct.len(), 64);
+    assert!(DISTINCT_STYLES >= 64);
+    // The first ten are the ten Tableau colours without markers, in order; the eleventh
+    // the first colour again with a marker.
+    for (k, c) in PALETTE.iter().enumerate() {
+        assert_eq!(styles[k], (*c, Marker::None));
+    }
+    assert_eq!(styles[10], (PALETTE[0], Marker::Circle));
+    assert_eq!(styles[63].0, PALETTE[3]);
+    assert!(!PALETTE.contains(&HEALTHY_GREY));
+}
+
+#[test]
+fn fault_factor_lines_colour_only_rotors_that_leave_one() {
+    let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
+    let ones = vec![1.0; 100];
+    let step = |at: usize, to: f64| -> Vec<f64> { (0..100).map(|i| if i >= at { to } else { 1.0 }).collect() };
+    let nan = vec![f64::NAN; 100];
+    // 64 rotors: rotor 3 loses effect (truth and estimate), rotor 40's estimate alone
+    // dips (a wrong declaration), rotor 64's truth drops but it has no estimate yet.
+    let mut truth = vec![ones.clone(); 64];
+    let mut estimates = vec![ones.clone(); 64];
+    truth[2] = step(50, 0.3);
+    estimates[2] = step(55, 0.32);
+    estimates[39] = step(60, 0.9);
+    truth[63] = step(70, 0.5);
+    estimates[63] = nan.clone();
+    let lines = fault_factor_lines(&t, &truth, &estimates);
+    let labelled: Vec<(&str, Rgb, Dash)> =
+        lines.iter().filter_map(|l| Some((l.label.as_deref()?, l.colour, l.dash))).collect();
+    assert_eq!(
+        labelled,
+        [
+            ("healthy rotors", HEALTHY_GREY, Dash::Solid),
+            ("rotor 3 true", PALETTE[0], Dash::Dashed),
+            ("rotor 3 estimate", PALETTE[0], Dash::Solid),
+            ("rotor 40 true", PALETTE[1], Dash::Dashed),
+            ("rotor 40 estimate", PALETTE[1], Dash::Solid),
+            ("rotor 64 true", PALETTE[2], Dash::Dashed),
+        ]
+    );
+    // 61 healthy rotors × (truth + estimate), grey, drawn first (under the coloured ones).
+    let grey = lines.iter().take_while(|l| l.colour == HEALTHY_GREY).count();
+    assert_eq!(grey, 61 * 2);
+    assert_eq!(lines.len(), grey + 5);
+    // A factor a hair from 1 (below the tolerance) is healthy; one 1e-3 off is not.
+    let almost = vec![vec![1.0 - 1e-9; 100], step(10, 0.999)];
+    let lines = fault_factor_lines(&t, &almost, &[]);
+    let names: Vec<&str> = lines.iter().filter_map(|l| l.label.as_deref()).collect();
+    assert_eq!(names, ["healthy rotors", "rotor 2 true"]);
+}
+
+#[test]
+fn chart_draws_styles_marks_and_a_log_axis() {
+    use svg_reading::{in_colour, polylines, texts};
+    let path = out("styled.svg");
+    let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.1).collect();
+    // From 1e-7 (the start of a flight) to 50: the axis keeps four decades below 50.
+    let e: Vec<f64> = t.iter().map(|&t| if t < 1.0 { 1e-7 } else { 0.05 * t * t / 32.0 }).collect();
+    let f: Vec<f64> = t.iter().map(|&t| 0.2 + 0.01 * t).collect();
+    let mut dashed = Line::solid("dashed one", &t, &f, PALETTE[2]);
+    dashed.dash = Dash::Dashed;
+    dashed.marker = Marker::Square;
+    let lines = vec![Line::solid("solid one", &t, &e, PALETTE[0]), dashed];
+    let marks = vec![
+        Mark::fault(10.0, 1, 0.3),
+        Mark::declaration(10.6, 1, "paper", PALETTE[1]),
+        // Outside the x range: not drawn, not in the legend.
+        Mark::declaration(99.0, 2, "late", PALETTE[5]),
+    ];
+    let c = Chart { title: "styled", x_label: "t (s)", y_label: "e (m)", y_scale: YScale::Log10, lines, marks };
+    chart(&path, &c).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert_svg(&svg);
+    let text = texts(&svg);
+    for entry in ["solid one", "dashed one", "fault: rotor 1 → α = 0.3 at 10.00 s", "paper declares rotor 1 at 10.60 s"]
+    {
+        assert_eq!(text.iter().filter(|t| *t == entry).count(), 1, "{entry:?} in {text:?}");
+    }
+    assert!(!text.iter().any(|t| t.contains("late")), "{text:?}");
+    assert!(in_colour(&polylines(&svg), &PALETTE[5].hex()).is_empty());
+    // Decade labels only, the lowest four decades below the top (50 m → 0.001 m... 10 m).
+    for tick in ["0.01", "0.1", "1", "10"] {
+        assert!(text.contains(&tick.to_string()), "tick {tick} in {text:?}");
+    }
+    assert!(!text.iter().any(|t| t.starts_with("0.0000")), "{text:?}");
+    let lines = polylines(&svg);
+    // Squares every tenth sample on the dashed line and in its legend entry: closed
+    // 5-point outlines in its colour.
+    let green = in_colour(&lines, &PALETTE[2].hex());
+    let squares = green.iter().filter(|l| l.points == 5 && l.coords[0] == l.coords[4]).count();
+    assert_eq!(squares, 10 + 1, "markers on the line and in the legend");
+    // The marks are vertical lines.
+    let orange: Vec<_> = in_colour(&lines, &PALETTE[1].hex()).into_iter().filter(|l| l.vertical).collect();
+    assert!(orange.len() > 10, "a dashed vertical declaration mark: {} pieces", orange.len());
+    let black_dots = in_colour(&lines, "#000000").into_iter().filter(|l| l.vertical && l.points == 2).count();
+    assert!(black_dots > 50, "a dotted vertical fault mark: {black_dots} dots");
+}
+
+#[test]
+fn path_marks_sit_where_the_vehicle_was_at_their_time() {
+    let t: Vec<f64> = (0..=100).map(|i| i as f64 * 0.1).collect();
+    let points: Vec<[f64; 3]> = t.iter().map(|&t| [t, 2.0 * t, -t]).collect();
+    let marks = [Mark::fault(2.05, 1, 0.3), Mark::declaration(2.5, 1, "", PALETTE[4]), Mark::fault(50.0, 2, 0.0)];
+    let on_path = point_marks(&marks, &t, &points);
+    // The first sample at or after the mark's time; a mark after the run is left out.
+    assert_eq!(on_path.len(), 2);
+    assert_eq!(on_path[0].point, points[21]);
+    assert_eq!((on_path[0].marker, on_path[0].colour), (Marker::Cross, Rgb(0, 0, 0)));
+    assert_eq!(on_path[1].point, points[25]);
+    assert_eq!(on_path[1].label, "declared rotor 1 at 2.50 s");
+    let path = out("marked_3d.svg");
+    let extra =
+        PointMark { point: [f64::NAN, 0.0, 0.0], label: "nowhere".into(), colour: PALETTE[6], marker: Marker::Square };
+    let mut all = on_path.clone();
+    all.push(extra);
+    path_3d_marked(&path, "marked", &points, &[], ZAxis::Down, &all).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert_svg(&svg);
+    let text = svg_reading::texts(&svg);
+    assert!(text.contains(&"declared rotor 1 at 2.50 s".to_string()) && !text.contains(&"nowhere".to_string()));
+    let crosses =
+        svg_reading::in_colour(&svg_reading::polylines(&svg), "#000000").into_iter().filter(|l| l.is_cross()).count();
+    assert_eq!(crosses, 2, "the fault's cross on the path and in the legend");
+}

@@ -12,6 +12,7 @@ use plotters::prelude::*;
 use super::files::{write_atomically, FilesError};
 use super::run::RunRow;
 use super::stats::{self, CampaignStats, Distribution, GroupStats, Rate};
+use crate::simulation::plots::{log_tick_label, PALETTE};
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> FilesError {
     FilesError::Io { path: path.display().to_string(), message: format!("cannot draw: {e}") }
@@ -47,8 +48,37 @@ fn rate_colour(rate: f64) -> RGBColor {
     }
 }
 
+/// The cell of lowest accuracy (the first of equals, in the group's rotor-major order);
+/// cells without runs are passed over.
+fn worst_cell(g: &GroupStats) -> Option<&stats::AccuracyCell> {
+    g.accuracy.iter().filter(|c| c.correct.rate.is_some()).fold(None, |worst, c| match worst {
+        Some(w) if w.correct.rate <= c.correct.rate => Some(w),
+        _ => Some(c),
+    })
+}
+
+/// The heat map's title: the group and its worst cell's figure.
+fn heat_map_title(g: &GroupStats) -> String {
+    match worst_cell(g) {
+        Some(c) => format!(
+            "{}: isolation accuracy (worst: rotor {}, α = {}: {}/{} = {:.0} %)",
+            g.scenario,
+            c.rotor + 1,
+            c.alpha,
+            c.correct.count,
+            c.correct.runs,
+            100.0 * c.correct.rate.unwrap_or(0.0)
+        ),
+        None => format!("{}: isolation accuracy per rotor and fault factor", g.scenario),
+    }
+}
+
+/// Width of the colour scale beside the heat map (bar, ticks, labels), px.
+const SCALE_WIDTH: u32 = 110;
+
 /// The heat map of isolation accuracy: one cell per rotor × α, coloured by the share of
-/// correct isolations and labelled `correct/runs`.
+/// correct isolations and labelled `correct/runs`, a colour scale (0–100 %) beside it,
+/// the worst cell's figure in the title.
 pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> {
     let mut rotors: Vec<usize> = g.accuracy.iter().map(|c| c.rotor).collect();
     rotors.dedup();
@@ -56,10 +86,13 @@ pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> 
     alphas.sort_by(f64::total_cmp);
     alphas.dedup();
     let (na, nr) = (alphas.len().max(1), rotors.len().max(1));
-    let title = format!("{}: isolation accuracy per rotor and fault factor", g.scenario);
-    svg(path, (160 + 110 * na as u32, 150 + 60 * nr as u32), |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(&title, ("sans-serif", 18))
+    let title = heat_map_title(g);
+    // Wide enough for the title (about 9 px a character at 16 px).
+    let width = (160 + 110 * na as u32).max(9 * title.chars().count() as u32 + 40) + SCALE_WIDTH;
+    svg(path, (width, 150 + 60 * nr as u32), |root| {
+        let (cells, scale) = root.split_horizontally(width - SCALE_WIDTH);
+        let mut chart = ChartBuilder::on(&cells)
+            .caption(&title, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -108,28 +141,80 @@ pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> 
                 .draw_series([Text::new(label, (x + 0.38, y + 0.6), ("sans-serif", 15).into_font().color(&BLACK))])
                 .map_err(|e| e.to_string())?;
         }
-        Ok(())
+        colour_scale(&scale)
     })
+}
+
+/// The colour scale of [`rate_colour`]: a vertical bar from 0 % (bottom) to 100 % (top)
+/// in 50 steps, ticked every 25 %.
+fn colour_scale(area: &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String> {
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(50)
+        .margin_bottom(57)
+        .margin_right(45)
+        .y_label_area_size(0)
+        .right_y_label_area_size(40)
+        .build_cartesian_2d(0.0..1.0, 0.0..100.0)
+        .map_err(|e| e.to_string())?;
+    bar.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(5)
+        .y_label_formatter(&|v: &f64| format!("{v:.0} %"))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let steps = 50;
+    bar.draw_series((0..steps).map(|k| {
+        let (lo, hi) = (100.0 * k as f64 / steps as f64, 100.0 * (k + 1) as f64 / steps as f64);
+        Rectangle::new([(0.0, lo), (1.0, hi)], rate_colour(0.5 * (lo + hi) / 100.0).filled())
+    }))
+    .map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 /// A histogram of `values` (finite ones) in `bins` equal bins.
 pub fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64], bins: usize) -> Result<(), FilesError> {
-    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-    let (lo, hi) = if v.is_empty() {
+    histograms(path, title, x_label, &[(String::new(), values.to_vec())], bins)
+}
+
+/// Histograms of several labelled sets of values (finite ones) on common bins, the sets'
+/// bars side by side in each bin in the palette's colours, with a legend when there is
+/// more than one set. When every value is positive and they span more than a factor of
+/// 20 (latencies of detectors tens of times apart), the bins are equal in `log10` and
+/// the axis is logarithmic.
+pub fn histograms(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    sets: &[(String, Vec<f64>)],
+    bins: usize,
+) -> Result<(), FilesError> {
+    let all = || sets.iter().flat_map(|(_, v)| v.iter().copied()).filter(|x| x.is_finite());
+    let (lo, hi) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let log = lo > 0.0 && hi > 20.0 * lo;
+    let map = |x: f64| if log { x.log10() } else { x };
+    let (lo, hi) = if !lo.is_finite() {
         (0.0, 1.0)
-    } else if hi > lo {
-        (lo, hi)
+    } else if map(hi) > map(lo) {
+        (map(lo), map(hi))
     } else {
-        (lo - 0.5, hi + 0.5)
+        (map(lo) - 0.5, map(hi) + 0.5)
     };
     let bins = bins.max(1);
     let width = (hi - lo) / bins as f64;
-    let mut counts = vec![0usize; bins];
-    for x in &v {
-        counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
-    }
-    let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.1;
+    let counts: Vec<Vec<usize>> = sets
+        .iter()
+        .map(|(_, v)| {
+            let mut counts = vec![0usize; bins];
+            for x in v.iter().copied().filter(|x| x.is_finite()) {
+                counts[(((map(x) - lo) / width) as usize).min(bins - 1)] += 1;
+            }
+            counts
+        })
+        .collect();
+    let top = counts.iter().flatten().copied().max().unwrap_or(0).max(1) as f64 * 1.1;
+    let x_label = if log { format!("{x_label}, log scale") } else { x_label.to_string() };
     svg(path, (800, 450), |root| {
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 18))
@@ -138,21 +223,72 @@ pub fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64], bins: 
             .y_label_area_size(55)
             .build_cartesian_2d(lo..hi, 0.0..top)
             .map_err(|e| e.to_string())?;
+        let x_format = |v: &f64| if log { log_tick_label(*v, hi - lo) } else { format!("{v:.3}") };
         chart
             .configure_mesh()
-            .x_desc(x_label)
+            .x_desc(&x_label)
             .y_desc("runs")
+            .x_label_formatter(&x_format)
+            .y_label_formatter(&|v: &f64| format!("{v:.0}"))
             .label_style(("sans-serif", 13))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(|e| e.to_string())?;
-        let bars = counts.iter().enumerate().map(|(k, &c)| {
-            let x0 = lo + k as f64 * width;
-            Rectangle::new([(x0, 0.0), (x0 + width, c as f64)], RGBColor(31, 119, 180).filled())
-        });
-        chart.draw_series(bars).map_err(|e| e.to_string())?;
+        let share = width / sets.len().max(1) as f64;
+        for (s, ((label, _), counts)) in sets.iter().zip(&counts).enumerate() {
+            let colour: RGBColor = PALETTE[s % PALETTE.len()].into();
+            let bars = counts.iter().enumerate().map(|(k, &c)| {
+                let x0 = lo + k as f64 * width + s as f64 * share;
+                Rectangle::new([(x0, 0.0), (x0 + share, c as f64)], colour.filled())
+            });
+            let drawn = chart.draw_series(bars).map_err(|e| e.to_string())?;
+            if sets.len() > 1 {
+                drawn
+                    .label(label.as_str())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], colour.filled()));
+            }
+        }
+        if sets.len() > 1 {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
         Ok(())
     })
+}
+
+/// The `ftc.detector=NAME` entry of a settings label (`key=value;…`), if any.
+fn detector_setting(settings: &str) -> Option<&str> {
+    settings
+        .split(';')
+        .find_map(|kv| kv.split_once('=').filter(|(k, _)| k.trim() == "ftc.detector").map(|(_, v)| v.trim()))
+}
+
+/// A settings label without its `ftc.detector` entry: the groups that differ only in
+/// the decision share it.
+fn without_detector(settings: &str) -> String {
+    settings
+        .split(';')
+        .filter(|kv| !kv.is_empty() && kv.split_once('=').is_none_or(|(k, _)| k.trim() != "ftc.detector"))
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+/// The decision a group flew: its `ftc.detector` setting, else the built-in scenario's
+/// (`DetectorKind::name`), else "the scenario's own" (a scenario file).
+fn decision_name(g: &GroupStats) -> String {
+    if let Some(name) = detector_setting(&g.settings) {
+        return name.to_string();
+    }
+    match crate::simulation::scenario::Scenario::load(&g.scenario) {
+        Ok(s) => format!("{} (the scenario's)", s.ftc.detector.name()),
+        Err(_) => "the scenario's own".to_string(),
+    }
 }
 
 fn rate(r: &Rate) -> String {
@@ -309,9 +445,35 @@ pub fn write_report(
             let name = format!("accuracy_{n}.svg");
             accuracy_heat_map(&claim(&name)?, g)?;
             names.push(name);
-            let latency: Vec<f64> = group_rows.iter().filter_map(|r| r.verdict.latency_s).collect();
+            // The latency of every group that differs from this one only in the decision,
+            // this one first: one histogram compares the detectors.
+            let family: Vec<&GroupStats> = std::iter::once(g)
+                .chain(stats.groups.iter().filter(|o| {
+                    !std::ptr::eq(*o, g)
+                        && o.ftc
+                        && o.scenario == g.scenario
+                        && without_detector(&o.settings) == without_detector(&g.settings)
+                        && o.faulty_runs > 0
+                }))
+                .collect();
+            let sets: Vec<(String, Vec<f64>)> = family
+                .iter()
+                .map(|f| {
+                    let latency = rows
+                        .iter()
+                        .filter(|r| r.ftc && r.scenario == f.scenario && r.settings == f.settings)
+                        .filter_map(|r| r.verdict.latency_s)
+                        .collect();
+                    (decision_name(f), latency)
+                })
+                .collect();
+            let title = if sets.len() > 1 {
+                format!("{}: detection latency by decision", g.scenario)
+            } else {
+                format!("{}: detection latency", g.scenario)
+            };
             let name = format!("latency_{n}.svg");
-            histogram(&claim(&name)?, &format!("{}: detection latency", g.scenario), "latency (s)", &latency, 20)?;
+            histograms(&claim(&name)?, &title, "latency (s)", &sets, 20)?;
             names.push(name);
             let errors: Vec<f64> = group_rows
                 .iter()

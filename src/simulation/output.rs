@@ -171,14 +171,29 @@ pub fn write_record(dir: &mut OutputDir, record: &Record) -> Result<Vec<PathBuf>
 
 /// Write the SVG plots into `dir` (each atomically) and return the paths written:
 ///
-/// - `path_3d.svg`: the 3-D path against the reference, height up (Figures 3, 4, 8, 9);
-/// - `position.svg`: x, y, z against time with the reference (Figure 5);
-/// - `fault_factors.svg`: the true `α_i` and, when a fault-tolerance loop provides them,
-///   the estimates `α̂_i` (Figures 6, 10);
+/// - `path_3d.svg`: the 3-D path against the reference, height up (Figures 3, 4, 8, 9),
+///   with where the vehicle was at each fault and at the first declaration;
+/// - `position.svg`: x, y, z against time with the reference (Figure 5), the fault and
+///   the declaration marked;
+/// - `fault_factors.svg`: the true `α_i` dashed and, when a fault-tolerance loop provides
+///   them, the estimates `α̂_i` solid, one colour per rotor whose factor leaves 1, the
+///   rest grey (Figures 6, 10; [`plots::fault_factor_chart`]);
 /// - `rotor_speeds.svg`: the actual rotor speeds (Figure 11).
 pub fn write_plots(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Result<Vec<PathBuf>, OutputError> {
     let files = plot_files(dir, record, scenario)?;
     commit_all(dir, files)
+}
+
+/// The events of a run as plot marks: every injected fault and the loop's first
+/// declaration (in the palette's purple).
+pub fn event_marks(record: &Record, scenario: &Scenario) -> Vec<plots::Mark> {
+    let mut marks: Vec<plots::Mark> =
+        scenario.faults.iter().map(|f| plots::Mark::fault(f.time, f.rotor + 1, f.alpha)).collect();
+    let s = &record.summary;
+    if let (Some(time), Some(rotor)) = (s.detection_time_s, s.isolated_rotor) {
+        marks.push(plots::Mark::declaration(time, rotor + 1, "", plots::PALETTE[4]));
+    }
+    marks
 }
 
 /// The plots rendered into temporary files in `dir`, not yet in place.
@@ -191,16 +206,20 @@ fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Resu
         x.iter().zip(&y).zip(&z).map(|((x, y), z)| [*x, *y, *z]).collect()
     };
     let name = &scenario.name;
+    let marks = event_marks(record, scenario);
     let mut written = Vec::new();
 
     let f = dir.create("path_3d.svg")?;
     let p = f.temp_path().to_path_buf();
-    plots::path_3d(
+    let actual = xyz("x", "y", "z");
+    let on_path = plots::point_marks(&marks, &t, &actual);
+    plots::path_3d_marked(
         &p,
         &format!("{name}: 3-D path"),
-        &xyz("x", "y", "z"),
+        &actual,
         &xyz("x_ref", "y_ref", "z_ref"),
         ZAxis::Down,
+        &on_path,
     )?;
     written.push(f);
 
@@ -214,23 +233,14 @@ fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Resu
         .collect();
     let panels: Vec<Panel> =
         axes.iter().zip(&series).map(|((title, _, label), s)| Panel { title, y_label: label, series: s }).collect();
-    plots::stacked_line_charts(&p, &format!("{name}: position"), "t (s)", &panels)?;
+    plots::stacked_line_charts_marked(&p, &format!("{name}: position"), "t (s)", &panels, &marks)?;
     written.push(f);
 
     let f = dir.create("fault_factors.svg")?;
     let p = f.temp_path().to_path_buf();
     let truth: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("alpha_{i}"))).collect();
     let estimates: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("alpha_hat_{i}"))).collect();
-    let labels: Vec<(String, String)> =
-        (1..=n).map(|i| (format!("alpha_{i} (true)"), format!("alpha_hat_{i}"))).collect();
-    let mut series: Vec<Series> = Vec::new();
-    for i in 0..n {
-        series.push(Series { label: &labels[i].0, x: &t, y: &truth[i] });
-        if estimates[i].iter().any(|v| v.is_finite()) {
-            series.push(Series { label: &labels[i].1, x: &t, y: &estimates[i] });
-        }
-    }
-    plots::line_chart(&p, &format!("{name}: fault factors"), "t (s)", "fault factor", &series)?;
+    plots::fault_factor_chart(&p, &format!("{name}: fault factors"), &t, &truth, &estimates, &marks)?;
     written.push(f);
 
     let f = dir.create("rotor_speeds.svg")?;
