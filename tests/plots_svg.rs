@@ -146,12 +146,15 @@ use rotor_ftc::simulation::plots::{
 
 #[test]
 fn rotor_styles_tell_64_rotors_apart_palette_first_then_markers() {
-    let styles: Vec<(Rgb, Marker)> = (0..64).map(rotor_style).collect();
+    let n = rotor_ftc::airframe::MAX_ROTORS;
+    let styles: Vec<(Rgb, Marker)> = (0..n).map(rotor_style).collect();
     let mut distinct = styles.clone();
     distinct.sort_by_key(|(c, m)| (c.0, c.1, c.2, *m as u8));
     distinct.dedup();
-    assert_eq!(distinct.len(), 64);
-    assert!(DISTINCT_STYLES >= 64);
+    assert_eq!(distinct.len(), n);
+    assert_eq!(DISTINCT_STYLES, 70);
+    // After the distinct styles, they repeat.
+    assert_eq!(rotor_style(DISTINCT_STYLES), styles[0]);
     // The first ten are the ten Tableau colours without markers, in order; the eleventh
     // the first colour again with a marker.
     for (k, c) in PALETTE.iter().enumerate() {

@@ -452,12 +452,11 @@ fn marker_styles(marker: Marker, colour: RGBColor) -> (ShapeStyle, ShapeStyle) {
     (stroke, if filled { colour.filled() } else { INVISIBLE.filled() })
 }
 
+/// A marker symbol at a point: its outline and its fill, in pixels around the point.
+type MarkerElement<C, DB> = plotters::element::ComposedElement<C, DB, PathElement<(i32, i32)>, Polygon<(i32, i32)>>;
+
 /// The symbol of `marker` at `at` (any coordinate: 2-D or 3-D data).
-fn marker_element<DB: DrawingBackend, C>(
-    at: C,
-    marker: Marker,
-    colour: RGBColor,
-) -> plotters::element::ComposedElement<C, DB, PathElement<(i32, i32)>, Polygon<(i32, i32)>> {
+fn marker_element<DB: DrawingBackend, C>(at: C, marker: Marker, colour: RGBColor) -> MarkerElement<C, DB> {
     let (outline, _) = marker_shape(marker);
     let (stroke, fill) = marker_styles(marker, colour);
     EmptyElement::at(at) + PathElement::new(outline.clone(), stroke) + Polygon::new(outline, fill)
