@@ -3,11 +3,12 @@
 //! airframe), 2 for bad input (with a message naming the file, field and what was
 //! expected).
 
-/// `say!(...)`: one line to stdout through [`emit`] (`?` on its error), in place of
+/// `say!(...)`: one line to stdout through [`emit`] (`?` on its error; used in the
+/// subcommands' modules, whose parent holds `emit`), in place of
 /// `println!`, which panics on a full disk or a closed pipe.
 macro_rules! say {
     ($($arg:tt)*) => {
-        $crate::rotor_ftc_cli::emit(&format!("{}\n", format_args!($($arg)*)))?
+        super::emit(&format!("{}\n", format_args!($($arg)*)))?
     };
 }
 
