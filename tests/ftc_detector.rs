@@ -43,6 +43,12 @@ struct Stream {
     factors: Vec<f64>,
     rng: StdRng,
     sigma: f64,
+    /// A body torque the model does not know, N·m, as a function of time.
+    disturbance: fn(f64) -> Vector3<f64>,
+}
+
+fn no_disturbance(_: f64) -> Vector3<f64> {
+    Vector3::zeros()
 }
 
 impl Stream {
@@ -62,6 +68,7 @@ impl Stream {
             factors: vec![1.0; a.rotor_count()],
             rng: StdRng::seed_from_u64(seed),
             sigma,
+            disturbance: no_disturbance,
         }
     }
 
@@ -71,7 +78,9 @@ impl Stream {
 
     fn rate(&self, t: f64, w: &Vector3<f64>) -> Vector3<f64> {
         let e = self.effect(t);
-        let tau: Vector3<f64> = self.columns.iter().zip(&e).zip(&self.factors).map(|((c, w), f)| c * (w * f)).sum();
+        let tau: Vector3<f64> =
+            self.columns.iter().zip(&e).zip(&self.factors).map(|((c, w), f)| c * (w * f)).sum::<Vector3<f64>>()
+                + (self.disturbance)(t);
         self.inverse * (tau - w.cross(&(self.inertia * w)))
     }
 
@@ -105,7 +114,10 @@ fn hexarotor_detector(config: DetectorConfig) -> (SequentialDetector, Stream) {
 /// `n Φ̄(h)`.
 #[test]
 fn without_a_fault_the_statistic_is_standard_normal_and_the_union_bound_holds() {
-    let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+    // The proof's part 2 is of the statistic alone: the disturbance estimate (part 5, whose
+    // own noise is coloured) switched off by a window far longer than the stream.
+    let config = DetectorConfig { bias_window: 1e6, ..DetectorConfig::default() };
+    let (mut det, mut stream) = hexarotor_detector(config);
     det.arm(false);
     let n = 6;
     let (mut sum, mut sum_sq, mut count) = (vec![0.0; n], vec![0.0; n], 0usize);
@@ -165,10 +177,12 @@ fn a_synthetic_loss_is_declared_once_with_its_factor_and_a_tiny_one_is_not() {
         assert!((f - alpha).abs() < 0.01, "rotor {} alpha {alpha}: settled {f}", rotor + 1);
         assert!((det.factors()[rotor] - alpha).abs() < 0.01);
     }
-    // A tenth of the smallest detectable loss at this effect: never declared in 5 s.
+    // A tenth of the smallest detectable loss at this effect (the minimum loss of interest
+    // plus what the noise needs, under 0.01): never declared in 5 s.
     let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
     let beta_min = det.minimum_detectable_loss(0, 1.5e5, 1e-3).unwrap();
-    assert!(beta_min > 0.0 && beta_min < 0.01, "{beta_min}");
+    let by_noise = beta_min - DetectorConfig::default().minimum_loss;
+    assert!(by_noise > 0.0 && by_noise < 0.01, "{beta_min}");
     stream.factors[0] = 1.0 - 0.1 * beta_min;
     for _ in 0..5000 {
         let (t, w, e) = stream.next(1e-3);
@@ -390,4 +404,136 @@ fn identify_with_the_sequential_detector_names_the_right_rotor_once_on_ftc_logs(
         assert!((factor - alpha).abs() <= 0.05, "{case}: final factor {factor}");
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// Run `det` on `stream` for `steps` samples; `at` is called before each sample with its
+/// index (to inject a fault).
+fn run_stream(det: &mut SequentialDetector, stream: &mut Stream, steps: usize, mut at: impl FnMut(usize, &mut Stream)) {
+    for k in 0..steps {
+        at(k, stream);
+        let (t, w, e) = stream.next(1e-3);
+        det.update(t, &w, &e).unwrap();
+    }
+}
+
+/// The minimum loss of interest (`DetectorConfig::minimum_loss`, 0.1; the composite test,
+/// `proofs/detector_false_alarm_bound.md` part 5): a loss of 0.05 from 1 s on — twenty
+/// times the smallest loss the plain statistic detects at this noise — is never declared
+/// in 6 s; a loss of 0.2 (the goals' smallest, α = 0.8) is, on the right rotor, within
+/// 0.1 s.
+#[test]
+fn a_loss_below_the_minimum_of_interest_is_never_declared() {
+    for (loss, declared) in [(0.05, false), (0.2, true)] {
+        let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+        assert!(det.minimum_detectable_loss(0, 1.5e5, 1e-3).unwrap() - 0.1 < 0.0025);
+        run_stream(&mut det, &mut stream, 6000, |k, s| {
+            if k == 1000 {
+                s.factors[0] = 1.0 - loss;
+            }
+        });
+        let d = det.declarations();
+        assert_eq!(!d.is_empty(), declared, "loss {loss}: {d:?}");
+        if declared {
+            assert_eq!((d.len(), d[0].rotor), (1, 0), "{d:?}");
+            assert!(d[0].time - 1.0 < 0.1, "latency {}", d[0].time - 1.0);
+            assert!((d[0].factor - 0.8).abs() < 0.02, "{d:?}");
+        }
+        assert!(det.withdrawn().is_empty(), "{:?}", det.withdrawn());
+    }
+}
+
+/// Told a fifth of the true gyro noise (0.001 for 0.005 rad/s, the RotorPy flights'),
+/// the online scale finds the truth within 10 % and 20 s without a fault declare nothing;
+/// a loss of 0.3 is still declared on the right rotor within 0.1 s.
+#[test]
+fn the_online_noise_scale_replaces_a_wrong_told_noise() {
+    let hex = presets::paper_hexarotor();
+    let (a, j) = (hex.allocation_matrix(), hex.inertia().unwrap());
+    let mut det =
+        SequentialDetector::new(&a, &j, DetectorConfig { gyro_noise: 0.001, ..DetectorConfig::default() }).unwrap();
+    let mut stream = Stream::new(&a, j, 0.005, 31);
+    run_stream(&mut det, &mut stream, 20_000, |_, _| {});
+    assert!(det.declarations().is_empty(), "{:?}", det.declarations());
+    let scale = det.noise_scale();
+    assert!((scale / 0.005 - 1.0).abs() < 0.1, "scale {scale}");
+    run_stream(&mut det, &mut stream, 1000, |k, s| {
+        if k == 0 {
+            s.factors[1] = 0.7;
+        }
+    });
+    let d = det.declarations();
+    assert_eq!((d.len(), d.first().map(|d| d.rotor)), (1, Some(1)), "{d:?}");
+    assert!(d[0].time - 20.0 < 0.1, "latency {}", d[0].time - 20.0);
+}
+
+/// The torque rotor 1 would lose at a loss of 0.3, at the stream's mean effect.
+fn rotor_one_torque() -> Vector3<f64> {
+    let c = presets::paper_hexarotor().allocation_matrix().column(0);
+    Vector3::new(c[0], c[1], c[2]) * (-0.3 * 1.5e5)
+}
+
+fn torque_from_the_start(_: f64) -> Vector3<f64> {
+    rotor_one_torque()
+}
+
+fn torque_step_at_two_seconds(t: f64) -> Vector3<f64> {
+    if t >= 2.0 {
+        rotor_one_torque()
+    } else {
+        Vector3::zeros()
+    }
+}
+
+fn torque_pulse_at_two_seconds(t: f64) -> Vector3<f64> {
+    if (2.0..2.04).contains(&t) {
+        rotor_one_torque()
+    } else {
+        Vector3::zeros()
+    }
+}
+
+/// A torque the model does not know, along rotor 1's column and as large as its loss of
+/// 0.3 (≈ 1 N·m): present from take-off, the disturbance estimate takes it and nothing
+/// is declared in 6 s; the same torque as a step at 2 s is a jump, and is declared (at
+/// constant commands a step torque along a column and a loss are the same to a gyro).
+#[test]
+fn a_steady_torque_is_a_disturbance_and_a_jump_is_a_loss() {
+    for (disturbance, declared) in
+        [(torque_from_the_start as fn(f64) -> Vector3<f64>, false), (torque_step_at_two_seconds, true)]
+    {
+        let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+        stream.disturbance = disturbance;
+        run_stream(&mut det, &mut stream, 6000, |_, _| {});
+        let d = det.declarations();
+        assert_eq!(!d.is_empty(), declared, "{d:?}");
+        if declared {
+            assert_eq!(d[0].rotor, 0, "{d:?}");
+            assert!(d[0].time - 2.0 < 0.1, "{d:?}");
+        }
+    }
+}
+
+/// A torque pulse of 40 ms as large as rotor 1's loss of 0.3: declared, then the
+/// refinement finds no lasting loss, and the declaration is withdrawn with the factor
+/// restored.
+#[test]
+fn a_declaration_the_later_evidence_contradicts_is_withdrawn() {
+    let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+    stream.disturbance = torque_pulse_at_two_seconds;
+    let mut events = Vec::new();
+    for _ in 0..4000 {
+        let (t, w, e) = stream.next(1e-3);
+        match det.update(t, &w, &e).unwrap() {
+            DetectorEvent::None | DetectorEvent::Refined { .. } => {}
+            other => events.push(other),
+        }
+    }
+    assert!(det.declarations().is_empty(), "{:?}", det.declarations());
+    assert_eq!(det.withdrawn().len(), 1, "{events:?}");
+    assert_eq!(det.withdrawn()[0].rotor, 0);
+    assert!(
+        matches!(events[..], [DetectorEvent::Declared(_), DetectorEvent::Withdrawn { rotor: 0, factor }] if factor == 1.0),
+        "{events:?}"
+    );
+    assert_eq!(det.factors(), &[1.0; 6]);
 }

@@ -210,8 +210,8 @@ fn identify_names_the_true_cause() {
     let o = identify(Path::new(LOG), &["--detector", "paper", "--hold-time", "0"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning: --hold-time 0"), "{}", stderr(&o));
-    // With the default decision (glr) the paper's rule options do nothing: said so.
-    let o = identify(Path::new(LOG), &["--hold-time", "0"]);
+    // With the glr decision the paper's rule options do nothing: said so.
+    let o = identify(Path::new(LOG), &["--detector", "glr", "--hold-time", "0"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning: --hold-time applies to --detector paper only"), "{}", stderr(&o));
     let o = identify(Path::new(LOG), &[]);

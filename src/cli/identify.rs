@@ -31,7 +31,7 @@ use rotor_ftc::ftc::fault_loop::{GyroChannel, Timing};
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
-use rotor_ftc::isolation::detector::{DetectorConfig, DetectorEvent};
+use rotor_ftc::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent};
 use rotor_ftc::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError};
 use rotor_ftc::simulation::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use rotor_ftc::simulation::sensors::Delays;
@@ -78,18 +78,24 @@ pub struct IdentifyArgs {
     /// Decision rule: seconds of consistent evidence before a fault is declared.
     #[arg(long, default_value_t = MonitorConfig::default().hold_time, allow_hyphen_values = true)]
     pub hold_time: f64,
-    /// The fault decision: `glr` (the default: the sequential detector on the gyro,
+    /// The fault decision: `paper` (the default: the identifier's wrench, Algorithm 1 and
+    /// the decision-rule options above; on RotorPy flights it names a healthy rotor far
+    /// less often, docs/src/decision.md) or `glr` (the sequential detector on the gyro,
     /// `rotor_ftc::isolation::detector`, with the commands through the nominal motor model
-    /// and the gyro delay below) or `paper` (the identifier's wrench, Algorithm 1 and the
-    /// decision-rule options above).
-    #[arg(long, value_parser = ["paper", "glr"], default_value = "glr")]
+    /// and the gyro delay below: tens of milliseconds in calm air, not safe in wind).
+    #[arg(long, value_parser = ["paper", "glr"], default_value = "paper")]
     pub detector: String,
     /// glr: the log's gyro delay, s (the paper's: 0.02).
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub gyro_delay: f64,
-    /// glr: the gyro noise, rad/s per axis and sample (the paper's: 0.001).
+    /// glr: the gyro noise told, rad/s per axis and sample: the scale until the online
+    /// estimate is warm (half a second of data), and twice its floor after.
     #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
     pub gyro_noise: f64,
+    /// glr: the minimum loss of interest β_min (a fraction of a rotor's effect): smaller
+    /// losses are never declared.
+    #[arg(long, default_value_t = rotor_ftc::isolation::detector::MINIMUM_LOSS, allow_hyphen_values = true)]
+    pub min_loss: f64,
 }
 
 /// The sequential detector over a log: built at the second sample (the motor model's
@@ -150,6 +156,10 @@ impl GyroLog {
 
     fn declarations(&self) -> &[Declaration] {
         self.channel.as_ref().map_or(&[], |c| c.detector().declarations())
+    }
+
+    fn withdrawn(&self) -> &[Declaration] {
+        self.channel.as_ref().map_or(&[], |c| c.detector().withdrawn())
     }
 
     fn factors(&self) -> Option<&[f64]> {
@@ -280,9 +290,13 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         if !(args.gyro_delay.is_finite() && (0.0..=1.0).contains(&args.gyro_delay)) {
             return Err(CliError(format!("--gyro-delay: expected a delay in [0, 1] s, got {}", args.gyro_delay)));
         }
-        let config = DetectorConfig { gyro_noise: args.gyro_noise, ..DetectorConfig::default() };
-        config.validate().map_err(|_| {
-            CliError(format!("--gyro-noise: expected a finite number > 0 (rad/s), got {}", args.gyro_noise))
+        let config =
+            DetectorConfig { gyro_noise: args.gyro_noise, minimum_loss: args.min_loss, ..DetectorConfig::default() };
+        config.validate().map_err(|e| match e {
+            DetectorError::InvalidConfig { name: "minimum_loss", .. } => {
+                CliError(format!("--min-loss: expected a number in [0, 1), got {}", args.min_loss))
+            }
+            _ => CliError(format!("--gyro-noise: expected a finite number > 0 (rad/s), got {}", args.gyro_noise)),
         })?;
         Decision::Glr(GyroLog {
             airframe: airframe.clone(),
@@ -505,6 +519,25 @@ fn summary(args: &IdentifyArgs, airframe: &Airframe, identifier: &Identifier, de
             println!("decision: glr (the sequential detector on the gyro)");
             for d in g.declarations() {
                 println!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor);
+            }
+            if let Some(c) = g.channel.as_ref() {
+                let d = c.detector();
+                let b = d.disturbance();
+                println!(
+                    "glr estimates at the end: noise scale {:.5} rad/s, motor-lag error {:.4} s, disturbance ({:.3}, {:.3}, {:.3}) rad/s^2",
+                    d.noise_scale(),
+                    d.motor_lag_error(),
+                    b.x,
+                    b.y,
+                    b.z
+                );
+            }
+            for w in g.withdrawn() {
+                println!(
+                    "withdrawn: rotor {} (declared at t = {} s; its refined loss is below --min-loss)",
+                    w.rotor + 1,
+                    w.time
+                );
             }
             match g.factors() {
                 Some(f) if !g.declarations().is_empty() => println!("fault factors at the end: [{}]", factors(f)),

@@ -707,7 +707,7 @@ impl FaultTolerantLoop {
         let detector = channel.detector();
         let reinstall = match event {
             DetectorEvent::None => false,
-            DetectorEvent::Declared(_) | DetectorEvent::Settled { .. } => true,
+            DetectorEvent::Declared(_) | DetectorEvent::Settled { .. } | DetectorEvent::Withdrawn { .. } => true,
             DetectorEvent::Refined { rotor, factor } => {
                 (factor - self.installed[rotor]).abs() > 0.25 * self.settings.refine_tolerance
             }

@@ -71,6 +71,34 @@
 //! A rotor whose factor is at most [`DEAD_FACTOR`] is not tested (it has nothing left to
 //! lose).
 //!
+//! ## The decision in the real sky
+//! The white-noise bound above holds only where the model is exact and the noise level
+//! known. Four additions keep the decision from harming a healthy vehicle elsewhere
+//! (`proofs/detector_false_alarm_bound.md`, part 5, states what the argument assumes now):
+//!
+//! - **A minimum loss of interest** `β_min` ([`DetectorConfig::minimum_loss`], default
+//!   [`MINIMUM_LOSS`] = 0.1): the hypothesis tested is the composite `β ≥ β_min`, by
+//!   `z̃_i = (N_i − β_min D_i)/(σ̂ √V_i)` for the detection and `(N_i − β_min D_i)²/(σ̂² D_i)`
+//!   for the isolation; a loss `β ≤ β_min` exceeds the threshold no more often than no
+//!   loss. A declaration whose refined loss falls below `β_min` is **withdrawn**
+//!   ([`DetectorEvent::Withdrawn`]): the factor is restored.
+//! - **An online noise scale** `σ̂`: `√π/2` times the exponentially weighted mean of the
+//!   step residual's absolute value (a difference of two gyro samples: `E|d| = 2σ/√π`),
+//!   per axis, the largest axis used, window [`DetectorConfig::scale_window`], never below
+//!   [`SCALE_FLOOR_FRACTION`] of the told `σ`; nothing is declared before it is warm.
+//! - **A slowly varying disturbance** `b̂` (rad/s² per axis: wind torque, aerodynamic
+//!   moments, a weak rotor, a centre-of-mass offset): the exponentially weighted mean of
+//!   the residual angular acceleration, window [`DetectorConfig::bias_window`], from
+//!   samples [`BIAS_LAG_STEPS`] old; removed from every step's residual. The test is of
+//!   the jump, not the level: a loss is a step, `b̂` follows only what was there before.
+//! - **A motor-lag error** `Δτ̂`: the model's motor response shifted by `Δτ`
+//!   (`W(t + Δτ) ≈ W + Δτ Ẇ`) leaves `Δτ Δu` in each step; one scalar, learnt on the
+//!   healthy vehicle, removed from every step.
+//!
+//! All these learn from samples lagged by a queue, not while a change is being isolated
+//! or refined, and their queues are emptied at a detection, so that a loss's first
+//! samples never enter them.
+//!
 //! Per step nothing is allocated.
 
 use nalgebra::{Matrix3, Vector3};
@@ -122,8 +150,33 @@ const NOMINAL_STEP: f64 = 1e-3;
 /// The nuisance gain's error is used only beyond this many of its standard deviations.
 pub const NUISANCE_SIGNIFICANCE: f64 = 4.0;
 
-/// How many steps old the samples are that the nuisance gain learns from (module docs).
+/// How many steps old the samples are that the nuisance gain, the disturbance `b̂` and
+/// the noise scale `σ̂` learn from (module docs).
 pub const NUISANCE_LAG_STEPS: usize = 100;
+
+/// How many steps old the samples are that the disturbance `b̂` learns from (module
+/// docs): the detection window's few time constants, so that a loss's first 50 ms never
+/// enter it.
+pub const BIAS_LAG_STEPS: usize = 50;
+
+/// The default minimum loss of interest `β_min` (module docs, "The decision in the real
+/// sky"): 0.1 of a rotor's effect, half the smallest loss the goals test (`α = 0.8`) and
+/// ten times a rotor 1 % weaker than the model.
+pub const MINIMUM_LOSS: f64 = 0.1;
+
+/// The online noise scale is never taken below this fraction of the told `σ`.
+pub const SCALE_FLOOR_FRACTION: f64 = 0.5;
+
+/// `√π / 2`: for `d = n_k − n_{k−1}`, `n` white normal of standard deviation `σ`,
+/// `E|d| = 2σ/√π`, so `σ = E|d| · √π/2`.
+const MEAN_ABS_TO_SIGMA: f64 = 0.886_226_925_452_758;
+
+/// Prior standard deviation of the motor-lag error `Δτ` around 0, s.
+pub const LAG_PRIOR_SD: f64 = 0.03;
+
+/// The motor-lag error is never taken beyond this, s (the paper's nominal motor lags its
+/// command by `2ζ/ω_n ≈ 0.047 s`).
+pub const LAG_LIMIT: f64 = 0.05;
 
 /// Settings of the detector (module docs). All times in seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -148,6 +201,16 @@ pub struct DetectorConfig {
     /// How long a declared rotor's factor is refined before it is settled, s. `> 0`;
     /// default 0.2.
     pub refine_time: f64,
+    /// The minimum loss of interest `β_min` (absolute factor, module docs "The decision
+    /// in the real sky"): the composite hypothesis tested is `β ≥ β_min`; a smaller loss
+    /// is never declared. In `[0, 1)`; default [`MINIMUM_LOSS`].
+    pub minimum_loss: f64,
+    /// Time constant of the disturbance (bias) estimate `b̂`, s. `> 0`; default 0.3.
+    pub bias_window: f64,
+    /// Time constant of the online noise scale `σ̂`, s. `> 0`; default 1.
+    pub scale_window: f64,
+    /// Time constant of the motor-lag error estimate `Δτ̂`, s. `> 0`; default 2.
+    pub lag_window: f64,
 }
 
 impl Default for DetectorConfig {
@@ -161,6 +224,10 @@ impl Default for DetectorConfig {
             nuisance_window: 2.0,
             nuisance_prior_sd: 0.5,
             refine_time: 0.2,
+            minimum_loss: MINIMUM_LOSS,
+            bias_window: 0.3,
+            scale_window: 1.0,
+            lag_window: 2.0,
         }
     }
 }
@@ -219,23 +286,27 @@ impl DetectorConfig {
         if !positive(self.threshold) {
             return bad("threshold", self.threshold, "a finite number > 0");
         }
-        if !positive(self.window) {
-            return bad("window", self.window, "a finite number of seconds > 0");
-        }
         if !(self.isolation_margin.is_finite() && self.isolation_margin >= 0.0) {
             return bad("isolation_margin", self.isolation_margin, "a finite number >= 0");
-        }
-        if !positive(self.isolation_time) {
-            return bad("isolation_time", self.isolation_time, "a finite number of seconds > 0");
-        }
-        if !positive(self.nuisance_window) {
-            return bad("nuisance_window", self.nuisance_window, "a finite number of seconds > 0");
         }
         if !positive(self.nuisance_prior_sd) {
             return bad("nuisance_prior_sd", self.nuisance_prior_sd, "a finite number > 0");
         }
-        if !positive(self.refine_time) {
-            return bad("refine_time", self.refine_time, "a finite number of seconds > 0");
+        if !(self.minimum_loss.is_finite() && (0.0..1.0).contains(&self.minimum_loss)) {
+            return bad("minimum_loss", self.minimum_loss, "a number in [0, 1)");
+        }
+        for (name, value) in [
+            ("window", self.window),
+            ("isolation_time", self.isolation_time),
+            ("nuisance_window", self.nuisance_window),
+            ("refine_time", self.refine_time),
+            ("bias_window", self.bias_window),
+            ("scale_window", self.scale_window),
+            ("lag_window", self.lag_window),
+        ] {
+            if !positive(value) {
+                return bad(name, value, "a finite number of seconds > 0");
+            }
         }
         Ok(())
     }
@@ -294,6 +365,14 @@ pub enum DetectorEvent {
         /// 0-based rotor.
         rotor: usize,
         /// Its factor now (relative to the healthy airframe).
+        factor: f64,
+    },
+    /// The refinement found a loss below the minimum of interest: the declaration is
+    /// withdrawn and the rotor's factor restored.
+    Withdrawn {
+        /// 0-based rotor.
+        rotor: usize,
+        /// Its factor again (as before the declaration).
         factor: f64,
     },
     /// The refinement ended: the factor is settled.
@@ -357,37 +436,22 @@ fn accumulate(shared: &mut Shared, sums: &mut [Sums], g: &[Vector3<f64>], dy: &V
     shared.t0 = shared.t0 * lambda2 + 1.0;
 }
 
-/// The per-axis gain `κ` of the commanded angular acceleration (module docs, "A
-/// non-uniform mismatch"): exponentially weighted least squares, per axis, of the raw
-/// residual on `h u` with an intercept, shrunk towards `κ = 1` by a prior.
-#[derive(Debug, Clone, Copy)]
-struct Nuisance {
+/// Exponentially weighted least squares per axis of a running sum `Y` on a running sum
+/// `U` with an intercept, fed with their increments (`dy`, `du`) and stored relative to
+/// the newest sample, as in `accumulate`: the moments of the nuisance gain and of the
+/// motor-lag error.
+#[derive(Debug, Clone, Copy, Default)]
+struct AxisRegression {
     s0: f64,
     su: Vector3<f64>,
     suu: Vector3<f64>,
     suy: Vector3<f64>,
     sy: Vector3<f64>,
-    /// `σ² / prior_sd²`: the prior's weight, in the units of `D`.
-    ridge: f64,
-    sigma: f64,
-    /// The gain stays 1 until the weights sum to this (half the window's samples).
-    min_weight: f64,
-    gain: Vector3<f64>,
 }
 
-impl Nuisance {
-    fn new(sigma: f64, prior_sd: f64, min_weight: f64) -> Self {
-        let z = Vector3::zeros();
-        let ridge = (sigma / prior_sd).powi(2);
-        Nuisance { s0: 0.0, su: z, suu: z, suy: z, sy: z, ridge, sigma, min_weight, gain: Vector3::repeat(1.0) }
-    }
-
-    fn gain(&self) -> Vector3<f64> {
-        self.gain
-    }
-
-    /// Add a step: raw residual `dy`, regressor increment `du = h u`, forgetting `λ`.
-    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64) {
+impl AxisRegression {
+    /// Add a step with forgetting `λ`; then the centred moments `(Σ w Ũ Ỹ, Σ w Ũ²)` per axis.
+    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64) -> (Vector3<f64>, Vector3<f64>) {
         // Relative values move by −dy and −du (as in `accumulate`, per axis).
         let (sy, su) = (-dy, -du);
         self.suy += su.component_mul(&self.sy) + sy.component_mul(&self.su) + su.component_mul(&sy) * self.s0;
@@ -399,13 +463,45 @@ impl Nuisance {
         self.su *= lambda;
         self.sy *= lambda;
         self.s0 = self.s0 * lambda + 1.0;
-        if self.s0 < self.min_weight {
+        let mean = self.su / self.s0;
+        let n = self.suy - mean.component_mul(&self.sy);
+        let d = (self.suu - mean.component_mul(&self.su)).map(|x| x.max(0.0));
+        (n, d)
+    }
+}
+
+/// The per-axis gain `κ` of the commanded angular acceleration (module docs, "A
+/// non-uniform mismatch"): exponentially weighted least squares, per axis, of the raw
+/// residual on `h u` with an intercept, shrunk towards `κ = 1` by a prior.
+#[derive(Debug, Clone, Copy)]
+struct Nuisance {
+    regression: AxisRegression,
+    /// `σ² / prior_sd²`: the prior's weight, in the units of `D`.
+    ridge: f64,
+    sigma: f64,
+    /// The gain stays 1 until the weights sum to this (half the window's samples).
+    min_weight: f64,
+    gain: Vector3<f64>,
+}
+
+impl Nuisance {
+    fn new(sigma: f64, prior_sd: f64, min_weight: f64) -> Self {
+        let ridge = (sigma / prior_sd).powi(2);
+        Nuisance { regression: AxisRegression::default(), ridge, sigma, min_weight, gain: Vector3::repeat(1.0) }
+    }
+
+    fn gain(&self) -> Vector3<f64> {
+        self.gain
+    }
+
+    /// Add a step: raw residual `dy`, regressor increment `du = h u`, forgetting `λ`.
+    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64) {
+        let (moments_n, moments_d) = self.regression.add(dy, du, lambda);
+        if self.regression.s0 < self.min_weight {
             return;
         }
         for a in 0..3 {
-            let mean = self.su[a] / self.s0;
-            let n = self.suy[a] - mean * self.sy[a];
-            let d = (self.suu[a] - mean * self.su[a]).max(0.0);
+            let (n, d) = (moments_n[a], moments_d[a]);
             // Soft-thresholded at NUISANCE_SIGNIFICANCE standard deviations (in units
             // of σ: sd(ε̂) = σ/√(D + ridge)); an insignificant gain error is left at 0.
             let estimate = n / (d + self.ridge);
@@ -416,21 +512,70 @@ impl Nuisance {
     }
 }
 
+/// The motor-lag error `Δτ` (module docs, "The decision in the real sky"): when the
+/// motors respond `Δτ` seconds earlier than the model, the residual rate `Y` carries
+/// `Δτ u`, `u` the commanded angular acceleration. One scalar for all rotors and axes:
+/// exponentially weighted least squares of `Y` on `u` with an intercept per axis, shrunk towards 0 by a prior of [`LAG_PRIOR_SD`],
+/// soft-thresholded at [`NUISANCE_SIGNIFICANCE`] standard deviations and kept within
+/// `±`[`LAG_LIMIT`].
+#[derive(Debug, Clone, Copy, Default)]
+struct Lag {
+    regression: AxisRegression,
+    lag: f64,
+}
+
+impl Lag {
+    /// Add a step: residual `dy` and the change `du` of the commanded angular
+    /// acceleration, forgetting `λ`; the estimate with noise scale `sigma`.
+    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64, sigma: f64) {
+        let (n, d) = self.regression.add(dy, du, lambda);
+        let (n, d) = (n.sum(), d.sum());
+        let ridge = (sigma / LAG_PRIOR_SD).powi(2);
+        let estimate = n / (d + ridge);
+        let sd = sigma / (d + ridge).sqrt();
+        let kept = (estimate.abs() - NUISANCE_SIGNIFICANCE * sd).max(0.0);
+        self.lag = kept.copysign(estimate).clamp(-LAG_LIMIT, LAG_LIMIT);
+    }
+}
+
+/// An exponentially weighted mean per axis, normalised by its weight: the disturbance
+/// `b̂` and the mean absolute residual behind `σ̂` (module docs).
+#[derive(Debug, Clone, Copy, Default)]
+struct WeightedMean {
+    weight: f64,
+    sum: Vector3<f64>,
+}
+
+impl WeightedMean {
+    fn add(&mut self, x: &Vector3<f64>, lambda: f64) {
+        self.sum = self.sum * lambda + x;
+        self.weight = self.weight * lambda + 1.0;
+    }
+
+    fn mean(&self) -> Vector3<f64> {
+        if self.weight > 0.0 {
+            self.sum / self.weight
+        } else {
+            Vector3::zeros()
+        }
+    }
+}
+
 /// A fixed-capacity FIFO of samples, preallocated: `push` returns the sample that falls
 /// out once it is full.
 #[derive(Debug, Clone)]
-struct Queue {
-    slots: Vec<[f64; 6]>,
+struct Queue<const N: usize> {
+    slots: Vec<[f64; N]>,
     head: usize,
     len: usize,
 }
 
-impl Queue {
+impl<const N: usize> Queue<N> {
     fn new(capacity: usize) -> Self {
-        Queue { slots: vec![[0.0; 6]; capacity.max(1)], head: 0, len: 0 }
+        Queue { slots: vec![[0.0; N]; capacity.max(1)], head: 0, len: 0 }
     }
 
-    fn push(&mut self, x: [f64; 6]) -> Option<[f64; 6]> {
+    fn push(&mut self, x: [f64; N]) -> Option<[f64; N]> {
         let cap = self.slots.len();
         let at = (self.head + self.len) % cap;
         if self.len < cap {
@@ -484,13 +629,26 @@ pub struct SequentialDetector {
     sums: Vec<Sums>,
     g: Vec<Vector3<f64>>,
     z: Vec<f64>,
+    /// `z̃_i`, the composite statistic of `β ≥ β_min` (module docs).
+    composite: Vec<f64>,
     beta: Vec<f64>,
     explained: Vec<f64>,
     previous: Option<(f64, Vector3<f64>)>,
     previous_effect: Vec<f64>,
     refinement: Option<Refinement>,
     nuisance: Nuisance,
-    nuisance_queue: Queue,
+    nuisance_queue: Queue<9>,
+    /// The slowly varying disturbance `b̂`: the weighted mean of the residual angular
+    /// acceleration, rad/s² per axis (module docs).
+    bias: WeightedMean,
+    disturbance: Vector3<f64>,
+    bias_queue: Queue<9>,
+    /// The mean absolute residual per step, rad/s per axis, behind `σ̂`.
+    spread: WeightedMean,
+    /// The motor-lag error `Δτ̂` (module docs).
+    lag: Lag,
+    /// Declarations withdrawn (module docs, "The decision in the real sky").
+    withdrawn: Vec<Declaration>,
     armed: bool,
     /// Since when the isolation fit runs (after a detection).
     isolating: Option<f64>,
@@ -525,6 +683,7 @@ impl SequentialDetector {
             sums: vec![Sums::default(); n],
             g: vec![Vector3::zeros(); n],
             z: vec![0.0; n],
+            composite: vec![0.0; n],
             beta: vec![0.0; n],
             explained: vec![0.0; n],
             previous: None,
@@ -536,6 +695,12 @@ impl SequentialDetector {
                 0.5 * config.nuisance_window / NOMINAL_STEP,
             ),
             nuisance_queue: Queue::new(NUISANCE_LAG_STEPS),
+            bias: WeightedMean::default(),
+            disturbance: Vector3::zeros(),
+            bias_queue: Queue::new(BIAS_LAG_STEPS),
+            spread: WeightedMean::default(),
+            lag: Lag::default(),
+            withdrawn: Vec::with_capacity(2 * n),
             armed: true,
             isolating: None,
             iso_shared: Shared::default(),
@@ -582,22 +747,55 @@ impl SequentialDetector {
             u += d * (f * w);
         }
         let raw = omega - omega0 - (drift + u) * h;
+        // The step's change of the commanded angular acceleration, at the factors held
+        // now (the regressor of the motor-lag error Δτ).
+        let mut du_lag = Vector3::zeros();
+        for ((d, f), (e, p)) in self.directions.iter().zip(&self.factors).zip(effect.iter().zip(&self.previous_effect))
+        {
+            du_lag += d * (f * (e - p));
+        }
         let gain = self.nuisance.gain();
         for ((g, d), w) in self.g.iter_mut().zip(&self.directions).zip(effects()) {
             *g = d.component_mul(&gain) * (-h * w);
         }
-        let dy = raw - (gain - Vector3::repeat(1.0)).component_mul(&u) * h;
-        if self.declarations.is_empty() && self.isolating.is_none() {
-            // The nuisance learns on the healthy vehicle only, from samples
-            // `NUISANCE_LAG_STEPS` old, so that the start of a fault (dropped from the
-            // queue at its detection) never enters it; it is frozen at the first
-            // declaration (after a severe loss the vehicle flies where the model is least
-            // exact, and the mismatch it estimates has not changed).
+        let one = Vector3::repeat(1.0);
+        let dy = raw - (gain - one).component_mul(&u) * h - self.disturbance * h - du_lag * self.lag.lag;
+        if self.isolating.is_none() && self.refinement.is_none() {
+            // The nuisances learn from samples `NUISANCE_LAG_STEPS` old, so that the
+            // start of a fault (dropped from the queue at its detection) never enters
+            // them, and not while a change is being isolated or refined. The gain learns
+            // on the healthy vehicle only: it is frozen at the first declaration (after
+            // a severe loss the vehicle flies where the model is least exact, and the
+            // mismatch it estimates has not changed); the disturbance and the scale
+            // go on learning.
             let du = u * h;
-            let sample = [raw.x, raw.y, raw.z, du.x, du.y, du.z];
+            let sample = [raw.x, raw.y, raw.z, du.x, du.y, du.z, du_lag.x, du_lag.y, du_lag.z];
             if let Some(old) = self.nuisance_queue.push(sample) {
                 let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
-                self.nuisance.add(&r, &d, (-h / self.config.nuisance_window).exp());
+                let d_lag = Vector3::new(old[6], old[7], old[8]);
+                if self.declarations.is_empty() {
+                    // The gain learns from the residual after the disturbance: a steady
+                    // torque the controller answers with a steady command would otherwise
+                    // read as a gain error of −100 % on its axis (a rotor 1 % weak from
+                    // take-off drove κ̂ to 0, and every rotor was then declared).
+                    let after_disturbance = r - self.disturbance * h;
+                    self.nuisance.add(&after_disturbance, &d, (-h / self.config.nuisance_window).exp());
+                }
+                let after_gain = r - (gain - one).component_mul(&d);
+                if self.declarations.is_empty() {
+                    // Like the gain, the motor lag is learnt on the healthy vehicle only.
+                    let sigma = self.noise_scale();
+                    self.lag.add(&after_gain, &d_lag, (-h / self.config.lag_window).exp(), sigma);
+                }
+                let deviation = after_gain - d_lag * self.lag.lag - self.disturbance * h;
+                self.spread.add(&deviation.abs(), (-h / self.config.scale_window).exp());
+            }
+            if let Some(old) = self.bias_queue.push(sample) {
+                let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
+                let d_lag = Vector3::new(old[6], old[7], old[8]);
+                let e = r - (gain - one).component_mul(&d) - d_lag * self.lag.lag;
+                self.bias.add(&(e / h), (-h / self.config.bias_window).exp());
+                self.disturbance = self.bias.mean();
             }
         }
         self.previous = Some((t, *omega));
@@ -612,13 +810,16 @@ impl SequentialDetector {
         // Exponentially weighted sums, shifted to the newest sample (module docs).
         let lambda = (-h / self.config.window).exp();
         accumulate(&mut self.shared, &mut self.sums, &self.g, &dy, lambda);
-        let sigma = self.config.gyro_noise;
+        let sigma = self.noise_scale();
+        let beta_min = self.config.minimum_loss;
         let mut best: Option<usize> = None;
         for j in 0..n {
             let (num, d, v) = fit(&self.shared, &self.sums[j]);
             let live = self.factors[j] > DEAD_FACTOR && d > 0.0 && v > 0.0;
             self.z[j] = if live { num / (sigma * v.sqrt()) } else { 0.0 };
-            if self.z[j] > 0.0 && best.map_or(true, |b| self.z[j] > self.z[b]) {
+            // The composite test of `β ≥ β_min` (module docs).
+            self.composite[j] = if live { (num - beta_min * d) / (sigma * v.sqrt()) } else { 0.0 };
+            if self.composite[j] > 0.0 && best.map_or(true, |b| self.composite[j] > self.composite[b]) {
                 best = Some(j);
             }
         }
@@ -631,12 +832,13 @@ impl SequentialDetector {
             _ => self.lead = Some((best, t)),
         }
         if self.armed {
-            self.max_z = self.max_z.max(self.z[best]);
+            self.max_z = self.max_z.max(self.composite[best]);
         }
-        if self.armed && self.z[best] >= self.config.threshold {
+        if self.armed && self.scale_ready() && self.composite[best] >= self.config.threshold {
             // Detected: isolate on the samples from now on (module docs).
             self.isolating = Some(t);
             self.nuisance_queue.clear();
+            self.bias_queue.clear();
             self.iso_shared = Shared::default();
             self.iso_sums.iter_mut().for_each(|s| *s = Sums::default());
         }
@@ -649,7 +851,9 @@ impl SequentialDetector {
     fn isolate(&mut self, t: f64, start: f64, dy: &Vector3<f64>) -> DetectorEvent {
         let n = self.factors.len();
         accumulate(&mut self.iso_shared, &mut self.iso_sums, &self.g, dy, 1.0);
-        let sigma2 = self.config.gyro_noise * self.config.gyro_noise;
+        let sigma = self.noise_scale();
+        let sigma2 = sigma * sigma;
+        let beta_min = self.config.minimum_loss;
         let mut best: Option<usize> = None;
         for j in 0..n {
             let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[j]);
@@ -664,7 +868,12 @@ impl SequentialDetector {
         if let Some(b) = best {
             let runner_up =
                 (0..n).filter(|&j| j != b && self.beta[j] > 0.0).map(|j| self.explained[j]).fold(0.0_f64, f64::max);
-            if self.explained[b] >= significant && self.explained[b] - runner_up >= self.config.isolation_margin {
+            // Significant against `β ≤ β_min` (the composite hypothesis), and better than
+            // every other loss hypothesis by the margin.
+            let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[b]);
+            let excess = num - beta_min * d;
+            let composite = excess > 0.0 && excess * excess / (d * sigma2) >= significant;
+            if composite && self.explained[b] - runner_up >= self.config.isolation_margin {
                 self.isolating = None;
                 return DetectorEvent::Declared(self.declare(t, b));
             }
@@ -692,7 +901,7 @@ impl SequentialDetector {
         self.declarations.push(d);
         // The refinement goes on with the isolation fit of this rotor (same residual:
         // the factors held before the declaration).
-        let sd = self.config.gyro_noise / fit(&self.iso_shared, &self.iso_sums[rotor]).1.sqrt();
+        let sd = self.noise_scale() / fit(&self.iso_shared, &self.iso_sums[rotor]).1.sqrt();
         self.refinement =
             Some(Refinement { rotor, start: t, before, shared: self.iso_shared, sums: self.iso_sums[rotor], sd });
         d
@@ -704,7 +913,7 @@ impl SequentialDetector {
         let dy_before = dy - self.g[i] * (self.factors[i] - r.before);
         accumulate(&mut r.shared, std::slice::from_mut(&mut r.sums), std::slice::from_ref(&self.g[i]), &dy_before, 1.0);
         let (num, d, _) = fit(&r.shared, &r.sums);
-        let sigma = self.config.gyro_noise;
+        let sigma = self.noise_scale();
         let mut event = DetectorEvent::None;
         if d > 0.0 {
             let factor = (r.before - num / d).clamp(0.0, r.before);
@@ -717,6 +926,17 @@ impl SequentialDetector {
         if t - r.start >= self.config.refine_time {
             self.refinement = None;
             self.restart_detection();
+            if r.before - self.factors[i] < self.config.minimum_loss {
+                // The refined loss is below the minimum of interest: the later evidence
+                // contradicts the declaration, which is withdrawn (module docs).
+                self.factors[i] = r.before;
+                if let Some(mut last) = self.declarations.pop() {
+                    last.factor = r.before;
+                    last.alpha = 1.0;
+                    self.withdrawn.push(last);
+                }
+                return DetectorEvent::Withdrawn { rotor: i, factor: r.before };
+            }
             if let Some(last) = self.declarations.last_mut() {
                 last.factor = self.factors[i];
                 last.alpha = self.factors[i] / r.before;
@@ -751,9 +971,28 @@ impl SequentialDetector {
         &self.declarations
     }
 
-    /// `z_i` of the last update (0 while refining, or for a dead rotor).
+    /// The declarations withdrawn so far (their refined loss fell below the minimum of
+    /// interest), in order; each with the factor restored (`alpha` 1).
+    pub fn withdrawn(&self) -> &[Declaration] {
+        &self.withdrawn
+    }
+
+    /// The motor-lag error `Δτ̂`, s (module docs): how much earlier the motors respond
+    /// than the model.
+    pub fn motor_lag_error(&self) -> f64 {
+        self.lag.lag
+    }
+
+    /// `z_i` of the last update, the plain statistic of `β > 0` (0 while refining, or for a
+    /// dead rotor); the decision uses the composite `z̃_i` ([`Self::composite_statistics`]).
     pub fn statistics(&self) -> &[f64] {
         &self.z
+    }
+
+    /// `z̃_i = z_i − β_min D_i/(σ̂ √V_i)` of the last update: the composite statistic of
+    /// `β ≥ β_min` that the detection compares with the threshold (module docs).
+    pub fn composite_statistics(&self) -> &[f64] {
+        &self.composite
     }
 
     /// `E_i` of the last update: the weighted residual each hypothesis removes, in `σ²`.
@@ -766,7 +1005,7 @@ impl SequentialDetector {
         &self.beta
     }
 
-    /// The largest `z` of a leading hypothesis seen so far (the margin to the threshold on
+    /// The largest composite `z̃` of a leading hypothesis seen so far (the margin to the threshold on
     /// a fault-free flight).
     pub fn max_statistic(&self) -> f64 {
         self.max_z
@@ -777,6 +1016,31 @@ impl SequentialDetector {
         self.refinement.is_some()
     }
 
+    /// The noise scale `σ̂` the statistics use now, rad/s per sample (module docs): the
+    /// told [`DetectorConfig::gyro_noise`] until the online estimate is warm, then the
+    /// largest axis's `E|e| · √π/2`, never below [`SCALE_FLOOR_FRACTION`] of the told
+    /// value.
+    pub fn noise_scale(&self) -> f64 {
+        let told = self.config.gyro_noise;
+        if !self.scale_ready() {
+            return told;
+        }
+        let estimate = self.spread.mean().max() * MEAN_ABS_TO_SIGMA;
+        estimate.max(SCALE_FLOOR_FRACTION * told)
+    }
+
+    /// True once the online scale has half a window of samples behind it; nothing is
+    /// declared before.
+    fn scale_ready(&self) -> bool {
+        self.spread.weight >= 0.5 * self.config.scale_window / NOMINAL_STEP
+    }
+
+    /// The slowly varying disturbance `b̂` removed from the residual, rad/s² per axis
+    /// (module docs).
+    pub fn disturbance(&self) -> Vector3<f64> {
+        self.disturbance
+    }
+
     /// The settings in use.
     pub fn config(&self) -> &DetectorConfig {
         &self.config
@@ -784,8 +1048,9 @@ impl SequentialDetector {
 
     /// The smallest loss `1 − α` of `rotor` that the statistic reaches the threshold for,
     /// in the steady state of a constant effect `effect` (rad²/s²) at step `step`, noise
-    /// as configured: `β_min = h σ √V / (|g| D)` for a unit ramp (module docs). Losses
-    /// below it are too small to detect at this noise (they are not declared, by design).
+    /// as configured (the told `σ`): `β_min + h σ √V / (|g| D)` for a unit ramp (module
+    /// docs), `β_min` the minimum loss of interest. Losses below it are not declared, by
+    /// design.
     pub fn minimum_detectable_loss(&self, rotor: usize, effect: f64, step: f64) -> Option<f64> {
         let g = self.directions.get(rotor)?.norm() * effect * step;
         if g.is_nan() || g <= 0.0 {
@@ -810,7 +1075,7 @@ impl SequentialDetector {
         let mean = s1 / s0;
         let d = s2 - mean * s1;
         let v = t2 - 2.0 * mean * t1 + mean * mean * t0;
-        Some(self.config.threshold * self.config.gyro_noise * v.sqrt() / (g * d))
+        Some(self.config.minimum_loss + self.config.threshold * self.config.gyro_noise * v.sqrt() / (g * d))
     }
 }
 
