@@ -524,8 +524,11 @@ fn summary(args: &IdentifyArgs, airframe: &Airframe, identifier: &Identifier, de
                 let d = c.detector();
                 let b = d.disturbance();
                 println!(
-                    "glr estimates at the end: noise scale {:.5} rad/s, motor-lag error {:.4} s, disturbance ({:.3}, {:.3}, {:.3}) rad/s^2",
+                    "glr estimates at the end: noise scale {:.5} rad/s, gain ({:.3}, {:.3}, {:.3}), motor-lag error {:.4} s, disturbance ({:.3}, {:.3}, {:.3}) rad/s^2",
                     d.noise_scale(),
+                    d.nuisance_gain().x,
+                    d.nuisance_gain().y,
+                    d.nuisance_gain().z,
                     d.motor_lag_error(),
                     b.x,
                     b.y,
