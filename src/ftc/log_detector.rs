@@ -118,6 +118,11 @@ impl LogDetector {
         self.channel.as_ref().map_or(&[], |c| c.detector().declarations())
     }
 
+    /// The declarations withdrawn so far (later evidence contradicted them).
+    pub fn withdrawn(&self) -> &[Declaration] {
+        self.channel.as_ref().map_or(&[], |c| c.detector().withdrawn())
+    }
+
     /// Each rotor's believed factor relative to the healthy airframe (None before the
     /// second row).
     pub fn factors(&self) -> Option<&[f64]> {
