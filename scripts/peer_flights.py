@@ -16,6 +16,8 @@ RotorPy seed SET_SEED + k, which also seeds its gyro noise, bias, vibration phas
 Paths alternate between RotorPy paths 0 and 1; every flight lasts 14 s. The airframe for
 `rotor-ftc identify`, rotorpy_hexa.toml beside the flight script, is copied to DIR/airframe.toml.
 
+Several runners may share DIR: a flight being flown is locked (DIR/NAME.lock), the others skip it.
+
 Usage: peer_flights.py DIR --python VENV/bin/python --flight-script rotorpy_flight.py [--sets A B] [--jobs 2]
 """
 import argparse
@@ -98,17 +100,33 @@ def main():
         for name in sorted(rows):
             w.writerow({k: rows[name][k] for k in FIELDS})
     os.replace(tmp, manifest)
-    todo = [f for f in flights if not os.path.exists(os.path.join(a.dir, f["name"] + ".truth.csv"))]
+    # Round robin over the sets (A01, B01, A02, ...), so that an interrupted run has some of each.
+    by_set = [[f for f in flights if f["set"] == s] for s in a.sets]
+    order = [f for k in range(max(map(len, by_set))) for group in by_set if k < len(group) for f in [group[k]]]
 
     def fly(f):
-        r = subprocess.run(command(f, a.python, a.flight_script, a.dir), capture_output=True, text=True)
+        """Fly `f` unless its log is there or another runner holds its lock: 0 (done or skipped) or failed."""
+        base = os.path.join(a.dir, f["name"])
+        if os.path.exists(base + ".truth.csv"):
+            return None
+        try:
+            os.close(os.open(base + ".lock", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            print(f"{f['name']}: another runner holds {base}.lock (delete it if none does)", flush=True)
+            return None
+        try:
+            r = subprocess.run(command(f, a.python, a.flight_script, a.dir), capture_output=True, text=True)
+        finally:
+            os.remove(base + ".lock")
         status = "ok" if r.returncode == 0 else f"FAILED ({r.returncode}): {r.stderr.strip()[-400:]}"
         print(f"{f['name']}: {status}", flush=True)
         return r.returncode
 
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        failed = sum(1 for rc in pool.map(fly, todo) if rc != 0)
-    print(f"{len(flights) - len(todo)} flights already there, {len(todo) - failed} flown, {failed} failed")
+        codes = list(pool.map(fly, order))
+    flown = [c for c in codes if c is not None]
+    failed = sum(1 for c in flown if c != 0)
+    print(f"{len(codes) - len(flown)} flights there or taken, {len(flown) - failed} flown, {failed} failed")
     sys.exit(1 if failed else 0)
 
 
