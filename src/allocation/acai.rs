@@ -185,3 +185,6 @@ mod tests {
         assert!(acai(&a, &with_loss(&limits, 3, 0.0), &[1.0, 1.0, 1.0, 0.5]).unwrap() < 0.0);
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

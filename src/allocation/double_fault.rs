@@ -267,3 +267,6 @@ mod tests {
         assert_eq!(subsets(4, 2).len(), 6);
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

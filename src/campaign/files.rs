@@ -277,3 +277,6 @@ pub fn write_manifest(path: &Path, manifest: &serde_json::Value) -> Result<(), F
     let text = serde_json::to_string_pretty(manifest).unwrap_or_default() + "\n";
     write_atomically(path, text.as_bytes())
 }
+
+#[cfg(test)]
+mod mutation_tests;

@@ -365,3 +365,6 @@ mod tests {
         assert_eq!(combinations(&[]).len(), 1);
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

@@ -379,3 +379,6 @@ pub fn statistics(rows: &[RunRow]) -> CampaignStats {
     }
     CampaignStats { runs: rows.len(), groups: stats, comparisons }
 }
+
+#[cfg(test)]
+mod mutation_tests;

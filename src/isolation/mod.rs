@@ -427,7 +427,8 @@ impl Isolator {
         self.check_rotor(rotor).map(|()| self.separation[rotor])
     }
 
-    /// The rotor `j ≠ i` whose fault direction is closest to rotor `i`'s.
+    /// The rotor `j ≠ i` whose fault direction is closest to rotor `i`'s (largest
+    /// `cos² θ_ij`; on an exact tie, the highest-numbered).
     ///
     /// # Panics
     /// If `rotor ≥ n`; [`Isolator::try_nearest`] returns an error instead.
@@ -835,3 +836,6 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

@@ -1,0 +1,84 @@
+//! Tests that a plausible bug in the grid fails: the exact run order (shards and resume
+//! depend on it), the last rotor and the last shard accepted, `K/N` read as written.
+
+use super::*;
+
+/// Settings slowest, then seed, the seed's fault-free run, then rotor, α, onset (onset
+/// fastest): every position of a 1 × 2 × (1 + 2 × 2 × 2) grid written out by hand.
+#[test]
+fn runs_come_in_the_documented_order() {
+    let grid = Grid {
+        settings: combinations(&[("k".into(), vec!["a".into(), "b".into()])]),
+        seeds: vec![7, 9],
+        rotors: vec![1, 4],
+        alphas: vec![0.2, 0.5],
+        onsets: vec![8.0, 12.0],
+    };
+    let fault = |rotor, alpha, onset| Some(GridFault { rotor, alpha, onset });
+    let mut expected = Vec::new();
+    for settings in [0, 1] {
+        for seed in [7, 9] {
+            expected.push(RunSpec { settings, seed, fault: None });
+            for f in [
+                fault(1, 0.2, 8.0),
+                fault(1, 0.2, 12.0),
+                fault(1, 0.5, 8.0),
+                fault(1, 0.5, 12.0),
+                fault(4, 0.2, 8.0),
+                fault(4, 0.2, 12.0),
+                fault(4, 0.5, 8.0),
+                fault(4, 0.5, 12.0),
+            ] {
+                expected.push(RunSpec { settings, seed, fault: f });
+            }
+        }
+    }
+    assert_eq!(grid.runs(), expected);
+    assert_eq!(grid.len(), 36);
+    assert!(!grid.is_empty());
+    let no_seeds = Grid { seeds: Vec::new(), ..grid };
+    assert!(no_seeds.is_empty() && no_seeds.runs().is_empty());
+}
+
+/// Shard 2/3 of 8 runs is runs 1, 4, 7 (0-based), in grid order.
+#[test]
+fn a_shard_takes_every_nth_run_from_its_own_offset() {
+    let grid = Grid {
+        settings: vec![Settings::new(Vec::new())],
+        seeds: vec![1],
+        rotors: vec![0],
+        alphas: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7],
+        onsets: vec![5.0],
+    };
+    let runs = grid.runs();
+    let shard = parse_shard("2/3").unwrap();
+    let alphas: Vec<Option<f64>> = shard.select(&runs).iter().map(|r| r.fault.map(|f| f.alpha)).collect();
+    assert_eq!(alphas, vec![Some(0.1), Some(0.4), Some(0.7)]);
+    assert_eq!(Shard::ALL.select(&runs), runs);
+}
+
+/// The last rotor and the last shard are allowed: `--rotors 6` of six rotors is rotor
+/// index 5; `--shard N/N` is index `N − 1`, and `1/1` the whole grid.
+#[test]
+fn the_last_rotor_and_the_last_shard_are_accepted() {
+    assert_eq!(parse_rotors("6", 6).unwrap(), vec![5]);
+    assert_eq!(parse_rotors("6,1", 6).unwrap(), vec![5, 0]);
+    assert_eq!(parse_rotors("1", 1).unwrap(), vec![0]);
+    assert!(parse_rotors("2", 1).is_err());
+    assert_eq!(parse_shard("5/5").unwrap(), Shard { index: 4, count: 5 });
+    assert_eq!(parse_shard("1/1").unwrap(), Shard::ALL);
+    assert_eq!(parse_shard(" 3 / 4 ").unwrap(), Shard { index: 2, count: 4 });
+    assert!(parse_shard("6/5").is_err());
+}
+
+/// A range ends at `B` inclusive (within `10⁻⁹ STEP`), and a value that rounds onto an
+/// earlier one is refused.
+#[test]
+fn ranges_include_their_end_and_refuse_repeats() {
+    assert_eq!(parse_values("--alpha", "0.5:0.5:0.1", 0.0, 1.0).unwrap(), vec![0.5]);
+    assert_eq!(parse_values("--alpha", "0:0.3:0.1", 0.0, 1.0).unwrap(), vec![0.0, 0.1, 0.2, 0.3]);
+    assert_eq!(parse_values("--alpha", "1", 0.0, 1.0).unwrap(), vec![1.0]);
+    assert_eq!(parse_values("--alpha", "0", 0.0, 1.0).unwrap(), vec![0.0]);
+    let e = parse_values("--alpha", "0.2,0.2", 0.0, 1.0).unwrap_err().to_string();
+    assert!(e.contains("each value once"), "{e}");
+}
