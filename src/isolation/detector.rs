@@ -136,7 +136,7 @@ pub struct DetectorConfig {
     pub threshold: f64,
     /// Time constant `T` of the exponential weights, s. `> 0`; default 0.03.
     pub window: f64,
-    /// Isolation margin, in units of `σ²` of weighted residual. `≥ 0`; default 50.
+    /// Isolation margin, in units of `σ²` of weighted residual. `≥ 0`; default 25.
     pub isolation_margin: f64,
     /// Longest isolation fit after a detection, s: when no rotor has won by then, the
     /// detection is dropped and detection restarts. `> 0`; default 0.3.
@@ -878,3 +878,6 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

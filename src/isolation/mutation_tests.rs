@@ -50,3 +50,34 @@ fn an_exact_tie_goes_to_the_highest_numbered_rival() {
         assert!((iso.separation(i) - (1.0 - cos2(i, j))).abs() < 1e-15);
     }
 }
+
+/// The noise margin where the library's own unit tests see it (the Monte Carlo over
+/// random errors is `tests/design_review.rs`): on the paper hexarotor every rotor's
+/// margin is one half (`proofs/isolation_noise_margin.md`), and the minimising error
+/// `δ*` flips an exact 50 % loss at 1.001 δ* (to the named rival, or to a tie with it),
+/// not at 0.999 δ*.
+#[test]
+fn the_minimising_error_flips_the_decision_exactly_at_the_noise_margin() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let w = [1.5e5; 6];
+    let mut out = iso.new_result();
+    for i in 0..6 {
+        let m = iso.noise_margin(i).unwrap();
+        assert!((m.relative - 0.5).abs() < 1e-9, "rotor {}: {}", i + 1, m.relative);
+        assert_ne!(m.rival, i);
+        let c = 0.5 * w[i];
+        let mut actual = w;
+        actual[i] *= 0.5;
+        let chi = a.wrench(&actual);
+        let mut decide = |scale: f64| {
+            let noisy: [f64; 4] = std::array::from_fn(|k| chi[k] + scale * c * m.wrench_per_lost_effect[k]);
+            iso.isolate(&w, &noisy, &mut out).unwrap();
+            out.best
+        };
+        assert_eq!(decide(0.999), i, "rotor {} flipped below its margin", i + 1);
+        let flipped = decide(1.001);
+        assert_ne!(flipped, i, "rotor {} not flipped above its margin", i + 1);
+        assert!(flipped == m.rival || out.confidence < 1e-2, "rotor {}: {flipped} for the rival {}", i + 1, m.rival);
+    }
+}
