@@ -81,3 +81,33 @@ fn the_minimising_error_flips_the_decision_exactly_at_the_noise_margin() {
         assert!(flipped == m.rival || out.confidence < 1e-2, "rotor {}: {flipped} for the rival {}", i + 1, m.rival);
     }
 }
+
+/// A fault of a rotor commanded below `min_command_ratio` (10⁻³) of the largest command
+/// cannot be told (eq. 25 needs `W̄_i ≠ 0`): at 10⁻⁴ of the largest it is
+/// `NotIdentifiable`, at 10⁻² it is isolated with its factor.
+#[test]
+fn a_rotor_commanded_below_the_minimum_ratio_is_not_identifiable() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let mut out = iso.new_result();
+    for (ratio, identifiable) in [(1e-4, false), (1e-2, true)] {
+        let mut w = [1.5e5; 6];
+        w[2] = ratio * 1.5e5;
+        let mut actual = w;
+        actual[2] *= 0.5;
+        iso.isolate(&w, &a.wrench(&actual), &mut out).unwrap();
+        assert_eq!(out.best, 2, "ratio {ratio}");
+        match out.outcome {
+            Outcome::NotIdentifiable { rotor, commanded } => {
+                assert!(!identifiable, "ratio {ratio}");
+                assert_eq!((rotor, commanded), (2, w[2]));
+            }
+            Outcome::Isolated { rotor, alpha } => {
+                assert!(identifiable, "ratio {ratio}");
+                assert_eq!(rotor, 2);
+                assert!((alpha - 0.5).abs() < 1e-6, "ratio {ratio}: alpha {alpha}");
+            }
+            other => panic!("ratio {ratio}: {other:?}"),
+        }
+    }
+}

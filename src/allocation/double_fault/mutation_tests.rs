@@ -56,3 +56,20 @@ fn every_witness_holds_on_the_columns_of_a() {
     assert_eq!(set, &vec![4]);
     assert!((c[0] / c[2] - 1.0).abs() < 1e-9 && (c[1] / c[2] - 2.0).abs() < 1e-9, "{c:?}");
 }
+
+/// The independence test assumes columns scaled to unit length (`σ_max ≤ 2` in the bound
+/// of `INDEPENDENT_VOLUME`): `unit_columns` gives length 1 whatever the sign and size of
+/// the entries, and `volume` is then the sine volume, independent of the lengths: 1 for
+/// orthogonal columns, `sin 30° = ½` for two at 30°, below the threshold for parallel ones.
+#[test]
+fn the_independence_volume_is_that_of_unit_columns() {
+    assert_eq!(norm(&[3.0, -4.0, 0.0, 0.0]), 5.0);
+    for c in unit_columns(&[[-3.0, 0.0, -4.0, 0.0], [0.0, 1e-3, 0.0, -1e-3], [0.0; 4]]) {
+        let l = norm(&c);
+        assert!(l == 0.0 || (l - 1.0).abs() < 1e-15, "{c:?}");
+    }
+    let (s, c) = (0.5f64, 3f64.sqrt() / 2.0);
+    assert!((volume(&[[-7.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, -1e-3]]) - 1.0).abs() < 1e-15);
+    assert!((volume(&[[-2.0, 0.0, 0.0, 0.0], [-5.0 * c, -5.0 * s, 0.0, 0.0]]) - 0.5).abs() < 1e-12);
+    assert!(volume(&[[1.0, -2.0, 0.5, 3.0], [-2.0, 4.0, -1.0, -6.0]]) < INDEPENDENT_VOLUME);
+}

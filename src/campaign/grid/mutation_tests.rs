@@ -81,4 +81,9 @@ fn ranges_include_their_end_and_refuse_repeats() {
     assert_eq!(parse_values("--alpha", "0", 0.0, 1.0).unwrap(), vec![0.0]);
     let e = parse_values("--alpha", "0.2,0.2", 0.0, 1.0).unwrap_err().to_string();
     assert!(e.contains("each value once"), "{e}");
+    // A range of more than a million values is refused before it is built.
+    for huge in ["0:1000000:1", "0:5000000:0.5"] {
+        let e = parse_values("--onset", huge, 0.0, f64::MAX).unwrap_err().to_string();
+        assert!(e.contains("at most a million values"), "{huge}: {e}");
+    }
 }

@@ -92,4 +92,9 @@ fn the_largest_loss_survived_is_the_largest_of_the_all_surviving_alphas() {
     assert!((g.largest_loss_always_survived.unwrap() - 0.7).abs() < 1e-12);
     assert!((g.smallest_loss_always_detected.unwrap() - 0.4).abs() < 1e-12);
     assert!((g.smallest_loss_ever_detected.unwrap() - 0.4).abs() < 1e-12);
+    // The shares as rates: 6 of 6 isolated, 5 of 6 survived, 1 of 2 at α = 0.1.
+    assert_eq!(g.detection.rate, Some(1.0));
+    assert_eq!(g.survival.rate, Some(5.0 / 6.0));
+    assert_eq!(g.survival_by_alpha[0].share.rate, Some(0.5));
+    assert_eq!(g.false_alarms.per_flight_hour, None, "no fault-free run, no monitored time");
 }
