@@ -1145,3 +1145,6 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

@@ -1,0 +1,113 @@
+//! Tests that a plausible bug in the isolator's precomputation fails: `nearest` is never
+//! the rotor itself, also when every rival ties (a dead rotor, whose cosines are all 0),
+//! and an exact tie goes to the highest-numbered rival.
+
+use super::*;
+
+/// A dead rotor 1 (zero column) beside the four unit axes: its cosines with every rival
+/// are exactly 0, so all four tie; the live rotors' cosines are exactly 0 too. Each
+/// `nearest` is another rotor, the highest-numbered of the tie; the dead rotor's
+/// separation and noise margin are 0, its margin's rival another rotor.
+#[test]
+fn nearest_is_another_rotor_when_every_rival_ties() {
+    let a = AllocationMatrix::from_columns([
+        [0.0; 4],
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]);
+    let iso = Isolator::new(&a).unwrap();
+    let nearest: Vec<usize> = (0..5).map(|i| iso.nearest(i)).collect();
+    assert_eq!(nearest, vec![4, 4, 4, 4, 3]);
+    assert_eq!(iso.leverage(0), 0.0);
+    assert_eq!(iso.separation(0), 0.0);
+    let margin = iso.noise_margin(0).unwrap();
+    assert_eq!((margin.relative, margin.rival), (0.0, 4));
+    for i in 1..5 {
+        assert!((iso.separation(i) - 1.0).abs() < 1e-12, "rotor {} separation {}", i + 1, iso.separation(i));
+    }
+}
+
+/// PX4's omnicopter: rotor 8's fault direction is exactly as close to rotor 6's as to
+/// rotor 7's (`cos² θ` 0.306015661382729620 both, to the last bit); the tie goes to
+/// rotor 7 (0-based 6). Every `nearest` maximises `cos² θ`.
+#[cfg(feature = "formats")]
+#[test]
+fn an_exact_tie_goes_to_the_highest_numbered_rival() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/px4/10019_omnicopter");
+    let a = crate::airframe::Airframe::load(path).unwrap().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let n = iso.rotor_count();
+    let cos2 = |i: usize, j: usize| iso.projector[i * n + j].powi(2) / (iso.leverage[i] * iso.leverage[j]);
+    assert_eq!(cos2(7, 5), cos2(7, 6), "the tie is exact");
+    assert!((cos2(7, 6) - 0.306015661382729620).abs() < 1e-12);
+    assert_eq!(iso.nearest(7), 6);
+    for i in 0..n {
+        let j = iso.nearest(i);
+        assert_ne!(i, j);
+        assert!((0..n).filter(|&k| k != i).all(|k| cos2(i, k) <= cos2(i, j)), "rotor {}", i + 1);
+        assert!((iso.separation(i) - (1.0 - cos2(i, j))).abs() < 1e-15);
+    }
+}
+
+/// The noise margin where the library's own unit tests see it (the Monte Carlo over
+/// random errors is `tests/design_review.rs`): on the paper hexarotor every rotor's
+/// margin is one half (`proofs/isolation_noise_margin.md`), and the minimising error
+/// `δ*` flips an exact 50 % loss at 1.001 δ* (to the named rival, or to a tie with it),
+/// not at 0.999 δ*.
+#[test]
+fn the_minimising_error_flips_the_decision_exactly_at_the_noise_margin() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let w = [1.5e5; 6];
+    let mut out = iso.new_result();
+    for i in 0..6 {
+        let m = iso.noise_margin(i).unwrap();
+        assert!((m.relative - 0.5).abs() < 1e-9, "rotor {}: {}", i + 1, m.relative);
+        assert_ne!(m.rival, i);
+        let c = 0.5 * w[i];
+        let mut actual = w;
+        actual[i] *= 0.5;
+        let chi = a.wrench(&actual);
+        let mut decide = |scale: f64| {
+            let noisy: [f64; 4] = std::array::from_fn(|k| chi[k] + scale * c * m.wrench_per_lost_effect[k]);
+            iso.isolate(&w, &noisy, &mut out).unwrap();
+            out.best
+        };
+        assert_eq!(decide(0.999), i, "rotor {} flipped below its margin", i + 1);
+        let flipped = decide(1.001);
+        assert_ne!(flipped, i, "rotor {} not flipped above its margin", i + 1);
+        assert!(flipped == m.rival || out.confidence < 1e-2, "rotor {}: {flipped} for the rival {}", i + 1, m.rival);
+    }
+}
+
+/// A fault of a rotor commanded below `min_command_ratio` (10⁻³) of the largest command
+/// cannot be told (eq. 25 needs `W̄_i ≠ 0`): at 10⁻⁴ of the largest it is
+/// `NotIdentifiable`, at 10⁻² it is isolated with its factor.
+#[test]
+fn a_rotor_commanded_below_the_minimum_ratio_is_not_identifiable() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let mut out = iso.new_result();
+    for (ratio, identifiable) in [(1e-4, false), (1e-2, true)] {
+        let mut w = [1.5e5; 6];
+        w[2] = ratio * 1.5e5;
+        let mut actual = w;
+        actual[2] *= 0.5;
+        iso.isolate(&w, &a.wrench(&actual), &mut out).unwrap();
+        assert_eq!(out.best, 2, "ratio {ratio}");
+        match out.outcome {
+            Outcome::NotIdentifiable { rotor, commanded } => {
+                assert!(!identifiable, "ratio {ratio}");
+                assert_eq!((rotor, commanded), (2, w[2]));
+            }
+            Outcome::Isolated { rotor, alpha } => {
+                assert!(identifiable, "ratio {ratio}");
+                assert_eq!(rotor, 2);
+                assert!((alpha - 0.5).abs() < 1e-6, "ratio {ratio}: alpha {alpha}");
+            }
+            other => panic!("ratio {ratio}: {other:?}"),
+        }
+    }
+}
