@@ -13,14 +13,14 @@ fn unit_box() -> AllocationMatrix {
     ])
 }
 
-/// `α [lo, hi]` with `lo > 0`: both ends scale; other rotors and out-of-range indices
-/// are left alone.
+/// `α [lo, hi]` with `lo > 0`: both ends scale; other rotors are left alone and an
+/// out-of-range rotor is refused.
 #[test]
 fn a_partial_loss_scales_the_lower_limit_too() {
     let limits = [[1.0, 2.0], [0.5, 4.0]];
-    assert_eq!(with_loss(&limits, 0, 0.5), vec![[0.5, 1.0], [0.5, 4.0]]);
-    assert_eq!(with_loss(&limits, 1, 0.0), vec![[1.0, 2.0], [0.0, 0.0]]);
-    assert_eq!(with_loss(&limits, 2, 0.5), limits.to_vec());
+    assert_eq!(with_loss(&limits, 0, 0.5), Ok(vec![[0.5, 1.0], [0.5, 4.0]]));
+    assert_eq!(with_loss(&limits, 1, 0.0), Ok(vec![[1.0, 2.0], [0.0, 0.0]]));
+    assert_eq!(with_loss(&limits, 2, 0.5), Err(AcaiError::RotorOutOfRange { rotor: 2, rotors: 2 }));
 }
 
 /// Ω = [1, 2]⁴ for A = I; rotor 4 keeping half its effect gives [0.5, 1] on the thrust
@@ -30,7 +30,7 @@ fn a_partial_loss_scales_the_lower_limit_too() {
 fn the_index_of_a_box_with_a_minimum_speed_is_the_distance_to_its_nearest_face() {
     let a = unit_box();
     let limits = [[1.0, 2.0]; 4];
-    let lost = with_loss(&limits, 3, 0.5);
+    let lost = with_loss(&limits, 3, 0.5).unwrap();
     assert!((acai(&a, &lost, &[1.5, 1.5, 1.5, 0.75]).unwrap() - 0.25).abs() < 1e-15);
     assert!((acai(&a, &limits, &[1.1, 1.5, 1.5, 1.5]).unwrap() - 0.1).abs() < 1e-15);
     assert!((acai(&a, &limits, &[1.5, 1.5, 1.8, 1.5]).unwrap() - 0.2).abs() < 1e-15);
@@ -38,8 +38,8 @@ fn the_index_of_a_box_with_a_minimum_speed_is_the_distance_to_its_nearest_face()
     let normals = FacetNormals::new(&a);
     assert_eq!(normals.len(), 4);
     assert!(!normals.is_empty());
-    assert_eq!(normals.index(&limits[..3], &[1.5; 4]), None, "one limit per rotor");
-    assert_eq!(hover_wrench(2.0), [0.0, 0.0, 0.0, 2.0 * STANDARD_GRAVITY]);
+    assert_eq!(normals.index(&limits[..3], &[1.5; 4]), Err(AcaiError::Length { expected: 4, got: 3 }), "one limit per rotor");
+    assert_eq!(hover_wrench(2.0), [0.0, 0.0, 0.0, 2.0 * crate::geometry::GRAVITY]);
 }
 
 /// Rank 2 (two columns): no facet normal, no index.
@@ -47,5 +47,5 @@ fn the_index_of_a_box_with_a_minimum_speed_is_the_distance_to_its_nearest_face()
 fn a_rank_two_matrix_has_no_index() {
     let a = AllocationMatrix::from_columns([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
     assert!(FacetNormals::new(&a).is_empty());
-    assert_eq!(acai(&a, &[[0.0, 1.0]; 2], &[0.5; 4]), None);
+    assert_eq!(acai(&a, &[[0.0, 1.0]; 2], &[0.5; 4]), Err(AcaiError::NoFacets));
 }
