@@ -84,6 +84,6 @@ fn ranges_include_their_end_and_refuse_repeats() {
     // A range of more than a million values is refused before it is built.
     for huge in ["0:1000000:1", "0:5000000:0.5"] {
         let e = parse_values("--onset", huge, 0.0, f64::MAX).unwrap_err().to_string();
-        assert!(e.contains("at most a million values"), "{huge}: {e}");
+        assert!(e.contains("at most 1000000 values"), "{huge}: {e}");
     }
 }
