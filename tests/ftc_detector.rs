@@ -276,7 +276,8 @@ fn later_faults_are_declared_again() {
 #[test]
 fn a_non_uniform_mismatch_still_names_the_right_rotor_and_stays_silent() {
     let mut s = Scenario::load("paper-case1").unwrap();
-    s.mismatch = Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2 };
+    s.mismatch =
+        Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2, ..Mismatch::NONE };
     let (d, _, _, max_z) = glr_run(&s, &[], 40.0);
     assert!(d.is_empty(), "{d:?}");
     assert!(max_z < 7.0, "{max_z}");

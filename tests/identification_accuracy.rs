@@ -103,7 +103,8 @@ fn per_parameter_mismatch_scales_torque_by_inertia_and_thrust_by_mass() {
     use rotor_ftc::simulation::scenario::Mismatch;
     let mut s = Scenario::load("paper-case1").unwrap();
     s.noise = NoiseLevels { angular_velocity: 0.0, attitude: 0.0, velocity: 0.0, position: 0.0 };
-    s.mismatch = Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2 };
+    s.mismatch =
+        Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2, ..Mismatch::NONE };
     let to = s.faults[0].time;
     let a = identification_accuracy(&s, s.ftc.start_time, to).unwrap();
     assert_eq!((a.torque_scale, a.thrust_scale), (0.8, 1.1));

@@ -16,7 +16,10 @@ fn parse(extra: &str) -> Result<Scenario, ScenarioError> {
 fn per_parameter_mismatch_factors_scale_the_model() {
     let s =
         parse("[mismatch]\nmass = 1.1\ninertia = 0.8\nthrust_coefficient = 0.9\ntorque_coefficient = 1.2\n").unwrap();
-    assert_eq!(s.mismatch, Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2 });
+    assert_eq!(
+        s.mismatch,
+        Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2, ..Mismatch::NONE }
+    );
     assert_eq!(s.mismatch.as_uniform(), None);
     let (truth, model) = (&s.airframe, s.model_airframe());
     assert!((model.mass().unwrap() - 1.1 * truth.mass().unwrap()).abs() < 1e-12);
@@ -27,7 +30,10 @@ fn per_parameter_mismatch_factors_scale_the_model() {
     }
     // `factor` is the shorthand, and the default each parameter falls back to.
     let s = parse("[mismatch]\nfactor = 0.9\nmass = 1.0\n").unwrap();
-    assert_eq!(s.mismatch, Mismatch { mass: 1.0, inertia: 0.9, thrust_coefficient: 0.9, torque_coefficient: 0.9 });
+    assert_eq!(
+        s.mismatch,
+        Mismatch { mass: 1.0, inertia: 0.9, thrust_coefficient: 0.9, torque_coefficient: 0.9, ..Mismatch::NONE }
+    );
     assert_eq!(parse("").unwrap().mismatch.as_uniform(), Some(0.8));
     let e = parse("[mismatch]\ninertia = -1.0\n").unwrap_err().to_string();
     assert!(e.contains("test.toml") && e.contains("mismatch.inertia") && e.contains("> 0"), "{e}");

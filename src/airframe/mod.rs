@@ -388,6 +388,13 @@ impl Airframe {
         out
     }
 
+    /// A copy with `rotors` in place of its rotors (the same number, already valid): the
+    /// simulated truth's per-rotor coefficients and hub positions
+    /// ([`crate::simulation::world::VehicleDraws::apply`]).
+    pub(crate) fn with_rotors(&self, rotors: Vec<Rotor>) -> Airframe {
+        Airframe { rotors, ..self.clone() }
+    }
+
     /// Load an airframe by preset name (see [`presets::NAMES`]) or from a file:
     /// `.toml` is the airframe format of the README; a PX4 airframe script or a
     /// QGroundControl `.params` file is read by [`px4`].

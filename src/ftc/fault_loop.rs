@@ -63,6 +63,7 @@ use crate::simulation::motors::{MotorError, Motors};
 use crate::simulation::runner::{AllocationUpdate, FaultTolerance};
 use crate::simulation::scenario::Scenario;
 use crate::simulation::sensors::{delay_steps, Delays, Measurement};
+use crate::simulation::world::Belief;
 
 /// How the identified wrench and the commanded effect are lined up in time before the
 /// monitor compares them (module docs).
@@ -409,9 +410,11 @@ pub struct FaultTolerantLoop {
 }
 
 impl FaultTolerantLoop {
-    /// The loop for a vehicle whose controller believes `model` (the mismatched airframe:
-    /// its mass, inertia and allocation `A_model`), with `timing` and `settings`.
-    pub fn new(model: &Airframe, timing: Timing, settings: LoopSettings) -> Result<Self, FtcError> {
+    /// The loop for a flight computer that believes `belief` (the model airframe: its
+    /// mass, inertia and allocation `A_model`; the told timing), with `settings`. It reads
+    /// nothing else: the plant's truth never reaches it ([`crate::simulation::world`]).
+    pub fn new(belief: &Belief, settings: LoopSettings) -> Result<Self, FtcError> {
+        let (model, timing) = (belief.model(), belief.timing());
         if !(timing.step.is_finite() && timing.step > 0.0) {
             return Err(FtcError::Setting { name: "step", value: timing.step, expected: "a finite number > 0" });
         }
@@ -485,30 +488,32 @@ impl FaultTolerantLoop {
         })
     }
 
-    /// The loop for `scenario`: its model airframe (`airframe.scaled(mismatch)`), step,
-    /// delays, motor model and FTC start time, with the tuned thresholds.
+    /// The loop for `scenario`: what its flight computer is told
+    /// ([`Scenario::belief`]: the model airframe, the told step, delays and motor model)
+    /// and its FTC start time, with the tuned thresholds.
     pub fn for_scenario(scenario: &Scenario) -> Result<Self, FtcError> {
         Self::for_scenario_with(scenario, Self::scenario_settings(scenario, scenario.ftc.detector))
     }
 
     /// The settings [`FaultTolerantLoop::for_scenario`] uses, with decision `detector`:
     /// the tuned thresholds, the scenario's FTC start time and, for the sequential
-    /// detector, its gyro noise (at least [`GYRO_NOISE_FLOOR`]).
+    /// detector, the told gyro noise ([`Scenario::belief`], at least [`GYRO_NOISE_FLOOR`]).
     pub fn scenario_settings(scenario: &Scenario, detector: DetectorKind) -> LoopSettings {
-        let mut settings = LoopSettings::with_detector(scenario.ftc.start_time, detector);
-        settings.sequential.gyro_noise = scenario.noise.angular_velocity.max(GYRO_NOISE_FLOOR);
+        Self::belief_settings(&scenario.belief(), scenario.ftc.start_time, detector)
+    }
+
+    /// The tuned settings for a flight computer told `belief`, deciding from `start_time`
+    /// with `detector`: the sequential detector's gyro noise is the told one (at least
+    /// [`GYRO_NOISE_FLOOR`]).
+    pub fn belief_settings(belief: &Belief, start_time: f64, detector: DetectorKind) -> LoopSettings {
+        let mut settings = LoopSettings::with_detector(start_time, detector);
+        settings.sequential.gyro_noise = belief.sensors().gyro_noise.max(GYRO_NOISE_FLOOR);
         settings
     }
 
-    /// The loop for `scenario` with explicit settings.
+    /// The loop for `scenario` with explicit settings (built from [`Scenario::belief`] only).
     pub fn for_scenario_with(scenario: &Scenario, settings: LoopSettings) -> Result<Self, FtcError> {
-        let timing = Timing {
-            step: scenario.step,
-            delays: scenario.delays,
-            motor_two_zeta: scenario.motor_two_zeta,
-            motor_natural_frequency: scenario.motor_natural_frequency,
-        };
-        Self::new(&scenario.model_airframe(), timing, settings)
+        Self::new(&scenario.belief(), settings)
     }
 
     /// Accumulate [`SampleStatistics`] from time `from` on (e.g. the last 5 s of a run).
@@ -761,6 +766,7 @@ impl FaultTolerance for FaultTolerantLoop {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::simulation::world::ToldSensors;
 
     #[test]
     fn the_delay_line_returns_what_was_pushed_delay_steps_ago() {
@@ -782,33 +788,39 @@ mod tests {
             motor_two_zeta: 1.414,
             motor_natural_frequency: 30.0,
         };
+        let told = ToldSensors { gyro_noise: 0.001, accelerometer_noise: 0.02, accelerometer_delay: 0.02 };
+        let belief = |timing: Timing| Belief::new(model.clone(), timing, told);
         let mut s = LoopSettings::tuned(5.0);
         s.settle_time = -1.0;
         assert!(matches!(
-            FaultTolerantLoop::new(&model, timing, s),
+            FaultTolerantLoop::new(&belief(timing), s),
             Err(FtcError::Setting { name: "settle_time", .. })
         ));
         let mut s = LoopSettings::tuned(f64::NAN);
         s.identifier_lag = (0.1, 0.2);
-        assert!(matches!(FaultTolerantLoop::new(&model, timing, s), Err(FtcError::Setting { name: "start_time", .. })));
+        assert!(matches!(
+            FaultTolerantLoop::new(&belief(timing), s),
+            Err(FtcError::Setting { name: "start_time", .. })
+        ));
         let s = LoopSettings { identifier_lag: (1.0, 0.5), ..LoopSettings::tuned(5.0) };
         assert!(matches!(
-            FaultTolerantLoop::new(&model, timing, s),
+            FaultTolerantLoop::new(&belief(timing), s),
             Err(FtcError::Setting { name: "identifier_lag", .. })
         ));
         let t = Timing { step: 0.0, ..timing };
         assert!(matches!(
-            FaultTolerantLoop::new(&model, t, LoopSettings::tuned(5.0)),
+            FaultTolerantLoop::new(&belief(t), LoopSettings::tuned(5.0)),
             Err(FtcError::Setting { name: "step", .. })
         ));
-        assert!(FaultTolerantLoop::new(&model, timing, LoopSettings::tuned(5.0)).is_ok());
+        assert!(FaultTolerantLoop::new(&belief(timing), LoopSettings::tuned(5.0)).is_ok());
     }
 
     #[test]
     fn a_non_finite_measurement_stops_the_loop_without_panicking() {
         let model = crate::airframe::presets::paper_hexarotor().scaled(0.8);
         let timing = Timing { step: 1e-3, delays: Delays::PAPER, motor_two_zeta: 1.414, motor_natural_frequency: 30.0 };
-        let mut fl = FaultTolerantLoop::new(&model, timing, LoopSettings::tuned(0.0)).unwrap();
+        let told = ToldSensors { gyro_noise: 0.001, accelerometer_noise: 0.02, accelerometer_delay: 0.02 };
+        let mut fl = FaultTolerantLoop::new(&Belief::new(model, timing, told), LoopSettings::tuned(0.0)).unwrap();
         let hover = vec![1.5e5; 6];
         let mut m = Measurement {
             time: 0.0,
@@ -816,6 +828,7 @@ mod tests {
             attitude: Matrix3::identity(),
             velocity: Vector3::zeros(),
             position: Vector3::zeros(),
+            specific_force: Vector3::new(0.0, 0.0, -9.81),
         };
         assert!(fl.update(0.0, &m, &hover).is_none());
         m.velocity.x = f64::NAN;

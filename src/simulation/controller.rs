@@ -417,6 +417,7 @@ mod tests {
         let meas = Measurement {
             time: 0.0,
             position: target.position + Vector3::new(0.3, -0.2, 0.1),
+            specific_force: Vector3::new(0.0, 0.0, -9.81),
             velocity: target.velocity + Vector3::new(-0.1, 0.2, 0.05),
             attitude: crate::geometry::exp_so3(&Vector3::new(0.05, -0.08, 0.42)),
             angular_velocity: Vector3::new(0.1, -0.05, 0.02),
@@ -477,6 +478,7 @@ mod tests {
                 velocity: dv,
                 attitude: crate::geometry::exp_so3(&att),
                 angular_velocity: Vector3::zeros(),
+                specific_force: Vector3::new(0.0, 0.0, -9.81),
             };
             c.compute(&meas, &target);
             let b3 = c.desired_attitude().column(2).into_owned();

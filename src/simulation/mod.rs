@@ -16,3 +16,4 @@ pub mod runner;
 pub mod scenario;
 pub mod sensors;
 pub mod trajectory;
+pub mod world;

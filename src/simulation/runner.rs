@@ -14,6 +14,7 @@
 //! plant advances to `t + h` with the true wrench `A_true W` interpolated between the
 //! step's ends. [`Simulation::step`] does no heap allocation.
 
+use nalgebra::Vector3;
 use thiserror::Error;
 
 use super::controller::Controller;
@@ -165,6 +166,7 @@ pub struct Simulation<R: Reference, F: FaultTolerance> {
     measurement: Measurement,
     target: ReferencePoint,
     position_error: f64,
+    rotor_angle: f64,
 }
 
 impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
@@ -193,6 +195,7 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
             attitude: initial.attitude,
             velocity: initial.velocity,
             position: initial.position,
+            specific_force: Vector3::new(0.0, 0.0, -crate::GRAVITY),
         };
         controller.compute(&clean, &target);
         motors.set_steady(controller.commanded_speed());
@@ -217,6 +220,7 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
             measurement: clean,
             target,
             position_error: 0.0,
+            rotor_angle: 0.0,
         }
     }
 
@@ -225,7 +229,8 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
         let t = self.time();
         self.target = self.reference.target(t);
         self.position_error = (self.state.position - self.target.position).norm();
-        self.measurement = self.sensors.measure(t, &self.state);
+        let specific_force = self.specific_force();
+        self.measurement = self.sensors.measure(t, &self.state, &specific_force, self.rotor_angle);
         if let Some(update) = self.ftc.update(t, &self.measurement, self.controller.commanded_effect()) {
             self.controller
                 .set_allocation(update.allocation)
@@ -239,7 +244,27 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
         self.state = rkmk4_step(&self.body, &self.state, &self.wrench_start, &wrench_end, &self.disturbance, self.h);
         self.wrench_start = wrench_end;
         self.steps += 1;
+        self.advance_rotor_angle();
         Ok(())
+    }
+
+    /// The true specific force at the centre of mass now, body frame (m/s²): what an ideal
+    /// accelerometer reads, `f = Rᵀ(v̇ − g e₃) = −(T/m) e₃ − Rᵀ F_Δ / m` (eq. 1).
+    pub fn specific_force(&self) -> Vector3<f64> {
+        let m = self.body.mass();
+        let r = &self.state.attitude;
+        Vector3::new(0.0, 0.0, -self.wrench_start.thrust / m) - r.transpose() * self.disturbance.force / m
+    }
+
+    /// The mean rotor's angle `θ` (rad, in `[0, 2π)`), advanced by the mean speed over each step.
+    pub fn rotor_angle(&self) -> f64 {
+        self.rotor_angle
+    }
+
+    fn advance_rotor_angle(&mut self) {
+        let speeds = self.motors.speeds();
+        let mean = speeds.iter().sum::<f64>() / speeds.len().max(1) as f64;
+        self.rotor_angle = (self.rotor_angle + mean * self.h).rem_euclid(std::f64::consts::TAU);
     }
 
     /// Simulated time now, s.
