@@ -4,6 +4,7 @@
 //! hook ([`runner`]), recording ([`record`]), scenario files ([`scenario`]) and the
 //! output files ([`output`], [`plots`]).
 
+pub mod aero;
 pub mod controller;
 pub mod motors;
 #[cfg(all(feature = "formats", feature = "plots"))]
@@ -16,4 +17,5 @@ pub mod runner;
 pub mod scenario;
 pub mod sensors;
 pub mod trajectory;
+pub mod wind;
 pub mod world;
