@@ -40,6 +40,7 @@ fn check_outputs(dir: &Path, rotors: usize) -> serde_json::Value {
         }
     }
     expected.extend((1..=rotors).map(|i| format!("cmd{i}")));
+    expected.extend(["ax", "ay", "az"].iter().map(|s| s.to_string()));
     assert_eq!(header, expected.join(","));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();

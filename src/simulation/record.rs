@@ -154,8 +154,8 @@ impl Record {
 /// `tau_x_id tau_y_id tau_z_id thrust_id` and `alpha_hat_i` (NaN while no
 /// fault-tolerance loop provides them), `pos_err`, and the simulator's true wrench
 /// `tau_x_true tau_y_true tau_z_true thrust_true` ([`Simulation::true_wrench`], true
-/// units: `A_true W` with the faults), appended last so the earlier columns keep their
-/// places.
+/// units: `A_true W` with the faults) and the true wind at the vehicle `wind_x wind_y
+/// wind_z` (m/s, world), appended last so the earlier columns keep their places.
 pub fn timeseries_columns(n: usize) -> Vec<String> {
     let mut c: Vec<String> = [
         "t",
@@ -189,12 +189,14 @@ pub fn timeseries_columns(n: usize) -> Vec<String> {
     c.extend((1..=n).map(|i| format!("alpha_hat_{i}")));
     c.push("pos_err".into());
     c.extend(["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"].iter().map(|s| s.to_string()));
+    c.extend(["wind_x", "wind_y", "wind_z"].iter().map(|s| s.to_string()));
     c
 }
 
 /// Column names of the flight log, the identifier's log format:
-/// `t,wx,wy,wz,vx,vy,vz,r11,r12,r13,r21,…,r33,cmd1,…,cmdn` — measured (noisy, delayed)
-/// body rates, world velocity and attitude (row-major), and the commanded rotor speeds.
+/// `t,wx,wy,wz,vx,vy,vz,r11,r12,r13,r21,…,r33,cmd1,…,cmdn,ax,ay,az` — measured (noisy,
+/// delayed) body rates, world velocity and attitude (row-major), the commanded rotor
+/// speeds, and the accelerometer's specific force (m/s², body).
 pub fn flight_log_columns(n: usize) -> Vec<String> {
     let mut c: Vec<String> = ["t", "wx", "wy", "wz", "vx", "vy", "vz"].iter().map(|s| s.to_string()).collect();
     for i in 1..=3 {
@@ -203,6 +205,7 @@ pub fn flight_log_columns(n: usize) -> Vec<String> {
         }
     }
     c.extend((1..=n).map(|i| format!("cmd{i}")));
+    c.extend(["ax", "ay", "az"].iter().map(|s| s.to_string()));
     c
 }
 
@@ -338,6 +341,7 @@ fn push_timeseries_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, 
     }
     out.push((x.position - target.position).norm());
     out.extend(sim.true_wrench());
+    out.extend(sim.wind().iter());
 }
 
 fn push_flight_log_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, out: &mut Vec<f64>) {
@@ -351,6 +355,7 @@ fn push_flight_log_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, 
         }
     }
     out.extend(sim.controller().commanded_speed());
+    out.extend(m.specific_force.iter());
 }
 
 /// Run `sim` for `options.duration`, keeping every row in memory; `progress(t)` is

@@ -17,11 +17,13 @@
 use nalgebra::Vector3;
 use thiserror::Error;
 
+use super::aero::{aero_wrench, AeroCoefficients};
 use super::controller::Controller;
 use super::motors::Motors;
 use super::plant::{rkmk4_step, Disturbance, State, Wrench};
 use super::sensors::{Measurement, Sensors};
 use super::trajectory::ReferencePoint;
+use super::wind::Wind;
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::identification::RigidBodyModel;
 
@@ -144,6 +146,20 @@ pub struct SimulationParts<R: Reference, F: FaultTolerance> {
     pub step: f64,
     /// Initial true state.
     pub initial: State,
+    /// The wind at the vehicle (it acts through [`SimulationParts::aero`] only).
+    pub wind: Wind,
+    /// The aerodynamics, with the rotor positions about the true centre of mass (`None`: off).
+    pub aero: Option<Aerodynamics>,
+}
+
+/// The aerodynamic model of a run ([`super::aero`]): its coefficients and the true rotor
+/// positions (body, about the true centre of mass).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aerodynamics {
+    /// The coefficients.
+    pub coefficients: AeroCoefficients,
+    /// Each rotor's position before the hub height, m (body FRD).
+    pub positions: Vec<Vector3<f64>>,
 }
 
 /// The whole closed loop: true plant, motors, sensors, controller, reference and the
@@ -167,6 +183,9 @@ pub struct Simulation<R: Reference, F: FaultTolerance> {
     target: ReferencePoint,
     position_error: f64,
     rotor_angle: f64,
+    wind: Wind,
+    aero: Option<Aerodynamics>,
+    aero_wrench: (Vector3<f64>, Vector3<f64>),
 }
 
 impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
@@ -185,6 +204,8 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
             disturbance,
             step: h,
             initial,
+            wind,
+            aero,
         } = parts;
         let n = true_allocation.rotor_count();
         let true_columns: Vec<[f64; 4]> = (0..n).map(|i| true_allocation.column(i)).collect();
@@ -221,12 +242,17 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
             target,
             position_error: 0.0,
             rotor_angle: 0.0,
+            wind,
+            aero,
+            aero_wrench: (Vector3::zeros(), Vector3::zeros()),
         }
     }
 
     /// One closed-loop step from `t = k h` to `(k + 1) h` (module docs). Allocation-free.
     pub fn step(&mut self) -> Result<(), SimulationError> {
         let t = self.time();
+        self.wind.sample(t);
+        self.update_aero();
         self.target = self.reference.target(t);
         self.position_error = (self.state.position - self.target.position).norm();
         let specific_force = self.specific_force();
@@ -241,7 +267,19 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
         self.motors.step(self.controller.commanded_speed(), t_end);
         self.motors.effect(&mut self.effect);
         let wrench_end = Wrench::from_array(wrench_of(&self.true_columns, &self.effect));
-        self.state = rkmk4_step(&self.body, &self.state, &self.wrench_start, &wrench_end, &self.disturbance, self.h);
+        self.state = match self.aero {
+            None => rkmk4_step(&self.body, &self.state, &self.wrench_start, &wrench_end, &self.disturbance, self.h),
+            Some(_) => {
+                // The aerodynamic wrench of the step's start, held over the step like the
+                // disturbance (it enters eq. 1 as −F_Δ in the world, −τ_Δ in the body).
+                let (f, m) = &self.aero_wrench;
+                let d = Disturbance {
+                    force: self.disturbance.force - self.state.attitude * f,
+                    torque: self.disturbance.torque - m,
+                };
+                rkmk4_step(&self.body, &self.state, &self.wrench_start, &wrench_end, &d, self.h)
+            }
+        };
         self.wrench_start = wrench_end;
         self.steps += 1;
         self.advance_rotor_angle();
@@ -249,11 +287,35 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
     }
 
     /// The true specific force at the centre of mass now, body frame (m/s²): what an ideal
-    /// accelerometer reads, `f = Rᵀ(v̇ − g e₃) = −(T/m) e₃ − Rᵀ F_Δ / m` (eq. 1).
+    /// accelerometer reads, `f = Rᵀ(v̇ − g e₃) = −(T/m) e₃ − Rᵀ F_Δ / m + F_aero / m` (eq. 1
+    /// with the aerodynamic force).
     pub fn specific_force(&self) -> Vector3<f64> {
         let m = self.body.mass();
         let r = &self.state.attitude;
-        Vector3::new(0.0, 0.0, -self.wrench_start.thrust / m) - r.transpose() * self.disturbance.force / m
+        let f = Vector3::new(0.0, 0.0, -self.wrench_start.thrust / m) - r.transpose() * self.disturbance.force / m;
+        match self.aero {
+            None => f,
+            Some(_) => f + self.aero_wrench.0 / m,
+        }
+    }
+
+    /// The aerodynamic force and moment of the current step (body; zero without `[aero]`).
+    pub fn aerodynamic_wrench(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.aero_wrench
+    }
+
+    /// The true wind at the vehicle now (world, m/s).
+    pub fn wind(&self) -> Vector3<f64> {
+        self.wind.now()
+    }
+
+    fn update_aero(&mut self) {
+        if let Some(a) = &self.aero {
+            let x = &self.state;
+            let airspeed = x.attitude.transpose() * (x.velocity - self.wind.now());
+            self.aero_wrench =
+                aero_wrench(&a.coefficients, &airspeed, &x.angular_velocity, &a.positions, self.motors.speeds());
+        }
     }
 
     /// The mean rotor's angle `θ` (rad, in `[0, 2π)`), advanced by the mean speed over each step.

@@ -48,8 +48,11 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
+use super::aero::AeroCoefficients;
 use super::plant::Disturbance;
+use super::scenario::Mismatch;
 use super::sensors::{Delays, InertialErrors, NoiseLevels};
+use super::wind::WindSettings;
 use crate::airframe::Airframe;
 use crate::ftc::Timing;
 
@@ -148,6 +151,8 @@ pub struct Truth {
     pub(crate) delays: Delays,
     pub(crate) inertial: InertialErrors,
     pub(crate) disturbance: Disturbance,
+    pub(crate) wind: WindSettings,
+    pub(crate) aero: Option<AeroCoefficients>,
 }
 
 impl Truth {
@@ -178,6 +183,14 @@ impl Truth {
     /// The constant disturbance.
     pub fn disturbance(&self) -> Disturbance {
         self.disturbance
+    }
+    /// The wind.
+    pub fn wind(&self) -> WindSettings {
+        self.wind
+    }
+    /// The aerodynamic coefficients (`None`: off).
+    pub fn aero(&self) -> Option<AeroCoefficients> {
+        self.aero
     }
 }
 
@@ -220,6 +233,81 @@ impl Belief {
     /// The told sensor noise and accelerometer delay.
     pub fn sensors(&self) -> ToldSensors {
         self.sensors
+    }
+}
+
+/// `world = "paper" | "realistic"` (a scenario's top-level key): the defaults its
+/// `[mismatch]`, `[sensors]`, `[wind]` and `[aero]` tables start from; every key set in
+/// the file (or with `--set`) still wins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WorldPreset {
+    /// The paper's §4: uniform 0.8 mismatch and nothing else; still air, no aerodynamics,
+    /// no gyro bias or vibration (the default).
+    Paper,
+    /// At least as hard as a real flight: rotor spread 0.02, centre of mass σ 3 mm,
+    /// inertia believed 0.85 of the truth (other factors 1), motor bandwidth believed
+    /// 1.15 × the true one, gyro delay believed 2 ms longer and its noise half the true
+    /// one; aerodynamics on; mean wind 3 m/s with Dryden turbulence σ 1 m/s; gyro bias σ
+    /// 0.01 rad/s with a walk of 0.001 rad/s/√s, vibration 0.002 rad/s; accelerometer σ
+    /// 0.1 m/s² (vibration) and bias σ 0.05 m/s².
+    Realistic,
+}
+
+impl WorldPreset {
+    /// The names a file may give.
+    pub const NAMES: &'static str = "paper, realistic";
+
+    /// The preset called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(WorldPreset::Paper),
+            "realistic" => Some(WorldPreset::Realistic),
+            _ => None,
+        }
+    }
+
+    /// The `[mismatch]` defaults.
+    pub fn mismatch(self) -> Mismatch {
+        match self {
+            WorldPreset::Paper => Mismatch::uniform(0.8),
+            WorldPreset::Realistic => Mismatch {
+                inertia: 0.85,
+                rotor_spread: 0.02,
+                com_offset: 0.003,
+                motor_bandwidth: 1.15,
+                gyro_delay: 0.002,
+                gyro_noise: 0.5,
+                ..Mismatch::NONE
+            },
+        }
+    }
+
+    /// The `[sensors]` defaults.
+    pub fn sensors(self) -> InertialErrors {
+        match self {
+            WorldPreset::Paper => InertialErrors::PAPER,
+            WorldPreset::Realistic => InertialErrors {
+                gyro_bias: 0.01,
+                gyro_bias_walk: 0.001,
+                vibration: 0.002,
+                accelerometer_noise: 0.1,
+                accelerometer_bias: 0.05,
+                accelerometer_delay: 0.02,
+            },
+        }
+    }
+
+    /// The `[wind]` defaults.
+    pub fn wind(self) -> WindSettings {
+        match self {
+            WorldPreset::Paper => WindSettings::CALM,
+            WorldPreset::Realistic => WindSettings { mean: 3.0, turbulence: 1.0, ..WindSettings::CALM },
+        }
+    }
+
+    /// Whether `[aero] enabled` defaults to true.
+    pub fn aero(self) -> bool {
+        self == WorldPreset::Realistic
     }
 }
 

@@ -7,9 +7,10 @@ use crate::ftc::Timing;
 use crate::identification::RigidBodyModel;
 use crate::simulation::controller::Controller;
 use crate::simulation::motors::{MotorError, Motors};
-use crate::simulation::runner::{FaultTolerance, Simulation, SimulationParts};
+use crate::simulation::runner::{Aerodynamics, FaultTolerance, Simulation, SimulationParts};
 use crate::simulation::sensors::{Delays, Sensors};
 use crate::simulation::trajectory::Trajectory;
+use crate::simulation::wind::Wind;
 use crate::simulation::world::{Belief, MotorModel, ToldSensors, Truth, VehicleDraws};
 
 impl Scenario {
@@ -35,6 +36,8 @@ impl Scenario {
             delays: self.delays,
             inertial: self.sensors,
             disturbance: self.disturbance,
+            wind: self.wind,
+            aero: self.aero,
         }
     }
 
@@ -126,6 +129,11 @@ impl Scenario {
             disturbance: truth.disturbance(),
             step: self.step,
             initial: self.initial,
+            wind: Wind::new(truth.wind(), self.step, self.seed),
+            aero: truth.aero().map(|coefficients| Aerodynamics {
+                coefficients,
+                positions: true_airframe.rotors().iter().map(|r| r.position).collect(),
+            }),
         }))
     }
 

@@ -6,11 +6,13 @@ use super::validate::Checker;
 use super::{FtcSettings, Mismatch, Scenario, ScenarioError};
 use crate::airframe::Airframe;
 use crate::isolation::detector::DetectorKind;
+use crate::simulation::aero::AeroCoefficients;
 use crate::simulation::controller::Gains;
 use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::plant::{Disturbance, State};
 use crate::simulation::sensors::{Delays, InertialErrors, NoiseLevels};
 use crate::simulation::trajectory::Trajectory;
+use crate::simulation::wind::WindSettings;
 
 /// Builds a [`Scenario`] in code with the same validation as a file
 /// ([`Scenario::validate`]): a value a file may not hold is refused with the same
@@ -54,6 +56,8 @@ pub struct ScenarioBuilder {
     delays: Delays,
     sensors: InertialErrors,
     mismatch: Mismatch,
+    wind: WindSettings,
+    aero: Option<AeroCoefficients>,
     motor_two_zeta: f64,
     motor_natural_frequency: f64,
     gains: Gains,
@@ -118,6 +122,16 @@ impl ScenarioBuilder {
         self.sensors = sensors;
         self
     }
+    /// The wind (default calm).
+    pub fn wind(mut self, wind: WindSettings) -> Self {
+        self.wind = wind;
+        self
+    }
+    /// The aerodynamics (default off).
+    pub fn aero(mut self, aero: Option<AeroCoefficients>) -> Self {
+        self.aero = aero;
+        self
+    }
     /// Mismatch of the controller's model, per parameter (default
     /// [`Mismatch::uniform`]`(0.8)`, §4).
     pub fn mismatch(mut self, mismatch: Mismatch) -> Self {
@@ -180,6 +194,8 @@ impl ScenarioBuilder {
             delays: self.delays,
             sensors: self.sensors,
             mismatch: self.mismatch,
+            wind: self.wind,
+            aero: self.aero,
             motor_two_zeta: self.motor_two_zeta,
             motor_natural_frequency: self.motor_natural_frequency,
             gains: self.gains,
@@ -210,6 +226,8 @@ impl Scenario {
             delays: Delays::PAPER,
             sensors: InertialErrors::PAPER,
             mismatch: Mismatch::uniform(0.8),
+            wind: WindSettings::CALM,
+            aero: None,
             motor_two_zeta: MOTOR_TWO_ZETA,
             motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
             gains: Gains::NOTES,

@@ -11,11 +11,14 @@ use super::validate::Checker;
 use super::{is_rotation, num, v3, FtcSettings, Mismatch, Scenario, ScenarioError, BUILT_IN, V3};
 use crate::airframe::{Airframe, AirframeError};
 use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
+use crate::simulation::aero::AeroCoefficients;
 use crate::simulation::controller::Gains;
 use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::plant::{Disturbance, State};
 use crate::simulation::sensors::{Delays, InertialErrors, NoiseLevels};
 use crate::simulation::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
+use crate::simulation::wind::WindSettings;
+use crate::simulation::world::WorldPreset;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,8 +36,13 @@ struct ScenarioFile {
     noise: ChannelsFile,
     #[serde(default)]
     delays: ChannelsFile,
+    world: Option<String>,
     #[serde(default)]
     sensors: SensorsFile,
+    #[serde(default)]
+    wind: WindFile,
+    #[serde(default)]
+    aero: AeroFile,
     #[serde(default)]
     mismatch: MismatchFile,
     #[serde(default)]
@@ -99,6 +107,32 @@ struct MismatchFile {
     motor_bandwidth: Option<f64>,
     gyro_delay: Option<f64>,
     gyro_noise: Option<f64>,
+}
+
+/// `[wind]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WindFile {
+    mean: Option<f64>,
+    direction_deg: Option<f64>,
+    turbulence: Option<f64>,
+    altitude: Option<f64>,
+    gust_amplitude: Option<f64>,
+    gust_duration: Option<f64>,
+    gust_interval: Option<f64>,
+}
+
+/// `[aero]`: on or off, and any coefficient to replace its default for the airframe.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AeroFile {
+    enabled: Option<bool>,
+    body_drag: Option<V3>,
+    rotor_drag: Option<f64>,
+    rotor_drag_axial: Option<f64>,
+    translational_lift: Option<f64>,
+    flapping: Option<f64>,
+    hub_height: Option<f64>,
 }
 
 /// `[sensors]`: the inertial-sensor errors beyond §4.
@@ -273,26 +307,32 @@ impl Scenario {
             velocity: dl.velocity.unwrap_or(dd.velocity),
             position: dl.position.unwrap_or(dd.position),
         });
+        let preset = match file.world.as_deref() {
+            None => WorldPreset::Paper,
+            Some(name) => WorldPreset::from_name(name)
+                .ok_or_else(|| c.err("world", format!("one of {}, got \"{name}\"", WorldPreset::NAMES)))?,
+        };
+        let pm = preset.mismatch();
         let mf = &file.mismatch;
-        let factor = mf.factor.unwrap_or(0.8);
+        let factor = mf.factor;
         b = b
             .mismatch(Mismatch {
-                mass: mf.mass.unwrap_or(factor),
-                inertia: mf.inertia.unwrap_or(factor),
-                thrust_coefficient: mf.thrust_coefficient.unwrap_or(factor),
-                torque_coefficient: mf.torque_coefficient.unwrap_or(factor),
-                rotor_spread: mf.rotor_spread.unwrap_or(Mismatch::NONE.rotor_spread),
-                com_offset: mf.com_offset.unwrap_or(Mismatch::NONE.com_offset),
-                motor_bandwidth: mf.motor_bandwidth.unwrap_or(Mismatch::NONE.motor_bandwidth),
-                gyro_delay: mf.gyro_delay.unwrap_or(Mismatch::NONE.gyro_delay),
-                gyro_noise: mf.gyro_noise.unwrap_or(Mismatch::NONE.gyro_noise),
+                mass: mf.mass.or(factor).unwrap_or(pm.mass),
+                inertia: mf.inertia.or(factor).unwrap_or(pm.inertia),
+                thrust_coefficient: mf.thrust_coefficient.or(factor).unwrap_or(pm.thrust_coefficient),
+                torque_coefficient: mf.torque_coefficient.or(factor).unwrap_or(pm.torque_coefficient),
+                rotor_spread: mf.rotor_spread.unwrap_or(pm.rotor_spread),
+                com_offset: mf.com_offset.unwrap_or(pm.com_offset),
+                motor_bandwidth: mf.motor_bandwidth.unwrap_or(pm.motor_bandwidth),
+                gyro_delay: mf.gyro_delay.unwrap_or(pm.gyro_delay),
+                gyro_noise: mf.gyro_noise.unwrap_or(pm.gyro_noise),
             })
             .motor(
                 file.motor.two_zeta.unwrap_or(MOTOR_TWO_ZETA),
                 file.motor.natural_frequency.unwrap_or(MOTOR_NATURAL_FREQUENCY),
             );
         let sf = &file.sensors;
-        let sd = InertialErrors::PAPER;
+        let sd = preset.sensors();
         b = b.sensors(InertialErrors {
             gyro_bias: sf.gyro_bias.unwrap_or(sd.gyro_bias),
             gyro_bias_walk: sf.gyro_bias_walk.unwrap_or(sd.gyro_bias_walk),
@@ -301,6 +341,43 @@ impl Scenario {
             accelerometer_bias: sf.accelerometer_bias.unwrap_or(sd.accelerometer_bias),
             accelerometer_delay: sf.accelerometer_delay.unwrap_or(sd.accelerometer_delay),
         });
+        let wf = &file.wind;
+        let wd = preset.wind();
+        b = b.wind(WindSettings {
+            mean: wf.mean.unwrap_or(wd.mean),
+            direction_deg: wf.direction_deg.unwrap_or(wd.direction_deg),
+            turbulence: wf.turbulence.unwrap_or(wd.turbulence),
+            altitude: wf.altitude.unwrap_or(wd.altitude),
+            gust_amplitude: wf.gust_amplitude.unwrap_or(wd.gust_amplitude),
+            gust_duration: wf.gust_duration.unwrap_or(wd.gust_duration),
+            gust_interval: wf.gust_interval.unwrap_or(wd.gust_interval),
+        });
+        let af = &file.aero;
+        let aero = if af.enabled.unwrap_or(preset.aero()) {
+            let d = b.airframe.as_ref().map_or(AeroCoefficients::PAPER_HEXAROTOR, AeroCoefficients::defaults_for);
+            Some(AeroCoefficients {
+                body_drag: af.body_drag.unwrap_or(d.body_drag),
+                rotor_drag: af.rotor_drag.unwrap_or(d.rotor_drag),
+                rotor_drag_axial: af.rotor_drag_axial.unwrap_or(d.rotor_drag_axial),
+                translational_lift: af.translational_lift.unwrap_or(d.translational_lift),
+                flapping: af.flapping.unwrap_or(d.flapping),
+                hub_height: af.hub_height.unwrap_or(d.hub_height),
+            })
+        } else {
+            let given = [
+                af.body_drag.is_some(),
+                af.rotor_drag.is_some(),
+                af.rotor_drag_axial.is_some(),
+                af.translational_lift.is_some(),
+                af.flapping.is_some(),
+                af.hub_height.is_some(),
+            ];
+            if given.iter().any(|&g| g) {
+                return Err(c.err("aero", "coefficients only with `enabled = true` (or `world = \"realistic\"`)"));
+            }
+            None
+        };
+        b = b.aero(aero);
         let g = &file.gains;
         let gd = Gains::NOTES;
         b = b.gains(Gains {

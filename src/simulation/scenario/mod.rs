@@ -51,12 +51,14 @@
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
+use super::aero::AeroCoefficients;
 use super::controller::Gains;
 use super::motors::Fault;
 use super::plant::{Disturbance, State};
 use super::runner::Reference;
 use super::sensors::{Delays, InertialErrors, NoiseLevels};
 use super::trajectory::{ReferencePoint, Trajectory};
+use super::wind::WindSettings;
 use crate::airframe::{Airframe, AirframeError};
 use crate::allocation::AllocationError;
 use crate::isolation::detector::DetectorKind;
@@ -67,6 +69,7 @@ mod builder;
 mod file;
 mod validate;
 
+pub use crate::simulation::world::WorldPreset;
 pub use builder::ScenarioBuilder;
 pub use validate::limits;
 
@@ -248,6 +251,10 @@ pub struct Scenario {
     pub sensors: InertialErrors,
     /// How the belief differs from the truth (`[mismatch]`).
     pub mismatch: Mismatch,
+    /// The wind (`[wind]`; it acts through the aerodynamics).
+    pub wind: WindSettings,
+    /// The aerodynamics (`[aero]`; `None`: off, as in the paper).
+    pub aero: Option<AeroCoefficients>,
     /// True motor model `2ζ`.
     pub motor_two_zeta: f64,
     /// True motor model `ω_n`, rad/s.

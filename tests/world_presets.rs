@@ -1,0 +1,75 @@
+//! `world = "paper" | "realistic"`: the defaults of `[mismatch]`, `[sensors]`, `[wind]`
+//! and `[aero]`; every key still set by the file or `--set`; and the wind acting on the
+//! plant through the aerodynamics, logged as `wind_x, wind_y, wind_z`.
+
+use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
+use rotor_ftc::simulation::runner::NoFaultTolerance;
+use rotor_ftc::simulation::scenario::{Mismatch, Scenario};
+use rotor_ftc::simulation::sensors::InertialErrors;
+use rotor_ftc::simulation::wind::WindSettings;
+
+fn with(sets: &[(&str, &str)]) -> Scenario {
+    let o: Vec<(String, String)> = sets.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    Scenario::load_with_overrides("paper-case1", &o).unwrap()
+}
+
+#[test]
+fn the_paper_world_is_the_default_and_the_realistic_one_is_as_hard_as_asked() {
+    let p = Scenario::load("paper-case1").unwrap();
+    assert_eq!(p.mismatch, Mismatch::uniform(0.8));
+    assert_eq!(p.wind, WindSettings::CALM);
+    assert_eq!(p.aero, None);
+    assert_eq!(p.sensors, InertialErrors::PAPER);
+    assert_eq!(with(&[("world", "paper")]).mismatch, p.mismatch);
+    // The file spells `factor = 0.8`: it stays, on top of the realistic world.
+    let r = with(&[("world", "realistic"), ("mismatch.factor", "1.0"), ("mismatch.inertia", "0.85")]);
+    let m = r.mismatch;
+    assert_eq!((m.mass, m.inertia, m.thrust_coefficient), (1.0, 0.85, 1.0));
+    assert_eq!((m.rotor_spread, m.com_offset), (0.02, 0.003));
+    assert_eq!((m.motor_bandwidth, m.gyro_delay, m.gyro_noise), (1.15, 0.002, 0.5));
+    assert_eq!((r.wind.mean, r.wind.turbulence), (3.0, 1.0));
+    assert!(r.aero.is_some());
+    assert_eq!((r.sensors.gyro_bias, r.sensors.vibration), (0.01, 0.002));
+    // Any key still wins over the preset, and sweeps' values pass the same way.
+    for v in ["0", "0.5", "2"] {
+        assert_eq!(with(&[("world", "realistic"), ("wind.turbulence", v)]).wind.turbulence, v.parse::<f64>().unwrap());
+    }
+    assert_eq!(with(&[("world", "realistic"), ("aero.enabled", "false")]).aero, None);
+    let e = Scenario::load_with_overrides("paper-case1", &[("world".into(), "mars".into())]).unwrap_err();
+    assert!(e.to_string().contains("`world`: expected one of paper, realistic"), "{e}");
+    let e = Scenario::load_with_overrides("paper-case1", &[("aero.flapping".into(), "1e-5".into())]).unwrap_err();
+    assert!(e.to_string().contains("only with `enabled = true`"), "{e}");
+    let e = Scenario::load_with_overrides("paper-case1", &[("wind.turbulence".into(), "-1".into())]).unwrap_err();
+    assert!(e.to_string().contains("`wind.turbulence`"), "{e}");
+}
+
+/// Hover for 15 s in a steady 3 m/s wind towards the east (+y) with the aerodynamics on:
+/// the rotor drag pushes the vehicle downwind, so it settles east of its hover point; in
+/// still air with the same aerodynamics it stays put.
+#[test]
+fn a_steady_wind_pushes_the_vehicle_downwind_through_the_aerodynamics() {
+    let end_offset = |mean: &str| {
+        let s = with(&[
+            ("trajectory", "{ kind = \"hover\", position = [0.0, 0.0, -5.0] }"),
+            ("fault", "[]"),
+            ("duration", "15.0"),
+            ("aero.enabled", "true"),
+            ("wind.mean", mean),
+            ("wind.direction_deg", "90"),
+            ("noise.position", "0"),
+            ("noise.velocity", "0"),
+        ]);
+        let mut sim = s.build(NoFaultTolerance).unwrap();
+        let options = RecordOptions { duration: s.duration, output_rate: 10.0, flight_log: true, alpha_window: 1.0 };
+        let labels = RunLabels { scenario: "wind", ftc: false, seed: 1 };
+        let rec = record::run(&mut sim, &options, &labels, &mut |_| {}).unwrap();
+        let wind_y = rec.timeseries_column("wind_y").unwrap();
+        assert!(wind_y.iter().all(|w| (w - mean.parse::<f64>().unwrap()).abs() < 1e-12));
+        assert!(rec.flight_log_columns.ends_with(&["ax".to_string(), "ay".into(), "az".into()]));
+        sim.state().position
+    };
+    let calm = end_offset("0");
+    let windy = end_offset("3");
+    assert!(calm.xy().norm() < 0.02, "calm: {calm}");
+    assert!(windy.y > 0.1, "downwind (east) offset expected: {windy}");
+}
