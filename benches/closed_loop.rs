@@ -31,6 +31,19 @@ fn closed_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("closed_loop");
     group.throughput(Throughput::Elements(1));
     group.bench_function("step_hexarotor_case1_1khz", |b| b.iter_custom(|iters| timed_steps(&fresh, iters)));
+    // Everything on: the realistic world (spread, offset, wind with turbulence and gusts,
+    // aerodynamics, gyro bias walk and vibration, accelerometer).
+    let realistic = {
+        let sets: Vec<(String, String)> = [("world", "realistic"), ("wind.gust_amplitude", "2"), ("fault", "[]")]
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        Scenario::load_with_overrides("paper-case1", &sets).expect("valid scenario")
+    };
+    let fresh_realistic = realistic.build(NoFaultTolerance).expect("builds");
+    group.bench_function("step_hexarotor_case1_realistic_world_1khz", |b| {
+        b.iter_custom(|iters| timed_steps(&fresh_realistic, iters))
+    });
     group.finish();
 
     let mut parts = c.benchmark_group("closed_loop_parts");
@@ -43,7 +56,8 @@ fn closed_loop(c: &mut Criterion) {
         b.iter(|| rkmk4_step(&body, black_box(&x), &w, &w, &Disturbance::default(), 1e-3))
     });
     let mut sensors = Sensors::new(NoiseLevels::PAPER, Delays::PAPER, 1e-3, 1).expect("valid sensors");
-    parts.bench_function("sensors_measure", |b| b.iter(|| sensors.measure(0.0, black_box(&x))));
+    let f = Vector3::new(0.0, 0.0, -GRAVITY);
+    parts.bench_function("sensors_measure", |b| b.iter(|| sensors.measure(0.0, black_box(&x), &f, 0.3)));
     let mut controller = fresh.controller().clone();
     let m = *fresh.measurement();
     let target: ReferencePoint = scenario.trajectory.target(12.3);
