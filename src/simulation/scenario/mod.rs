@@ -8,6 +8,8 @@
 //! step = 0.001                 # s (default 0.001)
 //! seed = 1                     # sensor-noise seed (default 1)
 //! output_rate = 100.0          # rows of timeseries.csv per second (default 100)
+//! world = "paper"              # or "realistic": the defaults of [mismatch], [sensors], [wind],
+//!                              # [aero] (simulation::world::WorldPreset); every key still wins
 //!
 //! [trajectory]                 # kind = hover | circle | minimum-snap | paper-case1 | paper-case2
 //! kind = "hover"
@@ -24,8 +26,16 @@
 //! [noise]          # standard deviations; defaults = §4 (0.001, 0.01, 0.02, 0.1); 0 turns a channel off
 //! [delays]         # s; defaults = §4 (0.02, 0.02, 0.1, 0.1)
 //! [mismatch]       # factor = 0.8 (default): the controller's model is airframe.scaled(factor);
-//!                  # or per parameter (model = factor × truth; each defaults to `factor`):
-//!                  # mass, inertia, thrust_coefficient, torque_coefficient
+//!                  # or per parameter (model = factor × nominal; each defaults to `factor`):
+//!                  # mass, inertia, thrust_coefficient, torque_coefficient; and
+//!                  # rotor_spread, com_offset (per-seed truth), motor_bandwidth,
+//!                  # gyro_delay, gyro_noise (told ≠ true), see crate::simulation::world
+//! [sensors]        # gyro_bias, gyro_bias_walk, vibration, accelerometer_noise,
+//!                  # accelerometer_bias, accelerometer_delay (crate::simulation::sensors)
+//! [wind]           # mean, direction_deg, turbulence, altitude, gust_amplitude,
+//!                  # gust_duration, gust_interval (crate::simulation::wind)
+//! [aero]           # enabled, body_drag, rotor_drag, rotor_drag_axial, translational_lift,
+//!                  # flapping, hub_height (crate::simulation::aero)
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
 //!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25
