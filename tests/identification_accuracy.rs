@@ -10,7 +10,7 @@ use rotor_ftc::simulation::sensors::NoiseLevels;
 
 /// The true-wrench columns are `A_true (α_i ω_i²)` rebuilt from the same row's `speed_i`
 /// and `alpha_i` columns and the true airframe — with a fault in the window, so the
-/// factor is in — and they come last, after `pos_err`.
+/// factor is in — and they come after `pos_err`, followed only by the true wind.
 #[test]
 fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let mut s = Scenario::load("paper-case1").unwrap();
@@ -23,7 +23,11 @@ fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let rec = record::run(&mut sim, &options, &labels, &mut |_| {}).unwrap();
     let cols = &rec.timeseries_columns;
     let names = ["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"];
-    assert_eq!(&cols[cols.len() - 5..], &["pos_err", names[0], names[1], names[2], names[3]]);
+    // After `pos_err`; only the true wind (`wind_x, wind_y, wind_z`) comes after them.
+    assert_eq!(
+        &cols[cols.len() - 8..],
+        &["pos_err", names[0], names[1], names[2], names[3], "wind_x", "wind_y", "wind_z"]
+    );
     let true_cols: Vec<Vec<f64>> = names.iter().map(|c| rec.timeseries_column(c).unwrap()).collect();
     let speed: Vec<Vec<f64>> = (1..=n).map(|i| rec.timeseries_column(&format!("speed_{i}")).unwrap()).collect();
     let alpha: Vec<Vec<f64>> = (1..=n).map(|i| rec.timeseries_column(&format!("alpha_{i}")).unwrap()).collect();
