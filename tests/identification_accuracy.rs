@@ -10,7 +10,7 @@ use rotor_ftc::simulation::sensors::NoiseLevels;
 
 /// The true-wrench columns are `A_true (α_i ω_i²)` rebuilt from the same row's `speed_i`
 /// and `alpha_i` columns and the true airframe — with a fault in the window, so the
-/// factor is in — and they come last, after `pos_err`.
+/// factor is in — and they come after `pos_err`, followed only by the true wind.
 #[test]
 fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let mut s = Scenario::load("paper-case1").unwrap();
@@ -23,7 +23,11 @@ fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let rec = record::run(&mut sim, &options, &labels, &mut |_| {}).unwrap();
     let cols = &rec.timeseries_columns;
     let names = ["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"];
-    assert_eq!(&cols[cols.len() - 5..], &["pos_err", names[0], names[1], names[2], names[3]]);
+    // After `pos_err`; only the true wind (`wind_x, wind_y, wind_z`) comes after them.
+    assert_eq!(
+        &cols[cols.len() - 8..],
+        &["pos_err", names[0], names[1], names[2], names[3], "wind_x", "wind_y", "wind_z"]
+    );
     let true_cols: Vec<Vec<f64>> = names.iter().map(|c| rec.timeseries_column(c).unwrap()).collect();
     let speed: Vec<Vec<f64>> = (1..=n).map(|i| rec.timeseries_column(&format!("speed_{i}")).unwrap()).collect();
     let alpha: Vec<Vec<f64>> = (1..=n).map(|i| rec.timeseries_column(&format!("alpha_{i}")).unwrap()).collect();
@@ -107,7 +111,8 @@ fn per_parameter_mismatch_scales_torque_by_inertia_and_thrust_by_mass() {
     use rotor_ftc::simulation::scenario::Mismatch;
     let mut s = Scenario::load("paper-case1").unwrap();
     s.noise = NoiseLevels { angular_velocity: 0.0, attitude: 0.0, velocity: 0.0, position: 0.0 };
-    s.mismatch = Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2 };
+    s.mismatch =
+        Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2, ..Mismatch::NONE };
     let to = s.faults[0].time;
     let a = identification_accuracy(&s, s.ftc.start_time, to).unwrap();
     assert_eq!((a.torque_scale, a.thrust_scale), (0.8, 1.1));
