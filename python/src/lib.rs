@@ -20,7 +20,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
 use rotor_ftc::airframe::{file as airframe_file, presets, Airframe};
-use rotor_ftc::allocation::review::DesignReview;
 use rotor_ftc::campaign::grid::RunSpec;
 use rotor_ftc::campaign::{files as campaign_files, parallel, Campaign, CampaignSpec};
 use rotor_ftc::ftc::log_detector::LogDetector;
@@ -29,6 +28,7 @@ use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::{Identifier, RiccatiParams};
 use rotor_ftc::isolation::detector::DetectorConfig;
 use rotor_ftc::isolation::monitor::Declaration;
+use rotor_ftc::isolation::review::DesignReview;
 use rotor_ftc::isolation::{Isolation, Isolator, Outcome};
 use rotor_ftc::nalgebra::Vector3;
 use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
@@ -274,7 +274,7 @@ impl PyAirframe {
 fn check<'py>(py: Python<'py>, airframe: &PyAirframe, alpha: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
     let review = guard(|| {
         DesignReview::new(&airframe.inner, &airframe.source, alpha).map_err(|e| match e {
-            rotor_ftc::allocation::review::ReviewError::Alpha(_) => err::<InputError>(e),
+            rotor_ftc::isolation::review::ReviewError::Alpha(_) => err::<InputError>(e),
             other => err::<RotorFtcError>(other),
         })
     })?;

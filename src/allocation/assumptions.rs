@@ -94,7 +94,10 @@ pub struct Margins {
     /// columns `i` and `j` (1 for `n < 2`). A zero column gives 0.
     pub pairwise: f64,
     /// The 0-based pair `[i, j]` attaining [`Margins::pairwise`] (serialised 1-based).
-    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pair", deserialize_with = "one_based::pair_back"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "one_based::pair", deserialize_with = "one_based::pair_back")
+    )]
     pub pairwise_worst: Option<[usize; 2]>,
     /// The smallest singular value over the `(n−2)`-row submatrices of the orthonormal
     /// null-space basis `N` (1 when there is nothing to delete, `n = 4`; 0 when `A` is
@@ -102,7 +105,10 @@ pub struct Margins {
     pub row_deletion: f64,
     /// The 0-based pair of deleted rows attaining [`Margins::row_deletion`] (serialised
     /// 1-based).
-    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pair", deserialize_with = "one_based::pair_back"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "one_based::pair", deserialize_with = "one_based::pair_back")
+    )]
     pub row_deletion_worst: Option<[usize; 2]>,
 }
 
@@ -134,16 +140,25 @@ pub struct AssumptionReport {
     /// pairs where the sine margin of eq. (14) or, with `rank A = 4`, the row-deletion
     /// margin of eq. (18) is at most the tolerance (one decision per pair, so the two
     /// verdicts agree). Serialised 1-based.
-    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs", deserialize_with = "one_based::pairs_back"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "one_based::pairs", deserialize_with = "one_based::pairs_back")
+    )]
     pub parallel_pairs: Vec<[usize; 2]>,
     /// 0-based rotors whose column is zero (they produce no wrench at all); serialised
     /// 1-based.
-    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::list", deserialize_with = "one_based::list_back"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "one_based::list", deserialize_with = "one_based::list_back")
+    )]
     pub zero_columns: Vec<usize>,
     /// 0-based row pairs whose deletion leaves `N` rank deficient (eq. 18 fails): with
     /// `rank A = 4`, the same list as [`AssumptionReport::parallel_pairs`]; empty otherwise.
     /// Serialised 1-based.
-    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs", deserialize_with = "one_based::pairs_back"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "one_based::pairs", deserialize_with = "one_based::pairs_back")
+    )]
     pub rank_deficient_row_deletions: Vec<[usize; 2]>,
     /// The tolerance every decision used ([`RANK_TOLERANCE`]).
     pub tolerance: f64,

@@ -22,8 +22,6 @@ pub mod acai;
 pub mod assumptions;
 pub mod double_fault;
 mod interop;
-#[cfg(feature = "formats")]
-pub mod review;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;

@@ -13,10 +13,10 @@ use super::{CliError, CliResult};
 use clap::Args;
 use rotor_ftc::airframe::{presets, Airframe};
 use rotor_ftc::allocation::assumptions::AssumptionReport;
-use rotor_ftc::allocation::review::{
+use rotor_ftc::allocation::RANK_TOLERANCE;
+use rotor_ftc::isolation::review::{
     pair_list as pairs, rotor_list as list, DesignReview, ReviewFigures, NOISE_MARGIN_ALPHA,
 };
-use rotor_ftc::allocation::RANK_TOLERANCE;
 
 /// Arguments of `rotor-ftc check`.
 #[derive(Debug, Args)]

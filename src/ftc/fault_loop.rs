@@ -62,8 +62,8 @@ use crate::isolation::Outcome;
 use crate::simulation::motors::{MotorError, Motors};
 use crate::simulation::runner::{AllocationUpdate, FaultTolerance};
 use crate::simulation::scenario::Scenario;
-use crate::simulation::sensors::{delay_steps, Delays, Measurement};
-use crate::simulation::world::Belief;
+use crate::simulation::sensors::{delay_steps, Measurement};
+use crate::simulation::world::{Belief, Timing};
 
 /// How the identified wrench and the commanded effect are lined up in time before the
 /// monitor compares them (module docs).
@@ -74,20 +74,6 @@ pub enum Alignment {
     /// `R` delayed to match `v`, torque delayed to match thrust, `W̄` through the motor
     /// model and the sensor delay (the default).
     Matched,
-}
-
-/// What the loop needs to know about the vehicle's timing: the step, the sensor delays
-/// and the nominal motor model.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Timing {
-    /// Fixed step, s.
-    pub step: f64,
-    /// Sensor delays, s.
-    pub delays: Delays,
-    /// Motor model `2ζ`.
-    pub motor_two_zeta: f64,
-    /// Motor model `ω_n`, rad/s.
-    pub motor_natural_frequency: f64,
 }
 
 /// Settings of the loop.

@@ -77,6 +77,9 @@
 pub mod detector;
 pub mod monitor;
 pub mod reconstruction;
+#[cfg(feature = "formats")]
+#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
+pub mod review;
 
 use faer::Mat;
 use thiserror::Error;

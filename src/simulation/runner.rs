@@ -216,7 +216,7 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
             attitude: initial.attitude,
             velocity: initial.velocity,
             position: initial.position,
-            specific_force: Vector3::new(0.0, 0.0, -crate::GRAVITY),
+            specific_force: Vector3::new(0.0, 0.0, -crate::geometry::GRAVITY),
         };
         controller.compute(&clean, &target);
         motors.set_steady(controller.commanded_speed());

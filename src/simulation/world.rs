@@ -54,7 +54,6 @@ use super::scenario::Mismatch;
 use super::sensors::{Delays, InertialErrors, NoiseLevels};
 use super::wind::WindSettings;
 use crate::airframe::Airframe;
-use crate::ftc::Timing;
 
 /// Independent random streams of one run, all derived from its seed; §4's sensor noise
 /// keeps `StdRng::seed_from_u64(seed)` itself.
@@ -309,6 +308,21 @@ impl WorldPreset {
     pub fn aero(self) -> bool {
         self == WorldPreset::Realistic
     }
+}
+
+/// What the flight computer believes about the vehicle's timing (what the loop needs to
+/// know) about the vehicle's timing: the step, the sensor delays
+/// and the nominal motor model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Fixed step, s.
+    pub step: f64,
+    /// Sensor delays, s.
+    pub delays: Delays,
+    /// Motor model `2ζ`.
+    pub motor_two_zeta: f64,
+    /// Motor model `ω_n`, rad/s.
+    pub motor_natural_frequency: f64,
 }
 
 #[cfg(test)]

@@ -38,7 +38,11 @@ fn the_index_of_a_box_with_a_minimum_speed_is_the_distance_to_its_nearest_face()
     let normals = FacetNormals::new(&a);
     assert_eq!(normals.len(), 4);
     assert!(!normals.is_empty());
-    assert_eq!(normals.index(&limits[..3], &[1.5; 4]), Err(AcaiError::Length { expected: 4, got: 3 }), "one limit per rotor");
+    assert_eq!(
+        normals.index(&limits[..3], &[1.5; 4]),
+        Err(AcaiError::Length { expected: 4, got: 3 }),
+        "one limit per rotor"
+    );
     assert_eq!(hover_wrench(2.0), [0.0, 0.0, 0.0, 2.0 * crate::geometry::GRAVITY]);
 }
 

@@ -3,7 +3,6 @@
 
 use super::{Scenario, ScenarioError};
 use crate::airframe::Airframe;
-use crate::ftc::Timing;
 use crate::identification::RigidBodyModel;
 use crate::simulation::controller::Controller;
 use crate::simulation::motors::{MotorError, Motors};
@@ -11,6 +10,7 @@ use crate::simulation::runner::{Aerodynamics, FaultTolerance, Simulation, Simula
 use crate::simulation::sensors::{Delays, Sensors};
 use crate::simulation::trajectory::Trajectory;
 use crate::simulation::wind::Wind;
+use crate::simulation::world::Timing;
 use crate::simulation::world::{Belief, MotorModel, ToldSensors, Truth, VehicleDraws};
 
 impl Scenario {

@@ -53,7 +53,7 @@
 //! (`waypoints`, and either `segment_times` or `total_time` with
 //! `allocation = "minimum-snap-cost" | "distance"`, `yaw_deg`); `paper-case1` and
 //! `paper-case2` (no fields: the paper's paths, see [`super::trajectory`]).
-//! The built-in scenarios [`BUILT_IN`] ship under `scenarios/` and are selectable by name.
+//! The built-in scenarios (`BUILT_IN`, feature `formats`) ship under `scenarios/` and are selectable by name.
 
 // Without `formats`, only the validated `Scenario` and its `build` remain (no TOML).
 #![cfg_attr(not(feature = "formats"), allow(unused_imports, dead_code))]

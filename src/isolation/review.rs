@@ -1,9 +1,9 @@
 //! The design review of an airframe, as `rotor-ftc check` reports it (and
-//! `rotor_ftc.check` in Python): the assumption checker's report ([`super::assumptions`]),
+//! `rotor_ftc.check` in Python): the assumption checker's report ([`crate::allocation::assumptions`]),
 //! then what the loop can do with it: each rotor's separation (the exact-wrench
 //! confidence of its fault, eq. 31), nearest rotor and noise margin (at hover with a loss
 //! to `α = 0.5` when the mass is known), the controllability index ACAI healthy and after
-//! each single loss ([`super::acai`]), the double-fault pairs ([`super::double_fault`])
+//! each single loss ([`crate::allocation::acai`]), the double-fault pairs ([`crate::allocation::double_fault`])
 //! and notes in words.
 //!
 //! Rotor indices are 1-based in everything this module adds to the checker's report: it
@@ -15,12 +15,12 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use super::acai::{self, FacetNormals};
-use super::assumptions::{self, AssumptionReport};
-use super::{double_fault, AllocationError};
+use super::monitor::MonitorConfig;
+use super::{IsolationError, Isolator};
 use crate::airframe::Airframe;
-use crate::isolation::monitor::MonitorConfig;
-use crate::isolation::{IsolationError, Isolator};
+use crate::allocation::acai::{self, FacetNormals};
+use crate::allocation::assumptions::{self, AssumptionReport};
+use crate::allocation::{double_fault, AllocationError};
 
 /// The fault factor at which the noise margin at hover is stated: `α = 0.5`.
 pub const NOISE_MARGIN_ALPHA: f64 = 0.5;
