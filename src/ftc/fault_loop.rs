@@ -752,6 +752,7 @@ impl FaultTolerance for FaultTolerantLoop {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::simulation::sensors::Delays;
     use crate::simulation::world::ToldSensors;
 
     #[test]
