@@ -126,7 +126,7 @@ fn flight_log_holds_the_delayed_noisy_measurements() {
     let rec = run(&s);
     let w = rec.flight_log_columns.len();
     assert_eq!(rec.flight_log_columns[..8], ["t", "wx", "wy", "wz", "vx", "vy", "vz", "r11"]);
-    assert_eq!(rec.flight_log_columns.last().unwrap(), "cmd8");
+    assert_eq!(rec.flight_log_columns[w - 4..], ["cmd8", "ax", "ay", "az"], "commands, then the accelerometer");
     let vx_true = rec.timeseries_column("vx").unwrap();
     // Time-series rows every 10 ms; flight-log rows every step.
     for (k, row) in rec.flight_log.chunks_exact(w).enumerate().skip(100).step_by(10) {

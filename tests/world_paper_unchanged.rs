@@ -1,15 +1,21 @@
 //! The paper's world (`world = "paper"`, the default of both paper cases) flies exactly as
 //! the code before the simulated world grew truth/belief, wind, aerodynamics and new
-//! sensors: every state below must agree to the last bit.
+//! sensors: every state below must agree to the last bit. The flights are the paper's
+//! reproduction: each case with the paper's decision and without fault-tolerant control.
+//! (The sequential detector's flights are not here: its decision was changed on purpose at
+//! the same time — a minimum loss of interest, online scale and disturbance — so they
+//! differ by design; its own tests pin it.)
 //!
 //! How the fixture `tests/data/paper_world_states.csv` was made: this file's
-//! [`flight_rows`] was run on the landed main (commit b98c1ff, before any change of the
-//! world) with `WRITE_PAPER_WORLD_FIXTURE=1 cargo test --release --test
-//! world_paper_unchanged`, which wrote the rows instead of comparing them. Floats are
+//! [`flight_rows`] was run on the landed main of commit b98c1ff (before any change of the
+//! world or of the decision; the API it uses exists there unchanged) with
+//! `WRITE_PAPER_WORLD_FIXTURE=1 cargo test --release --test world_paper_unchanged`,
+//! which wrote the rows instead of comparing them. Floats are
 //! printed with Rust's shortest round-trip format (`{:?}`), so equality of the text is
 //! equality of the bits.
 
 use rotor_ftc::ftc::FaultTolerantLoop;
+use rotor_ftc::isolation::detector::DetectorKind;
 use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance, Simulation};
 use rotor_ftc::simulation::scenario::Scenario;
 use rotor_ftc::simulation::trajectory::Trajectory;
@@ -44,9 +50,10 @@ fn flight_rows() -> Vec<String> {
     let mut out = Vec::new();
     for name in ["paper-case1", "paper-case2"] {
         let s = Scenario::load(name).unwrap();
+        let paper = FaultTolerantLoop::scenario_settings(&s, DetectorKind::Paper);
         fly(
-            &format!("{name} ftc"),
-            s.build(FaultTolerantLoop::for_scenario(&s).unwrap()).unwrap(),
+            &format!("{name} ftc-paper"),
+            s.build(FaultTolerantLoop::for_scenario_with(&s, paper).unwrap()).unwrap(),
             s.duration,
             &mut out,
         );
