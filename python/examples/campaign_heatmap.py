@@ -23,7 +23,7 @@ p.add_argument("--alpha", default="0,0.25,0.5,0.75", help="fault factors")
 a, _ = p.parse_known_args()
 
 # %% Fly: every rotor x alpha at onset 10 s, one seed, with the fault-tolerant loop.
-rows = rf.campaign("paper-case2", rotors="all", alpha=a.alpha, onset=[10.0], seeds=1,
+rows = rf.campaign("paper-case2", rotors="all", alpha=a.alpha, onset=[10.0], seeds="1:1",
                    set={"duration": a.duration})
 records = rows.to_dict("records") if hasattr(rows, "to_dict") else rows
 faulty = [r for r in records if r["rotor"] != 0]

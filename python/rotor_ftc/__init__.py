@@ -73,8 +73,9 @@ def campaign(scenario, rotors=None, alpha=None, onset=None, seeds=None, set=None
 
     ``rotors``: ``"all"`` (default) or 1-based numbers (list or ``"1,3"``); ``alpha``: fault
     factors (list, ``"0,0.3"`` or ``"A:B:STEP"``; default ``0, 0.3, 0.6``); ``onset``: fault
-    times in s (default: the scenario's first fault time); ``seeds``: ``N`` (1..N) or
-    ``"A:B"``; ``set``: ``{key: value}`` overrides, a list value sweeps; ``ftc``: fly the
+    times in s (default: the scenario's first fault time); ``seeds``: ``"A:B"`` (A to B
+    inclusive; default ``"1:1"``) or a ``range`` of step 1 (``range(1, 6)``: seeds 1 to 5) —
+    a bare number is refused, as on the command line (five seeds, or seed 5?); ``set``: ``{key: value}`` overrides, a list value sweeps; ``ftc``: fly the
     fault-tolerant loop; ``jobs``: threads (default: the machine's cores).
 
     Returns the rows of ``runs.csv`` in grid order: a ``pandas.DataFrame`` when pandas is
@@ -82,6 +83,10 @@ def campaign(scenario, rotors=None, alpha=None, onset=None, seeds=None, set=None
     ``isolated_rotor``, ``alpha_hat``, ``latency_s``, ``false_alarm``, ...; rotor 0 is the
     fault-free run, empty fields are None). Raises ``CampaignError`` or ``ScenarioError``.
     """
+    if isinstance(seeds, range):
+        if seeds.step != 1 or len(seeds) == 0:
+            raise CampaignError(f"seeds: expected a non-empty range of step 1, got {seeds!r}")
+        seeds = f"{seeds.start}:{seeds.stop - 1}"
     rows = _core.campaign(scenario, rotors, alpha, onset, seeds, set, ftc, jobs)
     try:
         import pandas

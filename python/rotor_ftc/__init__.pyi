@@ -103,7 +103,7 @@ def campaign(
     rotors: Optional[Grid] = None,
     alpha: Optional[Grid] = None,
     onset: Optional[Grid] = None,
-    seeds: Optional[Union[str, int]] = None,
+    seeds: Optional[Union[str, range]] = None,
     set: Optional[Mapping[str, Any]] = None,
     ftc: bool = True,
     jobs: Optional[int] = None,

@@ -967,7 +967,7 @@ fn campaign<'py>(
         rotors: rotors.map(|r| grid_text(r, "rotors")).transpose()?.unwrap_or_else(|| "all".into()),
         alphas: alpha.map(|a| grid_text(a, "alpha")).transpose()?.unwrap_or_else(|| "0,0.3,0.6".into()),
         onsets: onset.map(|o| grid_text(o, "onset")).transpose()?,
-        seeds: seeds.map(|s| grid_text(s, "seeds")).transpose()?.unwrap_or_else(|| "1".into()),
+        seeds: seeds.map(|s| grid_text(s, "seeds")).transpose()?.unwrap_or_else(|| "1:1".into()),
         ftc,
     };
     if jobs == Some(0) {

@@ -84,4 +84,6 @@ def test_scenario_and_campaign_errors():
     raises(rf.ScenarioError, "KEY=VALUE", rf.simulate, "paper-case1", set=["duration"])
     raises(rf.CampaignError, "--alpha", rf.campaign, "paper-case1", alpha=[1.5])
     raises(rf.CampaignError, "--rotors", rf.campaign, "paper-case1", rotors=[7])
+    raises(rf.CampaignError, "A:B", rf.campaign, "paper-case1", seeds=5)
+    raises(rf.CampaignError, "range of step 1", rf.campaign, "paper-case1", seeds=range(1, 6, 2))
     raises(rf.CampaignError, "jobs", rf.campaign, "paper-case1", jobs=0)

@@ -33,9 +33,9 @@ def test_simulate_without_ftc_declares_nothing():
 
 
 def test_campaign_equals_the_cli_runs_csv(cli, tmp_path):
-    args = dict(rotors=[1, 2], alpha=[0.3], onset=[8.0], seeds=1, set={"duration": "10"}, jobs=2)
+    args = dict(rotors=[1, 2], alpha=[0.3], onset=[8.0], seeds="1:1", set={"duration": "10"}, jobs=2)
     cli("campaign", "paper-case1", "--set", "duration=10", "--rotors", "1,2", "--alpha", "0.3", "--onset", "8",
-        "--seeds", "1", "--jobs", "2", "--out", tmp_path / "c")
+        "--seeds", "1:1", "--jobs", "2", "--out", tmp_path / "c")
     got = rf.campaign("paper-case1", **args)
     rows = got.to_dict("records") if hasattr(got, "to_dict") else got
     with open(tmp_path / "c" / "runs.csv") as f:

@@ -76,12 +76,13 @@ pub struct IdentifyArgs {
     /// Decision rule: seconds of consistent evidence before a fault is declared.
     #[arg(long, default_value_t = MonitorConfig::default().hold_time, allow_hyphen_values = true)]
     pub hold_time: f64,
-    /// The fault decision: `paper` (the default: the identifier's wrench, Algorithm 1 and
-    /// the decision-rule options above; on RotorPy flights it names a healthy rotor far
-    /// less often, docs/src/decision.md) or `glr` (the sequential detector on the gyro,
-    /// `rotor_ftc::isolation::detector`, with the commands through the nominal motor model
-    /// and the gyro delay below: tens of milliseconds in calm air, not safe in wind).
-    #[arg(long, value_parser = ["paper", "glr"], default_value = "paper")]
+    /// The fault decision: `glr` (the default, as in `simulate` and `campaign`: the
+    /// sequential detector on the gyro, `rotor_ftc::isolation::detector`, with the commands
+    /// through the nominal motor model and the gyro delay below; tens of milliseconds, a
+    /// minimum loss of interest, and as quiet as `paper` on RotorPy flights) or `paper` (the
+    /// identifier's wrench, Algorithm 1 and the decision-rule options above; about 0.4 s).
+    /// Both measured in docs/src/decision.md.
+    #[arg(long, value_parser = ["paper", "glr"], default_value = "glr")]
     pub detector: String,
     /// glr: the log's gyro delay, s (the paper's: 0.02).
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
