@@ -134,7 +134,7 @@ pub fn acai(a: &AllocationMatrix, limits: &[[f64; 2]], g: &[f64; 4]) -> Result<f
     FacetNormals::new(a).index(limits, g)
 }
 
-/// The hover wrench `G = (0, 0, 0, m g)` with `g` = [`GRAVITY`](crate::geometry::GRAVITY).
+/// The hover wrench `G = (0, 0, 0, m g)` with `g` = [`GRAVITY`].
 pub fn hover_wrench(mass: f64) -> [f64; 4] {
     [0.0, 0.0, 0.0, mass * GRAVITY]
 }

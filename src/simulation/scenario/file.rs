@@ -230,7 +230,7 @@ impl Scenario {
 
     /// Parse and validate a scenario. `origin` names it in messages; `default_name`
     /// is used without a `name` key; `dir` resolves a relative airframe path. The
-    /// values go through [`ScenarioBuilder::build`], so a file and code are held to the
+    /// values go through [`ScenarioBuilder::build`](super::ScenarioBuilder::build), so a file and code are held to the
     /// same limits with the same messages.
     pub fn from_toml_str(text: &str, origin: &str, default_name: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text)

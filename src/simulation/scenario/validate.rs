@@ -127,7 +127,7 @@ impl Checker<'_> {
 
 impl Scenario {
     /// Check every value against [`limits`] and the models' own conditions; an error
-    /// names the field as a scenario file spells it. [`ScenarioBuilder::build`] and
+    /// names the field as a scenario file spells it. [`ScenarioBuilder::build`](super::ScenarioBuilder::build) and
     /// [`Scenario::build`] call it, so a scenario changed in code after loading is
     /// checked again before it runs.
     pub fn validate(&self) -> Result<(), ScenarioError> {
