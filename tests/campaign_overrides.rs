@@ -55,10 +55,13 @@ fn an_override_equals_the_file_with_that_value() {
 #[test]
 fn a_bad_override_fails_as_the_file_would_and_names_the_key() {
     type Case<'a> = (&'a [(&'a str, &'a str)], &'a str, &'a [&'a str]);
-    let cases: [Case; 7] = [
+    let cases: [Case; 9] = [
         (&[("noise.velocity", "-1")], "noise.velocity", &["--set noise.velocity=-1", "`noise.velocity`", ">= 0"]),
         (&[("noise.velocty", "0.04")], "noise.velocty", &["unknown field `velocty`"]),
         (&[("duration", "abc")], "duration", &["duration", "string"]),
+        // A number that overflows f64 is named as one, not as a string of the wrong type.
+        (&[("duration", "1e400")], "duration", &["`duration`", "within the range of f64", "`1e400`"]),
+        (&[("wind.turbulence", "-2e999")], "wind.turbulence", &["`wind.turbulence`", "overflows"]),
         (&[("fault[3].alpha", "0.5")], "fault[3].alpha", &["has 1 entries, no [3]"]),
         (&[("fault[1].alpha", "2")], "fault[1].alpha", &["fault[1].alpha", "[0, 1]"]),
         (&[("name.first", "1")], "name.first", &["`name` is not a table"]),

@@ -169,6 +169,48 @@ fn check_verdicts_do_not_depend_on_the_scale_of_the_coefficients() {
     );
 }
 
+/// The design review's separations and relative noise margins are scale-free per row as
+/// well: shrinking every arm (the roll and pitch rows of A) by up to 1e-16 beside an
+/// unchanged thrust row changes neither, nor the verdict "isolable by the loop". (With
+/// the isolator on A itself, arms of 1e-16 m gave separation 0 and exit status 1.)
+#[test]
+fn review_separations_do_not_depend_on_the_length_of_the_arms() {
+    use rotor_ftc::isolation::review::DesignReview;
+    for name in ["paper-hexarotor", "x8-octorotor", "paper-octorotor"] {
+        let preset = presets::by_name(name).unwrap();
+        let reference = DesignReview::new(&preset, "preset", None).unwrap();
+        for arm in [1e-16, 1e-8, 1e-3, 10.0] {
+            let mut b = Airframe::builder(name);
+            if let Some(m) = preset.mass() {
+                b = b.mass(m);
+            }
+            if let Some(j) = preset.inertia() {
+                b = b.inertia(j);
+            }
+            for r in preset.rotors() {
+                let position = r.position * arm;
+                b = b.rotor(
+                    Rotor::new(position, r.axis, r.spin, r.thrust_coefficient, r.torque_coefficient, r.max_speed)
+                        .unwrap(),
+                );
+            }
+            let review = DesignReview::new(&b.build().unwrap(), "scaled", None).unwrap();
+            let what = format!("{name} with arms × {arm:e}");
+            assert_eq!(review.figures.isolable_by_loop, reference.figures.isolable_by_loop, "{what}");
+            let pairs = [
+                (&review.figures.separation, &reference.figures.separation),
+                (&review.figures.noise_margin, &reference.figures.noise_margin),
+            ];
+            for (got, want) in pairs {
+                let (got, want) = (got.as_ref().unwrap(), want.as_ref().unwrap());
+                for (i, (x, y)) in got.iter().zip(want).enumerate() {
+                    assert!((x - y).abs() < 1e-9, "{what}: rotor {}: {x} vs {y}", i + 1);
+                }
+            }
+        }
+    }
+}
+
 /// A refused value is refused with the same expectation in code (Rotor::new, the
 /// builder) as in a file.
 #[test]

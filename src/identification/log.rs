@@ -251,13 +251,93 @@ pub enum Row {
 /// Reads a log row by row, validating as it goes (module docs).
 pub struct LogReader<R: Read> {
     path: String,
-    reader: csv::Reader<R>,
+    reader: csv::Reader<CrlfAsLf<R>>,
     header: Vec<String>,
     columns: LogColumns,
     record: csv::StringRecord,
     line: u64,
     last_time: Option<f64>,
     commanded: Vec<f64>,
+}
+
+/// A reader that drops every `\r` just before a `\n`, so that a log written with CRLF
+/// line ends reads as the same log with LF ones. The csv reader takes either, but counts
+/// a CRLF file's lines one short (the `\n` of a record's CRLF is consumed only when the
+/// next record starts), and the messages name lines. A lone `\r` is kept.
+#[derive(Debug)]
+pub struct CrlfAsLf<R> {
+    inner: R,
+    /// The last byte read was a `\r`, not yet passed on: whether it is dropped depends on
+    /// the next byte.
+    held_cr: bool,
+    /// A byte read but not yet passed on (after a one-byte read).
+    spilled: Option<u8>,
+}
+
+impl<R: Read> CrlfAsLf<R> {
+    /// Fill `buf` (at least two bytes) with the next bytes, CRLF → LF.
+    fn read_some(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        loop {
+            let start = usize::from(self.held_cr);
+            let n = self.inner.read(&mut buf[start..])?;
+            if self.held_cr {
+                buf[0] = b'\r';
+                self.held_cr = false;
+                if n == 0 {
+                    // End of input: the held `\r` is passed on as it is.
+                    return Ok(1);
+                }
+            }
+            let total = start + n;
+            if total == 0 {
+                return Ok(0);
+            }
+            let mut kept = 0;
+            for i in 0..total {
+                let b = buf[i];
+                if b == b'\r' && i + 1 == total {
+                    // Whether it is dropped depends on the next byte.
+                    self.held_cr = true;
+                    continue;
+                }
+                if b == b'\r' && buf[i + 1] == b'\n' {
+                    continue;
+                }
+                buf[kept] = b;
+                kept += 1;
+            }
+            if kept > 0 {
+                return Ok(kept);
+            }
+        }
+    }
+}
+
+impl<R: Read> Read for CrlfAsLf<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let Some(slot) = buf.first_mut() else { return Ok(0) };
+        if let Some(b) = self.spilled.take() {
+            *slot = b;
+            return Ok(1);
+        }
+        if buf.len() >= 2 {
+            return self.read_some(buf);
+        }
+        // A buffer of one byte (the csv reader asks for kilobytes): read through two and
+        // keep the second for the next call.
+        let mut two = [0u8; 2];
+        let n = self.read_some(&mut two)?;
+        match buf.first_mut() {
+            Some(slot) if n > 0 => {
+                *slot = two[0];
+                if n == 2 {
+                    self.spilled = Some(two[1]);
+                }
+                Ok(1)
+            }
+            _ => Ok(0),
+        }
+    }
 }
 
 /// The longest line [`LogReader::open`] reads, bytes: a log line is a few hundred bytes;
@@ -277,6 +357,7 @@ impl LogReader<crate::files::LineBound<std::fs::File>> {
 impl<R: Read> LogReader<R> {
     /// Read the header from `input`; `path` names it in messages.
     pub fn new(path: &str, input: R, rotors: usize) -> Result<Self, LogError> {
+        let input = CrlfAsLf { inner: input, held_cr: false, spilled: None };
         let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(false).from_reader(input);
         let header: Vec<String> = reader
             .headers()
@@ -411,6 +492,83 @@ impl<R: Read> LogReader<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::Cursor;
+
+    /// Hands out its bytes in pieces of the given sizes, in turn.
+    struct Pieces<'a> {
+        bytes: &'a [u8],
+        sizes: Vec<usize>,
+        next: usize,
+    }
+
+    impl Read for Pieces<'_> {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            let size = self.sizes[self.next % self.sizes.len()].min(buf.len()).min(self.bytes.len());
+            self.next += 1;
+            buf[..size].copy_from_slice(&self.bytes[..size]);
+            self.bytes = &self.bytes[size..];
+            Ok(size)
+        }
+    }
+
+    fn through_crlf_as_lf(bytes: &[u8], sizes: Vec<usize>, read_size: usize) -> Vec<u8> {
+        let mut r = CrlfAsLf { inner: Pieces { bytes, sizes, next: 0 }, held_cr: false, spilled: None };
+        let (mut out, mut buf) = (Vec::new(), vec![0u8; read_size]);
+        loop {
+            let n = r.read(&mut buf).expect("in memory");
+            if n == 0 {
+                return out;
+            }
+            out.extend_from_slice(&buf[..n]);
+        }
+    }
+
+    #[test]
+    fn crlf_as_lf_drops_exactly_the_cr_of_each_crlf_however_the_input_is_cut() {
+        let cases: [&[u8]; 6] = [b"a,b\r\n1,2\r\n", b"\r\r\n\r", b"x\ry\r\n\n\r\n", b"\r", b"", b"\n\r\n\r\r"];
+        for bytes in cases {
+            let text = String::from_utf8(bytes.to_vec()).expect("ascii");
+            let expected = text.replace("\r\n", "\n").into_bytes();
+            for sizes in [vec![1], vec![2], vec![1, 3], vec![7], vec![3, 1, 2]] {
+                for read_size in [1, 2, 3, 64] {
+                    let got = through_crlf_as_lf(bytes, sizes.clone(), read_size);
+                    assert_eq!(got, expected, "{text:?} in pieces {sizes:?}, reads of {read_size}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_crlf_log_names_the_same_lines_as_the_lf_one() {
+        let row = "0.0,0,0,0,0,0,0,1,0,0,0,1,0,0,0,1";
+        for bad_line in 2..6 {
+            let lines: Vec<String> = (0..5)
+                .map(|k| {
+                    if k + 2 == bad_line {
+                        row.replacen("0.0", "zz", 1)
+                    } else {
+                        row.replacen("0.0", &format!("{k}"), 1)
+                    }
+                })
+                .collect();
+            let lf = format!("{HEADER}\n{}\n", lines.join("\n"));
+            let crlf = lf.replace('\n', "\r\n");
+            let mut messages = Vec::new();
+            for text in [&lf, &crlf] {
+                let mut r = LogReader::new("log.csv", Cursor::new(text.as_bytes()), 0).expect("header");
+                let e = loop {
+                    match r.next_row() {
+                        Err(e) => break e.to_string(),
+                        Ok(Some(_)) => {}
+                        Ok(None) => panic!("no error found"),
+                    }
+                };
+                messages.push(e);
+            }
+            assert_eq!(messages[0], messages[1]);
+            assert!(messages[0].contains(&format!("line {bad_line},")), "{}", messages[0]);
+        }
+    }
 
     const HEADER: &str = "t,wx,wy,wz,vx,vy,vz,r11,r12,r13,r21,r22,r23,r31,r32,r33";
 

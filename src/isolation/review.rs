@@ -20,7 +20,7 @@ use super::{IsolationError, Isolator};
 use crate::airframe::Airframe;
 use crate::allocation::acai::{self, FacetNormals};
 use crate::allocation::assumptions::{self, AssumptionReport};
-use crate::allocation::{double_fault, AllocationError};
+use crate::allocation::{double_fault, AllocationError, AllocationMatrix};
 
 /// The fault factor at which the noise margin at hover is stated: `α = 0.5`.
 pub const NOISE_MARGIN_ALPHA: f64 = 0.5;
@@ -159,14 +159,23 @@ fn figures(
     let n = a.rotor_count();
     let min_confidence = MonitorConfig::default().min_confidence;
     let mut notes = Vec::new();
-    // The isolator's separations and relative margins are scale-free: build it on the
-    // power-of-two rescaled copy s A, so that no k_t (down to the smallest normal
-    // number) overflows A⁺; then (s A)⁺ G = W̄ / s and δ*(s A) = s δ*(A) cancel below.
-    let isolator = if report.surjective { Some(Isolator::new(&a.power_of_two_normalised())?) } else { None };
+    // The separations and relative margins are scale-free, also per row: the fault
+    // directions P e_i live in Row(A) = Row(D A) (P = A⁺A = (DA)⁺(DA)), and the margins are
+    // measured in the equilibrated metric ‖D δ‖. So build the isolator on D A, whose
+    // rows all have unit norm: no k_t (down to the smallest normal number) overflows the
+    // pseudo-inverse, and rows of very different sizes (arms of 1e-16 m beside a thrust
+    // row of order 1e-4) keep their accuracy. For the absolute figures, with A of full
+    // row rank: (DA)⁺ (D G) = A⁺ G, and the flipping error is δ*(A) = D⁻¹ δ*(DA).
+    let scales = a.row_scales();
+    let isolator = if report.surjective {
+        Some(Isolator::new(&AllocationMatrix::from_faer(a.equilibrated().as_ref())?)?)
+    } else {
+        None
+    };
     let hover = airframe.mass().map(acai::hover_wrench);
     let hover_effect: Option<Vec<f64>> = match (&isolator, hover) {
         (Some(iso), Some(g)) => {
-            Some(iso.pseudo_inverse_rows().iter().map(|r| (0..4).map(|k| r[k] * g[k]).sum()).collect())
+            Some(iso.pseudo_inverse_rows().iter().map(|r| (0..4).map(|k| r[k] * scales[k] * g[k]).sum()).collect())
         }
         _ => None,
     };
@@ -183,8 +192,8 @@ fn figures(
                 .map(|(i, m)| {
                     let c = (1.0 - NOISE_MARGIN_ALPHA) * w[i];
                     (c > 0.0).then(|| {
-                        let d = m.wrench_per_lost_effect.map(|x| c * x);
-                        let scales = a.row_scales();
+                        // δ*(A) = D⁻¹ δ*(DA), for the lost effect c.
+                        let d: [f64; 4] = std::array::from_fn(|k| c * m.wrench_per_lost_effect[k] / scales[k]);
                         let eq = (0..4).map(|k| (scales[k] * d[k]).powi(2)).sum::<f64>().sqrt();
                         HoverMargin {
                             equilibrated: eq,

@@ -454,10 +454,8 @@ impl ScenarioSource {
         let syntax = |message: String| ScenarioError::Syntax { origin: self.origin.clone(), message };
         let mut table: toml::Table = toml::from_str(&self.text).map_err(|e| syntax(one_line(&self.text, &e)))?;
         for (key, value) in overrides {
-            set_dotted(&mut table, key, override_value(value)).map_err(|message| ScenarioError::Field {
-                origin: self.origin.clone(),
-                field: key.clone(),
-                expected: message,
+            override_value(value).and_then(|v| set_dotted(&mut table, key, v)).map_err(|message| {
+                ScenarioError::Field { origin: self.origin.clone(), field: key.clone(), expected: message }
             })?;
         }
         let edited = toml::to_string(&table).map_err(|e| syntax(e.to_string()))?;
@@ -471,11 +469,18 @@ fn override_error(key: &str, value: &str, source: ScenarioError) -> ScenarioErro
 }
 
 /// An override's value: a TOML value if it reads as one (`0.04`, `true`, `[1, 2]`,
-/// `{ x = 1 }`), otherwise the text as a string.
-fn override_value(text: &str) -> toml::Value {
+/// `{ x = 1 }`), otherwise the text as a string; `Err` for a number written out that does
+/// not fit in f64 (`1e400`: TOML refuses it, and as a string it would be reported as the
+/// wrong type).
+fn override_value(text: &str) -> Result<toml::Value, String> {
     match toml::from_str::<toml::Table>(&format!("v = {text}")) {
-        Ok(mut t) if t.len() == 1 => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string())),
-        _ => toml::Value::String(text.to_string()),
+        Ok(mut t) if t.len() == 1 => Ok(t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string()))),
+        _ => match text.trim().parse::<f64>() {
+            Ok(v) if v.is_infinite() && !text.to_ascii_lowercase().contains("inf") => {
+                Err(format!("a number within the range of f64 (this one overflows), got `{text}`"))
+            }
+            _ => Ok(toml::Value::String(text.to_string())),
+        },
     }
 }
 
