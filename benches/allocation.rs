@@ -15,15 +15,14 @@ fn dodecarotor() -> Airframe {
     let rotors = (0..12)
         .map(|k| {
             let (s, c) = (k as f64 * std::f64::consts::TAU / 12.0).sin_cos();
-            Rotor {
-                position: Vector3::new(0.6 * c, 0.6 * s, 0.0),
-                axis: Vector3::new(0.0, 0.0, -1.0),
-                spin: if k % 2 == 0 { Spin::Ccw } else { Spin::Cw },
-                thrust_coefficient: 6.5e-5,
-                torque_coefficient: 1.7e-6,
-                min_speed: 0.0,
-                max_speed: Some(625.0),
-            }
+            Rotor::builder()
+                .position(Vector3::new(0.6 * c, 0.6 * s, 0.0))
+                .spin(if k % 2 == 0 { Spin::Ccw } else { Spin::Cw })
+                .thrust_coefficient(6.5e-5)
+                .torque_coefficient(1.7e-6)
+                .max_speed(625.0)
+                .build()
+                .expect("a valid rotor")
         })
         .collect();
     Airframe::new("bench", "dodecarotor", None, None, rotors).expect("a valid ring")

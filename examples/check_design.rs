@@ -15,15 +15,15 @@ fn coaxial_x8(spins: [Spin; 8]) -> Result<Airframe, AirframeError> {
     for (k, deg) in arms_deg.iter().enumerate() {
         let (x, y) = (0.45 * deg.to_radians().cos(), 0.45 * deg.to_radians().sin());
         for (level, z) in [-0.05, 0.05].into_iter().enumerate() {
-            rotors.push(Rotor {
-                position: Vector3::new(x, y, z),
-                axis: Vector3::new(0.0, 0.0, -1.0),
-                spin: spins[2 * k + level],
-                thrust_coefficient: 6.5e-5,
-                torque_coefficient: 1.7e-6,
-                min_speed: 0.0,
-                max_speed: Some(625.0),
-            });
+            rotors.push(
+                Rotor::builder()
+                    .position(Vector3::new(x, y, z))
+                    .spin(spins[2 * k + level])
+                    .thrust_coefficient(6.5e-5)
+                    .torque_coefficient(1.7e-6)
+                    .max_speed(625.0)
+                    .build()?,
+            );
         }
     }
     Airframe::new("check_design example", "coaxial X8", None, None, rotors)

@@ -43,16 +43,17 @@
 //! let rotors = angles_deg
 //!     .iter()
 //!     .enumerate()
-//!     .map(|(i, deg)| Rotor {
-//!         position: Vector3::new(0.45 * deg.to_radians().cos(), 0.45 * deg.to_radians().sin(), 0.0),
-//!         axis: Vector3::new(0.0, 0.0, -1.0), // thrust up (body z points down)
-//!         spin: if i % 2 == 0 { Spin::Ccw } else { Spin::Cw },
-//!         thrust_coefficient: 6.5e-5, // N/(rad/s)²
-//!         torque_coefficient: 1.7e-6, // N·m/(rad/s)²
-//!         min_speed: 0.0,
-//!         max_speed: Some(625.0),
+//!     .map(|(i, deg)| {
+//!         Rotor::builder()
+//!             .position(Vector3::new(0.45 * deg.to_radians().cos(), 0.45 * deg.to_radians().sin(), 0.0))
+//!             .axis(Vector3::new(0.0, 0.0, -1.0)) // thrust up (body z points down), the default
+//!             .spin(if i % 2 == 0 { Spin::Ccw } else { Spin::Cw })
+//!             .thrust_coefficient(6.5e-5) // N/(rad/s)²
+//!             .torque_coefficient(1.7e-6) // N·m/(rad/s)²
+//!             .max_speed(625.0) // rad/s
+//!             .build()
 //!     })
-//!     .collect();
+//!     .collect::<Result<Vec<_>, _>>()?;
 //! let airframe = Airframe::new("quick start", "hexarotor", Some(6.05), None, rotors)?;
 //! let a = airframe.allocation_matrix(); // A, eq. (3)
 //!

@@ -284,6 +284,10 @@ pub fn row_scaled(rotors: RangeInclusive<usize>) -> BoxedStrategy<(AllocationMat
 /// A fault of one of `n` rotors (0-based) with factor `α` drawn from `alpha` (a
 /// sub-range of `[0, 1]`).
 ///
+/// The factor range is half-open (`0.0..0.95`) while [`commanded_effect`]'s is closed
+/// (`2e4..=2e5`), on purpose: `α = 1` is no fault at all, so a fault range excludes its
+/// upper end, while every commanded effect in a closed range is a valid command.
+///
 /// # Panics
 /// If `n == 0` or `alpha` is not inside `[0, 1]`.
 pub fn single_fault(n: usize, alpha: Range<f64>) -> impl Strategy<Value = RotorFault> {

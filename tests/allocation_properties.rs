@@ -190,15 +190,15 @@ type RotorDraw = (f64, f64, f64, f64, f64, bool, f64, f64, bool);
 fn rotor_from(d: &RotorDraw) -> Rotor {
     let &(radius, angle, z, tilt, tilt_dir, ccw, kt_f, kd_f, vertical) = d;
     let tilt = if vertical { 0.0 } else { tilt };
-    Rotor {
-        position: Vector3::new(radius * angle.cos(), radius * angle.sin(), z),
-        axis: Vector3::new(tilt.sin() * tilt_dir.cos(), tilt.sin() * tilt_dir.sin(), -tilt.cos()),
-        spin: if ccw { Spin::Ccw } else { Spin::Cw },
-        thrust_coefficient: 6.5e-5 * kt_f,
-        torque_coefficient: 1.7e-6 * kd_f,
-        min_speed: 0.0,
-        max_speed: Some(625.0),
-    }
+    Rotor::builder()
+        .position(Vector3::new(radius * angle.cos(), radius * angle.sin(), z))
+        .axis(Vector3::new(tilt.sin() * tilt_dir.cos(), tilt.sin() * tilt_dir.sin(), -tilt.cos()))
+        .spin(if ccw { Spin::Ccw } else { Spin::Cw })
+        .thrust_coefficient(6.5e-5 * kt_f)
+        .torque_coefficient(1.7e-6 * kd_f)
+        .max_speed(625.0)
+        .build()
+        .expect("the draws are valid rotors")
 }
 
 fn rotor_draw() -> impl Strategy<Value = RotorDraw> {

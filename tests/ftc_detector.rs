@@ -116,7 +116,8 @@ fn hexarotor_detector(config: DetectorConfig) -> (SequentialDetector, Stream) {
 fn without_a_fault_the_statistic_is_standard_normal_and_the_union_bound_holds() {
     // The proof's part 2 is of the statistic alone: the disturbance estimate (part 5, whose
     // own noise is coloured) switched off by a window far longer than the stream.
-    let config = DetectorConfig { bias_window: 1e6, ..DetectorConfig::default() };
+    let mut config = DetectorConfig::default();
+    config.bias_window = 1e6;
     let (mut det, mut stream) = hexarotor_detector(config);
     det.arm(false);
     let n = 6;
@@ -450,8 +451,9 @@ fn a_loss_below_the_minimum_of_interest_is_never_declared() {
 fn the_online_noise_scale_replaces_a_wrong_told_noise() {
     let hex = presets::paper_hexarotor();
     let (a, j) = (hex.allocation_matrix(), hex.inertia().unwrap());
-    let mut det =
-        SequentialDetector::new(&a, &j, DetectorConfig { gyro_noise: 0.001, ..DetectorConfig::default() }).unwrap();
+    let mut config = DetectorConfig::default();
+    config.gyro_noise = 0.001;
+    let mut det = SequentialDetector::new(&a, &j, config).unwrap();
     let mut stream = Stream::new(&a, j, 0.005, 31);
     run_stream(&mut det, &mut stream, 20_000, |_, _| {});
     assert!(det.declarations().is_empty(), "{:?}", det.declarations());

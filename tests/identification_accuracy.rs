@@ -92,7 +92,7 @@ fn case1_identification_accuracy_before_the_fault() {
 /// identifier's own response the noisy ratio drops well below the raw one.
 #[test]
 fn case1_torque_error_is_the_noise_driven_torque_above_the_identifier_bandwidth() {
-    let quiet = case1(Some(NoiseLevels { angular_velocity: 0.0, attitude: 0.0, velocity: 0.0, position: 0.0 }));
+    let quiet = case1(Some(NoiseLevels::NONE));
     let noisy = case1(None);
     assert!(quiet.aligned.torque_error_ratio <= 0.4, "{quiet:?}");
     assert!(noisy.rms_torque > 20.0 * quiet.rms_torque, "{quiet:?} {noisy:?}");
@@ -110,7 +110,7 @@ fn case1_torque_error_is_the_noise_driven_torque_above_the_identifier_bandwidth(
 fn per_parameter_mismatch_scales_torque_by_inertia_and_thrust_by_mass() {
     use rotor_ftc::simulation::scenario::Mismatch;
     let mut s = Scenario::load("paper-case1").unwrap();
-    s.noise = NoiseLevels { angular_velocity: 0.0, attitude: 0.0, velocity: 0.0, position: 0.0 };
+    s.noise = NoiseLevels::NONE;
     s.mismatch =
         Mismatch { mass: 1.1, inertia: 0.8, thrust_coefficient: 0.9, torque_coefficient: 1.2, ..Mismatch::NONE };
     let to = s.faults[0].time;

@@ -316,3 +316,34 @@ fn airframe_without_mass_is_rejected() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("`mass` is missing"), "{}", stderr(&o));
 }
+
+/// A log written with CRLF line ends: a bad value is named at the same line (and the
+/// same message) as in the LF log, and a good CRLF log gives the LF log's estimates.
+#[test]
+fn a_crlf_log_names_the_same_line_and_gives_the_same_estimates() {
+    let text = committed_log_text();
+    let crlf = text.replace('\n', "\r\n");
+    let (lf_path, crlf_path) = (scratch("crlf-good-lf.csv"), scratch("crlf-good.csv"));
+    std::fs::write(&lf_path, &text).unwrap();
+    std::fs::write(&crlf_path, &crlf).unwrap();
+    let (est_lf, est_crlf) = (scratch("crlf-good-lf.est.csv"), scratch("crlf-good.est.csv"));
+    let (a, b) =
+        (identify("paper-hexarotor", &lf_path, &est_lf, &[]), identify("paper-hexarotor", &crlf_path, &est_crlf, &[]));
+    assert!(a.status.success() && b.status.success(), "{} / {}", stderr(&a), stderr(&b));
+    assert_eq!(read_est(&est_lf), read_est(&est_crlf));
+    // Line 40 (a data row) made bad, in both.
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[39] = lines[39].replacen(',', ",oops", 1);
+    let bad_lf = lines.join("\n") + "\n";
+    let bad_crlf = bad_lf.replace('\n', "\r\n");
+    let mut messages = Vec::new();
+    for (name, body) in [("crlf-bad-lf.csv", bad_lf), ("crlf-bad.csv", bad_crlf)] {
+        let path = scratch(name);
+        std::fs::write(&path, body).unwrap();
+        let o = identify("paper-hexarotor", &path, &scratch(&format!("{name}.est")), &[]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        messages.push(stderr(&o).replace(name, "LOG"));
+    }
+    assert_eq!(messages[0], messages[1]);
+    assert!(messages[0].contains("line 40,"), "{}", messages[0]);
+}

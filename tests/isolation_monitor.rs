@@ -93,6 +93,13 @@ fn run_with(
     (monitor, declared)
 }
 
+/// The default settings with one change (the settings struct is `#[non_exhaustive]`).
+fn monitor_config(change: impl FnOnce(&mut MonitorConfig)) -> MonitorConfig {
+    let mut c = MonitorConfig::default();
+    change(&mut c);
+    c
+}
+
 #[test]
 fn no_false_alarm_on_a_fault_free_noisy_minute() {
     for (seed, airframe) in [(1, presets::paper_hexarotor()), (2, presets::x8_octorotor())] {
@@ -106,7 +113,8 @@ fn no_false_alarm_on_a_fault_free_noisy_minute() {
 /// confidence, threshold 0.97): the defaults above are what keeps it quiet.
 #[test]
 fn careless_thresholds_raise_false_alarms_on_the_same_stream() {
-    let config = MonitorConfig { alpha_threshold: 0.97, min_confidence: 0.0, hold_time: 0.0, ..Default::default() };
+    let mut config = MonitorConfig::default();
+    (config.alpha_threshold, config.min_confidence, config.hold_time) = (0.97, 0.0, 0.0);
     let (_, declared) = run_with(presets::paper_hexarotor().allocation_matrix(), config, 1, 10.0, &[]);
     assert!(!declared.is_empty());
 }
@@ -202,10 +210,10 @@ fn bad_time_and_inputs_are_errors() {
 fn config_is_validated() {
     let a = presets::paper_hexarotor().allocation_matrix();
     let cases = [
-        (MonitorConfig { alpha_threshold: 1.0, ..Default::default() }, "alpha_threshold"),
-        (MonitorConfig { min_confidence: -0.1, ..Default::default() }, "min_confidence"),
-        (MonitorConfig { hold_time: f64::NAN, ..Default::default() }, "hold_time"),
-        (MonitorConfig { alpha_time_constant: 0.0, ..Default::default() }, "alpha_time_constant"),
+        (monitor_config(|c| c.alpha_threshold = 1.0), "alpha_threshold"),
+        (monitor_config(|c| c.min_confidence = -0.1), "min_confidence"),
+        (monitor_config(|c| c.hold_time = f64::NAN), "hold_time"),
+        (monitor_config(|c| c.alpha_time_constant = 0.0), "alpha_time_constant"),
     ];
     for (config, field) in cases {
         let err = FaultMonitor::new(&a, config).unwrap_err();
@@ -277,7 +285,7 @@ fn the_input_filter_declares_what_alternating_raw_samples_cannot() {
     faulty[1] *= 0.3;
     let (healthy_wrench, fault_wrench) = (a.wrench(&w), a.wrench(&faulty));
     let run = |tau: f64| {
-        let config = MonitorConfig { input_time_constant: tau, ..MonitorConfig::default() };
+        let config = monitor_config(|c| c.input_time_constant = tau);
         let mut m = FaultMonitor::new(&a, config).unwrap();
         for k in 0..3000 {
             let wrench = if k % 2 == 0 { fault_wrench } else { healthy_wrench };
@@ -300,13 +308,13 @@ fn the_input_filter_refuses_non_finite_inputs_and_negative_time_constants() {
     let a = presets::paper_hexarotor().allocation_matrix();
     let w = vec![1.5e5; 6];
     let healthy = a.wrench(&w);
-    let mut m = FaultMonitor::new(&a, MonitorConfig { input_time_constant: 0.1, ..MonitorConfig::default() }).unwrap();
+    let mut m = FaultMonitor::new(&a, monitor_config(|c| c.input_time_constant = 0.1)).unwrap();
     m.update(0.0, &healthy, &w).unwrap();
     let mut bad = healthy;
     bad[3] = f64::NAN;
     assert!(matches!(m.update(0.001, &bad, &w), Err(MonitorError::Isolation(_))));
     m.update(0.002, &healthy, &w).unwrap();
     assert!(m.last_isolation().deficit_norm.is_finite());
-    let e = FaultMonitor::new(&a, MonitorConfig { input_time_constant: -1.0, ..MonitorConfig::default() });
+    let e = FaultMonitor::new(&a, monitor_config(|c| c.input_time_constant = -1.0));
     assert!(matches!(e, Err(MonitorError::InvalidConfig { name: "input_time_constant", .. })));
 }

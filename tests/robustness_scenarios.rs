@@ -86,7 +86,9 @@ fn the_builder_validates_like_a_file() {
         (file.step, file.output_rate, file.delays, file.noise)
     );
     assert_eq!(built.initial.position, file.initial.position);
-    let e = ok.clone().delays(Delays { velocity: 1e20, ..Delays::PAPER }).build().unwrap_err();
+    let mut delays = Delays::PAPER;
+    delays.velocity = 1e20;
+    let e = ok.clone().delays(delays).build().unwrap_err();
     assert!(e.to_string().contains("`delays.velocity`"), "{e}");
     let e = Scenario::builder("../up").airframe(presets::paper_hexarotor()).trajectory(hover).duration(1.0).build();
     assert!(e.unwrap_err().to_string().contains("`name`"));

@@ -163,3 +163,18 @@ fn example_scenario_with_every_key_runs() {
     assert!(s["pos_rmse_m"].as_f64().unwrap() < 1.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--set` with a number that overflows f64 names the key and says so (it used to
+/// report "invalid type: string"); exit 2, nothing written.
+#[test]
+fn an_overflowing_set_value_is_named_as_a_number_out_of_range() {
+    let dir = temp_dir("overflow");
+    let out_dir = dir.join("out");
+    let out =
+        bin().args(["simulate", "paper-case1", "--set", "duration=1e400", "--out"]).arg(&out_dir).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`duration`") && stderr.contains("within the range of f64"), "{stderr}");
+    assert!(!stderr.contains("invalid type"), "{stderr}");
+    assert!(!out_dir.exists());
+}

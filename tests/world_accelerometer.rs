@@ -25,7 +25,8 @@ impl FaultTolerance for Tap {
 #[test]
 fn the_hook_sees_the_true_specific_force_late_by_the_accelerometer_delay() {
     let mut s = Scenario::load("paper-case1").unwrap();
-    s.sensors = InertialErrors { accelerometer_noise: 0.0, accelerometer_delay: 0.02, ..InertialErrors::PAPER };
+    s.sensors = InertialErrors::PAPER;
+    (s.sensors.accelerometer_noise, s.sensors.accelerometer_delay) = (0.0, 0.02);
     s.faults = vec![Fault { rotor: 0, alpha: 0.5, time: 1.0 }];
     s.ftc.enabled = false;
     let mut sim = s.build(Tap::default()).unwrap();

@@ -34,7 +34,8 @@ fn truth_only_changes_move_the_plant_and_never_the_belief() {
     s.mismatch.com_offset = 0.003;
     changes.push(("com_offset", s));
     let mut s = base.clone();
-    s.sensors = InertialErrors { gyro_bias: 0.01, vibration: 0.002, ..InertialErrors::PAPER };
+    s.sensors = InertialErrors::PAPER;
+    (s.sensors.gyro_bias, s.sensors.vibration) = (0.01, 0.002);
     changes.push(("sensors", s));
     let mut s = base.clone();
     s.disturbance.torque = Vector3::new(0.005, 0.0, 0.0);

@@ -195,7 +195,7 @@ fn check_range(key: &str, x: f64) -> Result<(), String> {
         "min_speed" => r.min_speed = x,
         _ => r.max_speed = Some(x),
     }
-    validate_rotor(&mut r).map_err(|(_, e)| e)
+    validate_rotor(&mut r).map_err(|e| e.expected)
 }
 
 fn unit(key: &str) -> &'static str {

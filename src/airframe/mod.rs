@@ -77,6 +77,7 @@ impl Spin {
 
 /// One rotor: where it is, where it pushes, how it spins, and its coefficients.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Rotor {
     /// Position of the rotor hub in the body frame (FRD), m.
     pub position: Vector3<f64>,
@@ -95,49 +96,61 @@ pub struct Rotor {
     pub max_speed: Option<f64>,
 }
 
-/// Check (and normalise the axis of) one rotor: the rules of [`Airframe::new`]. On failure,
-/// returns the key (`"thrust_coefficient"`, …) and what was expected; callers prefix the
-/// origin and the rotor number.
-pub fn validate_rotor(r: &mut Rotor) -> Result<(), (&'static str, String)> {
+/// A rotor field that breaks the rules of [`validate_rotor`]: which field and what was
+/// expected (with the value found). Callers prefix the origin and the rotor number, as
+/// [`AirframeError::Field`] does.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("`{field}`: expected {expected}")]
+pub struct InvalidRotor {
+    /// The field's key, as in a `[[rotor]]` table (`"thrust_coefficient"`, …).
+    pub field: &'static str,
+    /// What was expected, and the value found.
+    pub expected: String,
+}
+
+/// Check (and normalise the axis of) one rotor: the rules of [`Airframe::new`], of a
+/// `[[rotor]]` table and of [`Rotor::builder`].
+pub fn validate_rotor(r: &mut Rotor) -> Result<(), InvalidRotor> {
+    let invalid = |field: &'static str, expected: String| InvalidRotor { field, expected };
     let bounded = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite() && x.abs() <= MAX_POSITION_M);
     if !bounded(&r.position) {
-        return Err((
+        return Err(invalid(
             "position",
             format!("3 finite numbers (m) of magnitude at most {MAX_POSITION_M:e}, got {:?}", r.position.as_slice()),
         ));
     }
     if !r.axis.iter().all(|x| x.is_finite()) {
-        return Err(("axis", format!("3 finite numbers, got {:?}", r.axis.as_slice())));
+        return Err(invalid("axis", format!("3 finite numbers, got {:?}", r.axis.as_slice())));
     }
     // Scale by the largest component first: no overflow or underflow in the norm.
     let m = r.axis.amax();
     if m == 0.0 || (r.axis / m).norm() * m < 1e-9 {
-        return Err(("axis", "a direction of non-zero length, got the zero vector".into()));
+        return Err(invalid("axis", "a direction of non-zero length, got the zero vector".into()));
     }
     r.axis = (r.axis / m).normalize();
     let kt = r.thrust_coefficient;
     if !(kt.is_finite() && kt > 0.0 && kt <= MAX_COEFFICIENT) {
-        return Err((
+        return Err(invalid(
             "thrust_coefficient",
             format!("a finite number > 0 and <= {MAX_COEFFICIENT:e} (N/(rad/s)^2), got {kt}"),
         ));
     }
     let kd = r.torque_coefficient;
     if !(kd.is_finite() && (0.0..=MAX_COEFFICIENT).contains(&kd)) {
-        return Err((
+        return Err(invalid(
             "torque_coefficient",
             format!("a finite number >= 0 and <= {MAX_COEFFICIENT:e} (N m/(rad/s)^2), got {kd}"),
         ));
     }
     if !(r.min_speed.is_finite() && (0.0..=MAX_SPEED_RAD_S).contains(&r.min_speed)) {
-        return Err((
+        return Err(invalid(
             "min_speed",
             format!("a finite speed >= 0 and <= {MAX_SPEED_RAD_S:e} rad/s, got {}", r.min_speed),
         ));
     }
     if let Some(max) = r.max_speed {
         if !(max.is_finite() && max > r.min_speed && max <= MAX_SPEED_RAD_S) {
-            return Err((
+            return Err(invalid(
                 "max_speed",
                 format!("a finite speed above min_speed = {} rad/s and <= {MAX_SPEED_RAD_S:e}, got {max}", r.min_speed),
             ));
@@ -161,6 +174,26 @@ impl Rotor {
         Rotor { position, axis, spin, thrust_coefficient, torque_coefficient, min_speed: 0.0, max_speed }.validated()
     }
 
+    /// A rotor by named fields, validated at [`RotorBuilder::build`] as
+    /// [`Rotor::new`] is:
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use rotor_ftc::airframe::{Rotor, Spin};
+    /// let rotor = Rotor::builder()
+    ///     .position(Vector3::new(0.39, 0.225, 0.0))
+    ///     .spin(Spin::Ccw)
+    ///     .thrust_coefficient(6.5e-5)
+    ///     .torque_coefficient(1.7e-6)
+    ///     .max_speed(625.0)
+    ///     .build()?;
+    /// assert_eq!(rotor.axis, Vector3::new(0.0, 0.0, -1.0)); // thrust up unless told
+    /// # Ok::<(), rotor_ftc::airframe::AirframeError>(())
+    /// ```
+    pub fn builder() -> RotorBuilder {
+        RotorBuilder::default()
+    }
+
     /// This rotor with the speed limits `[min_speed, max_speed]` rad/s, validated.
     pub fn with_speed_limits(mut self, min_speed: f64, max_speed: Option<f64>) -> Result<Rotor, AirframeError> {
         self.min_speed = min_speed;
@@ -169,7 +202,8 @@ impl Rotor {
     }
 
     fn validated(mut self) -> Result<Rotor, AirframeError> {
-        validate_rotor(&mut self).map_err(|(key, e)| AirframeError::field("Rotor::new", format!("`{key}`"), e))?;
+        validate_rotor(&mut self)
+            .map_err(|e| AirframeError::field("Rotor::new", format!("`{}`", e.field), e.expected))?;
         Ok(self)
     }
 
@@ -178,13 +212,96 @@ impl Rotor {
     /// $$ A_{:,i} = \begin{bmatrix} k_t\, r_i \times a_i - s_i k_d\, a_i \\ -k_t\, a_{i,z} \end{bmatrix} $$
     ///
     /// with `s_i = +1` for ccw. A vertical ccw rotor gives `+k_d` on τz, as in eq. (35).
-    /// `T` is the thrust along body `−z`, the only force component of model (1).
+    /// `T` is the thrust along body `−z`, the only force component of model (1): a
+    /// tilted rotor's lateral force `k_t (a_x, a_y) ω²` is dropped by this 4-row model
+    /// (its torque is kept). The design review (`isolation::review::DesignReview`) lists such rotors
+    /// (`tilted_rotors`) with a note, and so does `rotor-ftc check`.
     pub fn allocation_column(&self) -> [f64; 4] {
         let kt = self.thrust_coefficient;
         let kd = self.torque_coefficient;
         let s = self.spin.sign();
         let torque = self.position.cross(&self.axis) * kt - self.axis * (s * kd);
         [torque.x, torque.y, torque.z, -kt * self.axis.z]
+    }
+}
+
+/// Named fields of a [`Rotor`] ([`Rotor::builder`]). `position`, `spin`,
+/// `thrust_coefficient` and `torque_coefficient` must be given; the axis defaults to
+/// `(0, 0, −1)` (thrust up), the speeds to `[0, max_speed]` with no top speed (geometry
+/// only) unless [`RotorBuilder::max_speed`] is set.
+#[derive(Debug, Clone, Default)]
+#[must_use]
+pub struct RotorBuilder {
+    position: Option<Vector3<f64>>,
+    axis: Option<Vector3<f64>>,
+    spin: Option<Spin>,
+    thrust_coefficient: Option<f64>,
+    torque_coefficient: Option<f64>,
+    min_speed: f64,
+    max_speed: Option<f64>,
+}
+
+impl RotorBuilder {
+    /// The hub's position in the body frame (FRD), m.
+    pub fn position(mut self, position: Vector3<f64>) -> Self {
+        self.position = Some(position);
+        self
+    }
+
+    /// The thrust direction in the body frame (normalised at build).
+    pub fn axis(mut self, axis: Vector3<f64>) -> Self {
+        self.axis = Some(axis);
+        self
+    }
+
+    /// The spin direction seen from above.
+    pub fn spin(mut self, spin: Spin) -> Self {
+        self.spin = Some(spin);
+        self
+    }
+
+    /// `k_t`: thrust = `k_t ω²`, N/(rad/s)².
+    pub fn thrust_coefficient(mut self, k_t: f64) -> Self {
+        self.thrust_coefficient = Some(k_t);
+        self
+    }
+
+    /// `k_d`: drag torque = `k_d ω²`, N·m/(rad/s)².
+    pub fn torque_coefficient(mut self, k_d: f64) -> Self {
+        self.torque_coefficient = Some(k_d);
+        self
+    }
+
+    /// The lowest rotor speed, rad/s (default 0).
+    pub fn min_speed(mut self, min_speed: f64) -> Self {
+        self.min_speed = min_speed;
+        self
+    }
+
+    /// The highest rotor speed, rad/s (default none: geometry only).
+    pub fn max_speed(mut self, max_speed: f64) -> Self {
+        self.max_speed = Some(max_speed);
+        self
+    }
+
+    /// The rotor, validated by [`validate_rotor`] (messages with the origin
+    /// `Rotor::builder`); a required field not given is named.
+    pub fn build(self) -> Result<Rotor, AirframeError> {
+        let missing = |field: &str, what: &str| {
+            AirframeError::field("Rotor::builder", format!("`{field}`"), format!("{what} (not given)"))
+        };
+        let mut rotor = Rotor {
+            position: self.position.ok_or_else(|| missing("position", "3 finite numbers (m)"))?,
+            axis: self.axis.unwrap_or_else(|| Vector3::new(0.0, 0.0, -1.0)),
+            spin: self.spin.ok_or_else(|| missing("spin", "cw or ccw"))?,
+            thrust_coefficient: self.thrust_coefficient.ok_or_else(|| missing("thrust_coefficient", "k_t > 0"))?,
+            torque_coefficient: self.torque_coefficient.ok_or_else(|| missing("torque_coefficient", "k_d >= 0"))?,
+            min_speed: self.min_speed,
+            max_speed: self.max_speed,
+        };
+        validate_rotor(&mut rotor)
+            .map_err(|e| AirframeError::field("Rotor::builder", format!("`{}`", e.field), e.expected))?;
+        Ok(rotor)
     }
 }
 
@@ -288,7 +405,7 @@ impl Airframe {
             ));
         }
         for (i, r) in rotors.iter_mut().enumerate() {
-            validate_rotor(r).map_err(|(key, e)| err(rotor_field(i, key), e))?;
+            validate_rotor(r).map_err(|e| err(rotor_field(i, e.field), e.expected))?;
         }
         Ok(Airframe { name: name.into(), mass, inertia, rotors })
     }

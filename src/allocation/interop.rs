@@ -6,9 +6,9 @@
 //! [`AllocationError::NotFinite`].
 
 use faer::{Mat, MatRef};
-use nalgebra::{Dim, Matrix, Matrix4xX, RawStorage};
+use nalgebra::{DMatrix, Dim, Matrix, Matrix4xX, MatrixXx4, RawStorage};
 
-use super::{AllocationError, AllocationMatrix};
+use super::{AllocationError, AllocationMatrix, Factorization};
 
 impl AllocationMatrix {
     /// `A` (eq. 3) as a nalgebra `4×n` matrix (rows τx, τy, τz, T; column `i` for the
@@ -31,6 +31,31 @@ impl AllocationMatrix {
         let (rows, cols) = m.shape();
         let copy = Mat::from_fn(rows, cols, |r, c| m[(r, c)]);
         AllocationMatrix::from_faer(copy.as_ref())
+    }
+}
+
+fn to_dmatrix(m: MatRef<'_, f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |r, c| m[(r, c)])
+}
+
+impl Factorization {
+    /// The null-space basis `N ∈ R^{n×(n−rank)}` (eq. 17) as a nalgebra matrix (a copy
+    /// of [`Factorization::null_basis`]).
+    pub fn null_basis_nalgebra(&self) -> DMatrix<f64> {
+        to_dmatrix(self.null_basis())
+    }
+
+    /// The row-space basis `Q ∈ R^{n×rank}` as a nalgebra matrix (a copy of
+    /// [`Factorization::row_space_basis`]).
+    pub fn row_space_basis_nalgebra(&self) -> DMatrix<f64> {
+        to_dmatrix(self.row_space_basis())
+    }
+
+    /// The pseudo-inverse `A⁺ ∈ R^{n×4}` (eq. 16) as a nalgebra matrix (a copy of
+    /// [`Factorization::pseudo_inverse`]).
+    pub fn pseudo_inverse_nalgebra(&self) -> MatrixXx4<f64> {
+        let p = self.pseudo_inverse();
+        MatrixXx4::from_fn(p.nrows(), |r, c| p[(r, c)])
     }
 }
 
@@ -76,6 +101,39 @@ mod tests {
 
     use super::*;
     use crate::airframe::presets;
+
+    #[test]
+    fn the_factorisation_in_nalgebra_equals_faer_and_keeps_its_identities() {
+        for a in
+            [presets::paper_hexarotor().allocation_matrix(), presets::paper_octorotor_as_printed().allocation_matrix()]
+        {
+            let f = a.factorize().unwrap();
+            let (n, q, p) = (f.null_basis_nalgebra(), f.row_space_basis_nalgebra(), f.pseudo_inverse_nalgebra());
+            let (nf, qf, pf) = (f.null_basis(), f.row_space_basis(), f.pseudo_inverse());
+            assert_eq!(
+                (n.shape(), q.shape(), p.shape()),
+                ((nf.nrows(), nf.ncols()), (qf.nrows(), qf.ncols()), (pf.nrows(), 4))
+            );
+            for (x, y) in [(&n, nf), (&q, qf)] {
+                for r in 0..x.nrows() {
+                    for c in 0..x.ncols() {
+                        assert_eq!(x[(r, c)], y[(r, c)]);
+                    }
+                }
+            }
+            for r in 0..p.nrows() {
+                for c in 0..4 {
+                    assert_eq!(p[(r, c)], pf[(r, c)]);
+                }
+            }
+            let an = a.to_nalgebra() * &n;
+            let scale = a.to_nalgebra().amax();
+            assert!(an.amax() < 1e-12 * scale, "A N = {an}");
+            // A A⁺ A = A.
+            let aa = a.to_nalgebra() * &p * a.to_nalgebra();
+            assert!((aa - a.to_nalgebra()).amax() < 1e-12 * scale);
+        }
+    }
 
     #[test]
     fn round_trips_are_exact_and_entries_stay_in_place() {

@@ -196,13 +196,11 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
     if !(args.smooth.is_finite() && args.smooth >= 0.0) {
         return Err(CliError("--smooth: expected a finite time constant in seconds >= 0".into()));
     }
-    let config = MonitorConfig {
-        alpha_threshold: args.alpha_threshold,
-        min_confidence: args.min_confidence,
-        hold_time: args.hold_time,
-        input_time_constant: args.smooth,
-        ..MonitorConfig::default()
-    };
+    let mut config = MonitorConfig::default();
+    config.alpha_threshold = args.alpha_threshold;
+    config.min_confidence = args.min_confidence;
+    config.hold_time = args.hold_time;
+    config.input_time_constant = args.smooth;
     let mut decision = if !log.has_commands() {
         Decision::Off
     } else if args.detector == "glr" {
@@ -220,8 +218,9 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         if !(args.gyro_delay.is_finite() && (0.0..=MAX_GYRO_DELAY_S).contains(&args.gyro_delay)) {
             return Err(CliError(format!("--gyro-delay: expected a delay in [0, 1] s, got {}", args.gyro_delay)));
         }
-        let config =
-            DetectorConfig { gyro_noise: args.gyro_noise, minimum_loss: args.min_loss, ..DetectorConfig::default() };
+        let mut config = DetectorConfig::default();
+        config.gyro_noise = args.gyro_noise;
+        config.minimum_loss = args.min_loss;
         config.validate().map_err(|e| match e {
             DetectorError::InvalidConfig { name: "minimum_loss", .. } => {
                 CliError(format!("--min-loss: expected a number in [0, 1), got {}", args.min_loss))

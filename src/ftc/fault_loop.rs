@@ -78,6 +78,7 @@ pub enum Alignment {
 
 /// Settings of the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct LoopSettings {
     /// From when decisions are taken, s (the identifier runs from the start).
     pub start_time: f64,

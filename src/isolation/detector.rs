@@ -182,6 +182,7 @@ pub const LAG_LIMIT: f64 = 0.05;
 /// fields by name (unknown names refused), as the Python `Detector(**settings)` takes them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+#[non_exhaustive]
 pub struct DetectorConfig {
     /// Gyro noise `σ`, rad/s per axis and sample (the paper's: 0.001). `> 0`.
     pub gyro_noise: f64,

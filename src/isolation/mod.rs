@@ -171,6 +171,7 @@ pub enum IsolationError {
 
 /// Tolerances of the isolator's decision; all scale-free. See [`Outcome`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct IsolatorSettings {
     /// `confidence ≤ ambiguity_tolerance` ⇒ [`Outcome::Ambiguous`]. Default `1e-9`: an
     /// exactly parallel pair gives a confidence of the order of the rounding error
@@ -508,6 +509,17 @@ impl Isolator {
     /// Output buffers sized for this isolator, to pass to [`Isolator::isolate`].
     pub fn new_result(&self) -> Isolation {
         Isolation::empty(self.rotor_count())
+    }
+
+    /// [`Isolator::isolate`] with the wrench `χ̂ = [τx, τy, τz, T]` as a nalgebra vector
+    /// (the geometry's type; `isolate` takes the array the 1 kHz loop holds).
+    pub fn isolate_vector(
+        &self,
+        commanded: &[f64],
+        wrench: &nalgebra::Vector4<f64>,
+        out: &mut Isolation,
+    ) -> Result<(), IsolationError> {
+        self.isolate(commanded, &[wrench.x, wrench.y, wrench.z, wrench.w], out)
     }
 
     /// Algorithm 1 (eqs. 16, 29–33) in closed form: `commanded` is `W̄` (after

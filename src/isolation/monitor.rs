@@ -45,6 +45,7 @@ use crate::allocation::AllocationMatrix;
 
 /// Thresholds of the decision rule (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct MonitorConfig {
     /// A sample is a candidate when `0 ≤ α̂ < alpha_threshold`. In `(0, 1)`; default 0.85.
     pub alpha_threshold: f64,

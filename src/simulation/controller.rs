@@ -47,6 +47,7 @@ use super::trajectory::ReferencePoint;
 /// Gains, as multiples of the model's mass and inertia (NOTES §4 starting point:
 /// 4, 3, 36, 9.6 and a 0.5 g acceleration cap).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Gains {
     /// `c_x`: `k_x = c_x m̂`, 1/s².
     pub position: f64,

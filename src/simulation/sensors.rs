@@ -43,6 +43,7 @@ use crate::geometry::exp_so3;
 
 /// Standard deviation of the noise on each channel (per component).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct NoiseLevels {
     /// `σ_ω`, rad/s.
     pub angular_velocity: f64,
@@ -64,6 +65,7 @@ impl NoiseLevels {
 
 /// Delay of each channel, s.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Delays {
     /// On `ω`, s.
     pub angular_velocity: f64,
@@ -84,6 +86,7 @@ impl Delays {
 
 /// The inertial-sensor errors beyond §4 (`[sensors]`; module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct InertialErrors {
     /// σ of the constant gyro bias per axis, rad/s.
     pub gyro_bias: f64,

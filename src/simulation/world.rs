@@ -83,6 +83,7 @@ fn clipped_normal(rng: &mut StdRng) -> f64 {
 
 /// The motor model `ω_n² / (s² + 2ζ ω_n s + ω_n²)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct MotorModel {
     /// `2ζ`.
     pub two_zeta: f64,
@@ -314,6 +315,7 @@ impl WorldPreset {
 /// know) about the vehicle's timing: the step, the sensor delays
 /// and the nominal motor model.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Timing {
     /// Fixed step, s.
     pub step: f64,
