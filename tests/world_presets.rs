@@ -73,3 +73,44 @@ fn a_steady_wind_pushes_the_vehicle_downwind_through_the_aerodynamics() {
     assert!(calm.xy().norm() < 0.02, "calm: {calm}");
     assert!(windy.y > 0.1, "downwind (east) offset expected: {windy}");
 }
+
+/// The coefficients belong to the airframe: a scenario flying an airframe file whose
+/// `[aero]` table gives `rotor_drag` and `flapping` gets those (the other keys from the
+/// size law, here the paper hexarotor's own numbers) once `[aero] enabled`; a key of the
+/// scenario's `[aero]` wins over the airframe's; off, there are none.
+#[test]
+fn the_aero_coefficients_come_from_the_airframe_file_and_a_scenario_key_wins() {
+    use rotor_ftc::airframe::{AeroCoefficients, Airframe};
+    use rotor_ftc::simulation::scenario::BUILT_IN;
+    let dir = std::env::temp_dir().join(format!("rotor-ftc-world-aero-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/airframes/paper-hexarotor.toml");
+    let hexa = std::fs::read_to_string(shipped).unwrap();
+    let at = hexa.find("\n[[rotor]]").unwrap() + 1;
+    let with_aero = format!("{}[aero]\nrotor_drag = 3e-3\nflapping = 2e-5\n\n{}", &hexa[..at], &hexa[at..]);
+    std::fs::write(dir.join("hexa-aero.toml"), with_aero).unwrap();
+    let airframe = Airframe::load(dir.join("hexa-aero.toml").to_str().unwrap()).unwrap();
+    // The size law gives the paper hexarotor RotorPy's scaled coefficients (to rounding).
+    let p = Airframe::load("paper-hexarotor").unwrap().aero();
+    let r = AeroCoefficients::PAPER_HEXAROTOR;
+    for ((key, a), (_, b)) in p.entries().into_iter().zip(r.entries()) {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{key}: {a} vs {b}");
+    }
+    // (The file's rotor positions are the preset's to the last bit or two: its own defaults.)
+    let expected = AeroCoefficients { rotor_drag: 3e-3, flapping: 2e-5, ..Airframe::load(shipped).unwrap().aero() };
+    assert_eq!(airframe.aero(), expected);
+
+    let case1 = BUILT_IN.iter().find(|(n, _)| *n == "paper-case1").unwrap().1;
+    let text = case1.replace("airframe = \"paper-hexarotor\"", "airframe = \"hexa-aero.toml\"");
+    assert_ne!(text, case1);
+    let load = |extra: &str| Scenario::from_toml_str(&format!("{text}\n{extra}"), "t.toml", "t", &dir).unwrap();
+    assert_eq!(load("").aero, None);
+    assert_eq!(load("[aero]\nenabled = true\n").aero, Some(expected));
+    assert_eq!(
+        load("[aero]\nenabled = true\nrotor_drag = 4e-3\n").aero,
+        Some(AeroCoefficients { rotor_drag: 4e-3, ..expected })
+    );
+    // The preset airframe (no `[aero]` table) flies the paper hexarotor's coefficients.
+    assert_eq!(with(&[("aero.enabled", "true")]).aero, Some(p));
+    std::fs::remove_dir_all(&dir).ok();
+}

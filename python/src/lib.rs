@@ -212,7 +212,8 @@ impl PyAirframe {
         })
     }
 
-    /// The airframe as a dict with the keys of the TOML format (`from_dict` reads it back).
+    /// The airframe as a dict with the keys of the TOML format (`from_dict` reads it back),
+    /// the aerodynamic coefficients under `aero` (given or derived from the size).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let text = airframe_file::to_toml_string(&self.inner);
         let table: toml::Table = toml::from_str(&text).map_err(err::<InternalError>)?;

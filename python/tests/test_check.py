@@ -86,3 +86,16 @@ def test_dict_round_trip_keeps_the_matrix():
         np.testing.assert_allclose(back.allocation_matrix(), A, rtol=0, atol=1e-15 * np.abs(A).max())
         np.testing.assert_array_equal(back.to_dict()["rotor"][0]["position"], af.to_dict()["rotor"][0]["position"])
         assert back.name == af.name and back.mass == af.mass
+
+
+def test_to_dict_carries_the_aero_coefficients_and_from_dict_reads_them():
+    d = rf.Airframe.preset("paper-hexarotor").to_dict()
+    keys = {"body_drag", "rotor_drag", "rotor_drag_axial", "translational_lift", "flapping", "hub_height"}
+    assert set(d["aero"]) == keys
+    # RotorPy's Hummingbird scaled to the paper hexarotor (docs/src/world.md).
+    np.testing.assert_allclose(d["aero"]["body_drag"], [0.035, 0.035, 0.07], rtol=1e-12)
+    d["aero"]["rotor_drag"] = 2e-3
+    assert rf.Airframe.from_dict(d).to_dict()["aero"]["rotor_drag"] == 2e-3
+    d["aero"]["rotor_drag"] = -1.0
+    with pytest.raises(rf.AirframeError, match="aero.rotor_drag"):
+        rf.Airframe.from_dict(d)

@@ -16,6 +16,20 @@
 //! # axis = [0.0, 0.0, -1.0]                  # unit thrust direction (default up)
 //! ```
 //!
+//! An optional `[aero]` table (before the `[[rotor]]` tables) gives the aerodynamic
+//! coefficients of [`super::aero`]; each key left out takes its default from the size and
+//! the rotors ([`AeroCoefficients::defaults_for`]):
+//!
+//! ```toml
+//! [aero]
+//! body_drag = [0.035, 0.035, 0.07]           # c_Dx, c_Dy, c_Dz, N/(m/s)^2
+//! rotor_drag = 1.2e-3                        # k_d (H-force), N/(rad/s m/s)
+//! rotor_drag_axial = 2.3e-3                  # k_z, N/(rad/s m/s)
+//! translational_lift = 0.03                  # k_h, N/(m/s)^2
+//! flapping = 1e-5                            # k_flap, N m/(rad/s m/s)
+//! hub_height = 0.05                          # m above the centre of mass
+//! ```
+//!
 //! Unknown keys are errors (a misspelt `thrust_coeficient` must not silently fall
 //! back to a default). Every message names the file, the key (with the rotor
 //! number) and what was expected.
@@ -23,10 +37,21 @@
 use nalgebra::{Matrix3, Vector3};
 use toml::{Table, Value};
 
-use super::{rotor_field, validate_rotor, Airframe, AirframeError, Rotor, Spin};
+use super::{rotor_field, validate_rotor, AeroCoefficients, Airframe, AirframeError, Rotor, Spin};
 
-const TOP_KEYS: [&str; 8] =
-    ["name", "mass", "inertia", "thrust_coefficient", "torque_coefficient", "min_speed", "max_speed", "rotor"];
+const TOP_KEYS: [&str; 9] = [
+    "name",
+    "mass",
+    "inertia",
+    "thrust_coefficient",
+    "torque_coefficient",
+    "min_speed",
+    "max_speed",
+    "aero",
+    "rotor",
+];
+const AERO_KEYS: [&str; 6] =
+    ["body_drag", "rotor_drag", "rotor_drag_axial", "translational_lift", "flapping", "hub_height"];
 const ROTOR_KEYS: [&str; 7] =
     ["position", "axis", "spin", "thrust_coefficient", "torque_coefficient", "min_speed", "max_speed"];
 
@@ -138,7 +163,15 @@ pub fn from_table(table: &Table, origin: &str) -> Result<Airframe, AirframeError
             max_speed: pick_optional("max_speed")?,
         });
     }
-    Airframe::new(origin, name, mass, inertia, rotors)
+    let airframe = Airframe::new(origin, name, mass, inertia, rotors)?;
+    match table.get("aero") {
+        None => Ok(airframe),
+        Some(Value::Table(t)) => {
+            let aero = ctx.aero(t, airframe.aero())?.validated(origin)?;
+            Ok(Airframe { aero, ..airframe })
+        }
+        Some(v) => Err(ctx.err("`aero`".into(), "an [aero] table", v)),
+    }
 }
 
 /// Write an airframe in the TOML format above (per-rotor coefficients spelt out).
@@ -152,6 +185,19 @@ pub fn to_toml_string(airframe: &Airframe) -> String {
             (0..3).map(|r| format!("[{:?}, {:?}, {:?}]", j[(r, 0)], j[(r, 1)], j[(r, 2)])).collect();
         s += &format!("inertia = [{}]\n", rows.join(", "));
     }
+    let c = airframe.aero();
+    s += &format!(
+        "\n[aero]\nbody_drag = [{:?}, {:?}, {:?}]\nrotor_drag = {:?}\nrotor_drag_axial = {:?}\n\
+         translational_lift = {:?}\nflapping = {:?}\nhub_height = {:?}\n",
+        c.body_drag[0],
+        c.body_drag[1],
+        c.body_drag[2],
+        c.rotor_drag,
+        c.rotor_drag_axial,
+        c.translational_lift,
+        c.flapping,
+        c.hub_height,
+    );
     for r in airframe.rotors() {
         s += &format!(
             "\n[[rotor]]\nposition = [{:?}, {:?}, {:?}]\naxis = [{:?}, {:?}, {:?}]\nspin = \"{}\"\n\
@@ -273,6 +319,33 @@ impl Ctx<'_> {
         Ok(Vector3::new(x[0], x[1], x[2]))
     }
 
+    /// The `[aero]` table: each key given replaces its entry of `defaults`.
+    fn aero(&self, t: &Table, defaults: AeroCoefficients) -> Result<AeroCoefficients, AirframeError> {
+        let mut c = defaults;
+        for key in t.keys() {
+            if !AERO_KEYS.contains(&key.as_str()) {
+                return Err(AirframeError::field(
+                    self.origin,
+                    format!("`aero.{key}`"),
+                    format!("one of the known keys ({}); this key is unknown", AERO_KEYS.join(", ")),
+                ));
+            }
+        }
+        let number = |key: &str, unit: &str| -> Result<Option<f64>, AirframeError> {
+            t.get(key).map(|v| self.number(v, format!("`aero.{key}`"), unit)).transpose()
+        };
+        if let Some(v) = t.get("body_drag") {
+            let d = self.vec3(v, "`aero.body_drag`".into(), "N/(m/s)^2")?;
+            c.body_drag = [d.x, d.y, d.z];
+        }
+        c.rotor_drag = number("rotor_drag", "N/(rad/s m/s)")?.unwrap_or(c.rotor_drag);
+        c.rotor_drag_axial = number("rotor_drag_axial", "N/(rad/s m/s)")?.unwrap_or(c.rotor_drag_axial);
+        c.translational_lift = number("translational_lift", "N/(m/s)^2")?.unwrap_or(c.translational_lift);
+        c.flapping = number("flapping", "N m/(rad/s m/s)")?.unwrap_or(c.flapping);
+        c.hub_height = number("hub_height", "m")?.unwrap_or(c.hub_height);
+        Ok(c)
+    }
+
     /// `[Jxx, Jyy, Jzz]` or a 3×3 array of arrays.
     fn inertia(&self, v: &Value) -> Result<Matrix3<f64>, AirframeError> {
         let field = "`inertia`";
@@ -325,5 +398,58 @@ mod tests {
         assert_eq!(a.rotors()[1].thrust_coefficient, 1e-5);
         assert_eq!(a.rotors()[1].axis, Vector3::new(0.0, 0.0, -1.0));
         assert_eq!(a.rotors()[0].min_speed, 0.0);
+    }
+
+    /// Two rotors 0.9 m from the centre with `k_t = 1.3·10⁻⁴`, and `table` (TOML) between
+    /// the top-level keys and the `[[rotor]]` tables.
+    fn two_rotors(table: &str) -> String {
+        format!(
+            "thrust_coefficient = 1.3e-4\ntorque_coefficient = 1e-6\nmax_speed = 100\n{table}\
+             [[rotor]]\nposition = [0.9, 0, 0]\nspin = \"cw\"\n\
+             [[rotor]]\nposition = [-0.9, 0, 0]\nspin = \"ccw\"\n"
+        )
+    }
+
+    /// Without an `[aero]` table the coefficients follow the law of the size and `k_t`
+    /// (radius 0.9 m: 4× the reference body drag; `k_t` 2× the reference: 2× the rotor
+    /// terms); each key of the table replaces its default, the others stay.
+    #[test]
+    fn the_aero_table_replaces_only_the_keys_it_gives() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        let plain = from_toml_str(&two_rotors(""), "t.toml").unwrap().aero();
+        assert!(close(plain.body_drag[0], 0.14) && close(plain.body_drag[2], 0.28), "{plain:?}");
+        assert!(close(plain.rotor_drag, 2.4e-3) && close(plain.flapping, 2e-5), "{plain:?}");
+        let text = two_rotors("[aero]\nrotor_drag = 5e-3\nbody_drag = [0.1, 0.2, 0.3]\nhub_height = -0.02\n");
+        let c = from_toml_str(&text, "t.toml").unwrap().aero();
+        assert_eq!((c.rotor_drag, c.body_drag, c.hub_height), (5e-3, [0.1, 0.2, 0.3], -0.02));
+        assert_eq!((c.rotor_drag_axial, c.translational_lift), (plain.rotor_drag_axial, plain.translational_lift));
+        assert_eq!(c.flapping, plain.flapping);
+    }
+
+    #[test]
+    fn a_bad_aero_table_is_refused_naming_the_key() {
+        for (table, key) in [
+            ("[aero]\nrotor_drg = 1e-3\n", "`aero.rotor_drg`"),
+            ("[aero]\nflapping = -1e-5\n", "`aero.flapping`"),
+            ("[aero]\nbody_drag = [0.1, 0.2]\n", "`aero.body_drag`"),
+            ("[aero]\nbody_drag = [0.1, -0.2, 0.1]\n", "`aero.body_drag[2]`"),
+            ("[aero]\nhub_height = 2.0\n", "`aero.hub_height`"),
+            ("[aero]\ntranslational_lift = \"big\"\n", "`aero.translational_lift`"),
+            ("aero = 1.0\n", "`aero`"),
+        ] {
+            let e = from_toml_str(&two_rotors(table), "t.toml").unwrap_err();
+            assert!(e.to_string().contains(&format!("t.toml: {key}: expected")), "{table}: {e}");
+        }
+    }
+
+    /// `to_toml_string` writes the coefficients, so an airframe with its own `[aero]`
+    /// reads back equal (`presets_round_trip_through_toml` covers the defaults).
+    #[test]
+    fn given_aero_coefficients_round_trip_through_toml() {
+        let text = two_rotors("[aero]\nrotor_drag = 5e-3\nflapping = 0.0\n");
+        let a = from_toml_str(&text, "t.toml").unwrap();
+        let b = from_toml_str(&to_toml_string(&a), "t.toml").unwrap();
+        assert_eq!(a.aero(), b.aero());
+        assert_eq!(a, b);
     }
 }

@@ -20,6 +20,7 @@
 //! Two rotors at the same position (a coaxial pair of a motor table without heights) are
 //! accepted: [`Airframe::coincident_pairs`] lists them, and `check` notes them.
 
+pub mod aero;
 #[cfg(feature = "formats")]
 #[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod file;
@@ -30,6 +31,8 @@ use nalgebra::{Matrix3, Vector3};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+pub use aero::AeroCoefficients;
 
 use crate::allocation::AllocationMatrix;
 
@@ -188,13 +191,15 @@ impl Rotor {
     }
 }
 
-/// A validated airframe: a name, optional mass and inertia, and at least one rotor.
+/// A validated airframe: a name, optional mass and inertia, at least one rotor, and its
+/// aerodynamic coefficients ([`aero`]: given, or the defaults of its size and rotors).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Airframe {
     name: String,
     mass: Option<f64>,
     inertia: Option<Matrix3<f64>>,
     rotors: Vec<Rotor>,
+    aero: AeroCoefficients,
 }
 
 /// Why an airframe could not be built or read. Every message names the origin
@@ -261,7 +266,9 @@ impl Airframe {
     /// numbers within the limits of the module docs, `k_t > 0`, `k_d ≥ 0`,
     /// `0 ≤ min_speed < max_speed` when a top speed is given, an axis of non-zero length,
     /// normalised here); mass `> 0`; inertia symmetric positive definite. Rotors at the
-    /// same position are allowed ([`Airframe::coincident_pairs`]).
+    /// same position are allowed ([`Airframe::coincident_pairs`]). The aerodynamic
+    /// coefficients are the defaults of [`AeroCoefficients::defaults_for`] these rotors;
+    /// [`Airframe::with_aero`] replaces them.
     pub fn new(
         origin: &str,
         name: impl Into<String>,
@@ -290,13 +297,28 @@ impl Airframe {
         for (i, r) in rotors.iter_mut().enumerate() {
             validate_rotor(r).map_err(|(key, e)| err(rotor_field(i, key), e))?;
         }
-        Ok(Airframe { name: name.into(), mass, inertia, rotors })
+        let aero = AeroCoefficients::defaults_for(&rotors);
+        Ok(Airframe { name: name.into(), mass, inertia, rotors, aero })
+    }
+
+    /// This airframe with the aerodynamic coefficients `aero`, checked by
+    /// [`AeroCoefficients::check`] (the error names the field `` `aero.<key>` ``).
+    pub fn with_aero(mut self, aero: AeroCoefficients) -> Result<Airframe, AirframeError> {
+        self.aero = aero.validated(&self.name)?;
+        Ok(self)
+    }
+
+    /// The aerodynamic coefficients ([`aero`]): the airframe file's `[aero]` table, each key
+    /// it leaves out from the law of [`AeroCoefficients::defaults_for`]. A mismatch copy
+    /// ([`Airframe::scaled_parameters`]) and the simulated truth's drawn rotors keep them.
+    pub fn aero(&self) -> AeroCoefficients {
+        self.aero
     }
 
     /// A builder doing exactly [`Airframe::new`]'s validation (the origin in messages is
     /// the name).
     pub fn builder(name: impl Into<String>) -> AirframeBuilder {
-        AirframeBuilder { name: name.into(), mass: None, inertia: None, rotors: Vec::new() }
+        AirframeBuilder { name: name.into(), mass: None, inertia: None, rotors: Vec::new(), aero: None }
     }
 
     /// 0-based pairs `[i, j]`, `i < j`, of rotors within [`SAME_POSITION_TOLERANCE_M`] of
@@ -490,6 +512,7 @@ pub struct AirframeBuilder {
     mass: Option<f64>,
     inertia: Option<Matrix3<f64>>,
     rotors: Vec<Rotor>,
+    aero: Option<AeroCoefficients>,
 }
 
 impl AirframeBuilder {
@@ -511,9 +534,20 @@ impl AirframeBuilder {
         self
     }
 
-    /// Validate and build ([`Airframe::new`] with the name as origin).
+    /// The aerodynamic coefficients (default: [`AeroCoefficients::defaults_for`] the rotors).
+    pub fn aero(mut self, aero: AeroCoefficients) -> Self {
+        self.aero = Some(aero);
+        self
+    }
+
+    /// Validate and build ([`Airframe::new`] with the name as origin, then
+    /// [`Airframe::with_aero`] if coefficients were given).
     pub fn build(self) -> Result<Airframe, AirframeError> {
-        Airframe::new(&self.name.clone(), self.name, self.mass, self.inertia, self.rotors)
+        let a = Airframe::new(&self.name.clone(), self.name, self.mass, self.inertia, self.rotors)?;
+        match self.aero {
+            Some(c) => a.with_aero(c),
+            None => Ok(a),
+        }
     }
 }
 

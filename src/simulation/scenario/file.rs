@@ -354,7 +354,9 @@ impl Scenario {
         });
         let af = &file.aero;
         let aero = if af.enabled.unwrap_or(preset.aero()) {
-            let d = b.airframe.as_ref().map_or(AeroCoefficients::PAPER_HEXAROTOR, AeroCoefficients::defaults_for);
+            // The airframe's coefficients (its file's `[aero]` table, or the defaults of its
+            // size); a key of the scenario's `[aero]` wins.
+            let d = b.airframe.as_ref().map_or(AeroCoefficients::PAPER_HEXAROTOR, Airframe::aero);
             Some(AeroCoefficients {
                 body_drag: af.body_drag.unwrap_or(d.body_drag),
                 rotor_drag: af.rotor_drag.unwrap_or(d.rotor_drag),

@@ -34,8 +34,8 @@
 //!                  # accelerometer_bias, accelerometer_delay (crate::simulation::sensors)
 //! [wind]           # mean, direction_deg, turbulence, altitude, gust_amplitude,
 //!                  # gust_duration, gust_interval (crate::simulation::wind)
-//! [aero]           # enabled, body_drag, rotor_drag, rotor_drag_axial, translational_lift,
-//!                  # flapping, hub_height (crate::simulation::aero)
+//! [aero]           # enabled; body_drag, rotor_drag, rotor_drag_axial, translational_lift,
+//!                  # flapping, hub_height replace the airframe's (crate::airframe::aero)
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
 //!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25

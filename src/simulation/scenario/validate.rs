@@ -51,10 +51,7 @@ pub mod limits {
     pub const MAX_WIND: f64 = 100.0;
     /// Highest reference altitude of the Dryden low-altitude model, m (1000 ft).
     pub const MAX_WIND_ALTITUDE_M: f64 = 304.8;
-    /// Largest aerodynamic coefficient (any unit of `[aero]`).
-    pub const MAX_AERO: f64 = 1e3;
-    /// Largest hub height above (or below) the centre of mass, m.
-    pub const MAX_HUB_HEIGHT_M: f64 = 1.0;
+    pub use crate::airframe::aero::{MAX_AERO, MAX_HUB_HEIGHT_M};
     /// Largest accelerometer noise or bias σ, m/s².
     pub const MAX_ACCELEROMETER_ERROR: f64 = 100.0;
     /// Largest motor `2ζ`.
@@ -265,23 +262,7 @@ impl Scenario {
         c.range("wind.gust_duration", w.gust_duration, false, MAX_DURATION_S, " s")?;
         c.range("wind.gust_interval", w.gust_interval, false, MAX_DURATION_S, " s")?;
         if let Some(a) = &self.aero {
-            for (k, v) in a.body_drag.iter().enumerate() {
-                c.range(&format!("aero.body_drag[{}]", k + 1), *v, true, MAX_AERO, " N/(m/s)^2")?;
-            }
-            for (key, v) in [
-                ("rotor_drag", a.rotor_drag),
-                ("rotor_drag_axial", a.rotor_drag_axial),
-                ("translational_lift", a.translational_lift),
-                ("flapping", a.flapping),
-            ] {
-                c.range(&format!("aero.{key}"), v, true, MAX_AERO, "")?;
-            }
-            if !(a.hub_height.is_finite() && a.hub_height.abs() <= MAX_HUB_HEIGHT_M) {
-                return Err(c.err(
-                    "aero.hub_height",
-                    format!("a finite height within ±{MAX_HUB_HEIGHT_M} m, got {}", num(a.hub_height)),
-                ));
-            }
+            a.check().map_err(|(key, e)| c.err(format!("aero.{key}"), e))?;
         }
         c.range("motor.two_zeta", self.motor_two_zeta, false, MAX_TWO_ZETA, "")?;
         c.range("motor.natural_frequency", self.motor_natural_frequency, false, MAX_NATURAL_FREQUENCY, " rad/s")?;
