@@ -114,3 +114,56 @@ fn the_aero_coefficients_come_from_the_airframe_file_and_a_scenario_key_wins() {
     assert_eq!(with(&[("aero.enabled", "true")]).aero, Some(p));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Battery sag of 8 % over 60 s in a noise-free hover: the true thrust must stay `m g`, so
+/// the true rotor speeds stay and the flight computer's commands rise as
+/// `1 / v(t) = 1 / √(1 − 0.08 t/60 …)` (`proofs/world_battery_sag.md`): +4.26 % at 60 s
+/// (`1/√0.92`), +2.08 % at 30 s (`1/(1 − (1 − √0.92)/2)`). Without sag nothing moves.
+/// The preset turns it on at 8 % over 20 min; `--set` reaches both keys.
+#[test]
+fn with_battery_sag_the_hover_commands_rise_as_the_voltage_falls() {
+    use rotor_ftc::simulation::battery::BatterySag;
+    assert_eq!(Scenario::load("paper-case1").unwrap().battery.sag, 0.0);
+    assert_eq!(with(&[("world", "realistic")]).battery, BatterySag { sag: 0.08, over: 1200.0 });
+    assert_eq!(with(&[("world", "realistic"), ("battery.sag", "0.04")]).battery.sag, 0.04);
+    let e = Scenario::load_with_overrides("paper-case1", &[("battery.sag".into(), "0.95".into())]).unwrap_err();
+    assert!(e.to_string().contains("`battery.sag`"), "{e}");
+    let e = Scenario::load_with_overrides("paper-case1", &[("battery.over".into(), "0".into())]).unwrap_err();
+    assert!(e.to_string().contains("`battery.over`"), "{e}");
+
+    // The root mean square of the commanded and of the true speeds at 0, 30 and 60 s.
+    let speeds = |sag: &str| {
+        let s = with(&[
+            ("trajectory", "{ kind = \"hover\", position = [0.0, 0.0, -5.0] }"),
+            ("fault", "[]"),
+            ("duration", "60.0"),
+            ("battery.sag", sag),
+            ("battery.over", "60"),
+            ("noise.angular_velocity", "0"),
+            ("noise.attitude", "0"),
+            ("noise.position", "0"),
+            ("noise.velocity", "0"),
+        ]);
+        let rms = |w: &[f64]| (w.iter().map(|x| x * x).sum::<f64>() / w.len() as f64).sqrt();
+        let mut sim = s.build(NoFaultTolerance).unwrap();
+        let mut out = Vec::new();
+        for k in 0..=60_000u32 {
+            if k % 30_000 == 0 {
+                out.push((rms(sim.controller().commanded_speed()), rms(sim.motors().speeds())));
+            }
+            if k < 60_000 {
+                sim.step().unwrap();
+            }
+        }
+        out
+    };
+    let sagging = speeds("0.08");
+    let (c0, t0) = sagging[0];
+    let rise = [1.0, 1.0 / (1.0 - (1.0 - 0.92f64.sqrt()) / 2.0), 1.0 / 0.92f64.sqrt()];
+    for (k, &(c, t)) in sagging.iter().enumerate() {
+        assert!((c / c0 - rise[k]).abs() < 2e-4, "{} s: commands × {} (expected × {})", 30 * k, c / c0, rise[k]);
+        assert!((t / t0 - 1.0).abs() < 2e-4, "{} s: true speeds × {}", 30 * k, t / t0);
+    }
+    let steady = speeds("0");
+    assert!(steady.iter().all(|&(c, _)| (c / steady[0].0 - 1.0).abs() < 1e-6), "{steady:?}");
+}

@@ -39,6 +39,9 @@ fn truth_only_changes_move_the_plant_and_never_the_belief() {
     let mut s = base.clone();
     s.disturbance.torque = Vector3::new(0.005, 0.0, 0.0);
     changes.push(("disturbance", s));
+    let mut s = base.clone();
+    s.battery = rotor_ftc::simulation::battery::BatterySag { sag: 0.08, over: 20.0 };
+    changes.push(("battery", s));
     let p0 = flown(&base, 2.0);
     for (what, s) in &changes {
         assert_eq!(s.belief(), told, "{what} changed the belief");

@@ -5,6 +5,7 @@
 //! output files (`output` with the features `formats` and `plots`, `plots` with `plots`).
 
 pub mod aero;
+pub mod battery;
 pub mod controller;
 pub mod motors;
 #[cfg(all(feature = "formats", feature = "plots"))]

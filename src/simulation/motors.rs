@@ -8,6 +8,10 @@
 //! the fault factor `α_i` of eq. (4) (`1` when healthy) switched in at each fault's
 //! time; the true wrench is `A_true W`.
 //!
+//! Battery sag ([`super::battery`]) multiplies the command and the speed limits by the
+//! voltage factor `v(t)` before the motor responds: the true speed follows `v ω_c`, so
+//! thrust and drag torque at a given command fall by `v²` (exactly nothing without sag).
+//!
 //! The linear motor dynamics are advanced with their exact zero-order-hold
 //! discretisation (the command is held over a step): `x_{k+1} = Φ x_k + Γ u_k` with
 //! `x = (ω, ω̇)`, `Φ = e^{F h}`, `Γ = ∫₀ʰ e^{F s} ds G`, both computed once from the
@@ -17,6 +21,8 @@
 
 use nalgebra::Matrix3;
 use thiserror::Error;
+
+use super::battery::BatterySag;
 
 /// `2ζ` of the motor model (NOTES §4).
 pub const MOTOR_TWO_ZETA: f64 = 1.414;
@@ -63,6 +69,7 @@ pub struct Motors {
     faults: Vec<Fault>,
     phi: [[f64; 2]; 2],
     gamma: [f64; 2],
+    battery: BatterySag,
 }
 
 impl Motors {
@@ -109,7 +116,26 @@ impl Motors {
             faults,
             phi: [[e[(0, 0)], e[(0, 1)]], [e[(1, 0)], e[(1, 1)]]],
             gamma: [e[(0, 2)], e[(1, 2)]],
+            battery: BatterySag::NONE,
         })
+    }
+
+    /// This bank with battery sag `battery` ([`super::battery`]; default none), or
+    /// [`MotorError::BadModel`] when `sag` is not in `[0, 1)` or `over` not finite and `> 0`.
+    pub fn with_battery(mut self, battery: BatterySag) -> Result<Self, MotorError> {
+        if !(battery.sag.is_finite() && (0.0..1.0).contains(&battery.sag)) {
+            return Err(MotorError::BadModel(format!("battery sag must be in [0, 1), got {}", battery.sag)));
+        }
+        if !(battery.over.is_finite() && battery.over > 0.0) {
+            return Err(MotorError::BadModel(format!("battery sag time must be finite and > 0, got {}", battery.over)));
+        }
+        self.battery = battery;
+        Ok(self)
+    }
+
+    /// The battery sag.
+    pub fn battery(&self) -> BatterySag {
+        self.battery
     }
 
     /// Number of motors.
@@ -134,13 +160,28 @@ impl Motors {
     }
 
     /// Advance every motor by one step with the commanded speeds held (exact ZOH, then
-    /// saturation), and update the fault factors to their values at time `t_end`.
+    /// saturation), and update the fault factors to their values at time `t_end`. With
+    /// battery sag the command and the limits are `v(t_end)` times theirs.
     pub fn step(&mut self, commanded_speed: &[f64], t_end: f64) {
+        if self.battery.sag == 0.0 {
+            self.advance(commanded_speed, 1.0);
+        } else {
+            let v = self.battery.speed_factor(t_end);
+            self.advance(commanded_speed, v);
+        }
+        self.update_factors(t_end);
+    }
+
+    /// One exact-ZOH step of every motor towards `v ω_c`, saturated to `v [min, max]`
+    /// (`v = 1`: the commands and limits as they are, bit for bit).
+    #[inline(always)]
+    fn advance(&mut self, commanded_speed: &[f64], v: f64) {
         let (p, g) = (&self.phi, &self.gamma);
         let limits = self.min_speed.iter().zip(&self.max_speed);
         for (((speed, rate), &u), (&lo, &hi)) in
             self.speed.iter_mut().zip(&mut self.rate).zip(commanded_speed).zip(limits)
         {
+            let (u, lo, hi) = (v * u, v * lo, v * hi);
             let (s, r) = (*speed, *rate);
             let mut s1 = p[0][0] * s + p[0][1] * r + g[0] * u;
             let mut r1 = p[1][0] * s + p[1][1] * r + g[1] * u;
@@ -154,7 +195,6 @@ impl Motors {
             *speed = s1;
             *rate = r1;
         }
-        self.update_factors(t_end);
     }
 
     /// Set the fault factors to their values at time `t` (every fault with `time ≤ t`).
@@ -263,5 +303,24 @@ mod tests {
         assert!(new(Fault { rotor: 0, alpha: 1.3, time: 1.0 }).is_err());
         assert!(new(Fault { rotor: 0, alpha: 0.3, time: f64::NAN }).is_err());
         assert!(Motors::new(vec![0.0], vec![1.0], 0.0, 1.414, 30.0, vec![]).is_err());
+    }
+
+    /// With sag the motor settles at `v(t)` times its command (and saturates at `v ω_max`):
+    /// 8 % over 10 s, held 10 s at 250 rad/s, gives `√0.92 · 250`; without sag exactly 250.
+    #[test]
+    fn battery_sag_scales_the_reached_speed_and_the_limit_by_the_voltage_factor() {
+        let sag = BatterySag { sag: 0.08, over: 10.0 };
+        let mut m = bank(vec![]).with_battery(sag).unwrap();
+        let mut plain = bank(vec![]);
+        for k in 1..=20_000 {
+            m.step(&[250.0, 2000.0], k as f64 * 1e-3);
+            plain.step(&[250.0, 2000.0], k as f64 * 1e-3);
+        }
+        let v = 0.92f64.sqrt();
+        assert!((m.speeds()[0] - v * 250.0).abs() < 1e-6, "{}", m.speeds()[0]);
+        assert!((m.speeds()[1] - v * 625.0).abs() < 1e-9, "{}", m.speeds()[1]);
+        assert!((plain.speeds()[0] - 250.0).abs() < 1e-9 && plain.speeds()[1] == 625.0);
+        assert!(bank(vec![]).with_battery(BatterySag { sag: 1.0, over: 10.0 }).is_err());
+        assert!(bank(vec![]).with_battery(BatterySag { sag: 0.1, over: 0.0 }).is_err());
     }
 }

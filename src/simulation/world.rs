@@ -49,6 +49,7 @@ use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
 use super::aero::AeroCoefficients;
+use super::battery::BatterySag;
 use super::plant::Disturbance;
 use super::scenario::Mismatch;
 use super::sensors::{Delays, InertialErrors, NoiseLevels};
@@ -152,6 +153,7 @@ pub struct Truth {
     pub(crate) disturbance: Disturbance,
     pub(crate) wind: WindSettings,
     pub(crate) aero: Option<AeroCoefficients>,
+    pub(crate) battery: BatterySag,
 }
 
 impl Truth {
@@ -190,6 +192,10 @@ impl Truth {
     /// The aerodynamic coefficients (`None`: off).
     pub fn aero(&self) -> Option<AeroCoefficients> {
         self.aero
+    }
+    /// The battery sag (the flight computer is not told).
+    pub fn battery(&self) -> BatterySag {
+        self.battery
     }
 }
 
@@ -236,7 +242,7 @@ impl Belief {
 }
 
 /// `world = "paper" | "realistic"` (a scenario's top-level key): the defaults its
-/// `[mismatch]`, `[sensors]`, `[wind]` and `[aero]` tables start from; every key set in
+/// `[mismatch]`, `[sensors]`, `[wind]`, `[aero]` and `[battery]` tables start from; every key set in
 /// the file (or with `--set`) still wins.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WorldPreset {
@@ -248,7 +254,7 @@ pub enum WorldPreset {
     /// 1.15 × the true one, gyro delay believed 2 ms longer and its noise half the true
     /// one; aerodynamics on; mean wind 3 m/s with Dryden turbulence σ 1 m/s; gyro bias σ
     /// 0.01 rad/s with a walk of 0.001 rad/s/√s, vibration 0.002 rad/s; accelerometer σ
-    /// 0.1 m/s² (vibration) and bias σ 0.05 m/s².
+    /// 0.1 m/s² (vibration) and bias σ 0.05 m/s²; battery sag 8 % of the thrust over 20 min.
     Realistic,
 }
 
@@ -307,6 +313,14 @@ impl WorldPreset {
     /// Whether `[aero] enabled` defaults to true.
     pub fn aero(self) -> bool {
         self == WorldPreset::Realistic
+    }
+
+    /// The `[battery]` defaults: none in the paper's world, 8 % over 20 min in the realistic one.
+    pub fn battery(self) -> BatterySag {
+        match self {
+            WorldPreset::Paper => BatterySag::NONE,
+            WorldPreset::Realistic => BatterySag::REALISTIC,
+        }
     }
 }
 

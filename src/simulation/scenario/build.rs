@@ -24,7 +24,8 @@ impl Scenario {
     /// What the plant is: the nominal airframe with this seed's manufacturing draws
     /// (`[mismatch] rotor_spread`, `com_offset`), the true motor model, sensors and
     /// disturbance (the scenario's `[motor]`, `[noise]`, `[delays]`, `[sensors]`,
-    /// `[disturbance]`). Deterministic in the seed.
+    /// `[disturbance]`), the wind, the aerodynamics and the battery sag. Deterministic in
+    /// the seed.
     pub fn truth(&self) -> Truth {
         let m = &self.mismatch;
         let draws = VehicleDraws::draw(self.seed, self.airframe.rotor_count(), m.rotor_spread, m.com_offset);
@@ -38,6 +39,7 @@ impl Scenario {
             disturbance: self.disturbance,
             wind: self.wind,
             aero: self.aero,
+            battery: self.battery,
         }
     }
 
@@ -102,6 +104,7 @@ impl Scenario {
             motor.natural_frequency,
             self.faults.clone(),
         )
+        .and_then(|m| m.with_battery(truth.battery()))
         .map_err(field)?;
         let model = belief.model();
         let (model_min, model_max) = self.speed_limits(model)?;

@@ -7,6 +7,7 @@ use super::{FtcSettings, Mismatch, Scenario, ScenarioError};
 use crate::airframe::Airframe;
 use crate::isolation::detector::DetectorKind;
 use crate::simulation::aero::AeroCoefficients;
+use crate::simulation::battery::BatterySag;
 use crate::simulation::controller::Gains;
 use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::plant::{Disturbance, State};
@@ -58,6 +59,7 @@ pub struct ScenarioBuilder {
     mismatch: Mismatch,
     wind: WindSettings,
     aero: Option<AeroCoefficients>,
+    battery: BatterySag,
     motor_two_zeta: f64,
     motor_natural_frequency: f64,
     gains: Gains,
@@ -132,6 +134,12 @@ impl ScenarioBuilder {
         self.aero = aero;
         self
     }
+
+    /// The battery sag (default none).
+    pub fn battery(mut self, battery: BatterySag) -> Self {
+        self.battery = battery;
+        self
+    }
     /// Mismatch of the controller's model, per parameter (default
     /// [`Mismatch::uniform`]`(0.8)`, §4).
     pub fn mismatch(mut self, mismatch: Mismatch) -> Self {
@@ -196,6 +204,7 @@ impl ScenarioBuilder {
             mismatch: self.mismatch,
             wind: self.wind,
             aero: self.aero,
+            battery: self.battery,
             motor_two_zeta: self.motor_two_zeta,
             motor_natural_frequency: self.motor_natural_frequency,
             gains: self.gains,
@@ -228,6 +237,7 @@ impl Scenario {
             mismatch: Mismatch::uniform(0.8),
             wind: WindSettings::CALM,
             aero: None,
+            battery: BatterySag::NONE,
             motor_two_zeta: MOTOR_TWO_ZETA,
             motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
             gains: Gains::NOTES,

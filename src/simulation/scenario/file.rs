@@ -12,6 +12,7 @@ use super::{is_rotation, num, v3, FtcSettings, Mismatch, Scenario, ScenarioError
 use crate::airframe::{Airframe, AirframeError};
 use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 use crate::simulation::aero::AeroCoefficients;
+use crate::simulation::battery::BatterySag;
 use crate::simulation::controller::Gains;
 use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::plant::{Disturbance, State};
@@ -43,6 +44,8 @@ struct ScenarioFile {
     wind: WindFile,
     #[serde(default)]
     aero: AeroFile,
+    #[serde(default)]
+    battery: BatteryFile,
     #[serde(default)]
     mismatch: MismatchFile,
     #[serde(default)]
@@ -133,6 +136,14 @@ struct AeroFile {
     translational_lift: Option<f64>,
     flapping: Option<f64>,
     hub_height: Option<f64>,
+}
+
+/// `[battery]`: the thrust fraction lost and over how long (truth only).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BatteryFile {
+    sag: Option<f64>,
+    over: Option<f64>,
 }
 
 /// `[sensors]`: the inertial-sensor errors beyond §4.
@@ -380,6 +391,11 @@ impl Scenario {
             None
         };
         b = b.aero(aero);
+        let bd = preset.battery();
+        b = b.battery(BatterySag {
+            sag: file.battery.sag.unwrap_or(bd.sag),
+            over: file.battery.over.unwrap_or(bd.over),
+        });
         let g = &file.gains;
         let gd = Gains::NOTES;
         b = b.gains(Gains {

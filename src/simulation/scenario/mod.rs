@@ -36,6 +36,7 @@
 //!                  # gust_duration, gust_interval (crate::simulation::wind)
 //! [aero]           # enabled; body_drag, rotor_drag, rotor_drag_axial, translational_lift,
 //!                  # flapping, hub_height replace the airframe's (crate::airframe::aero)
+//! [battery]        # sag, over: thrust fraction lost over seconds (crate::simulation::battery)
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
 //!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25
@@ -62,6 +63,7 @@ use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
 use super::aero::AeroCoefficients;
+use super::battery::BatterySag;
 use super::controller::Gains;
 use super::motors::Fault;
 use super::plant::{Disturbance, State};
@@ -265,6 +267,8 @@ pub struct Scenario {
     pub wind: WindSettings,
     /// The aerodynamics (`[aero]`; `None`: off, as in the paper).
     pub aero: Option<AeroCoefficients>,
+    /// The battery sag (`[battery]`; truth only, none in the paper's world).
+    pub battery: BatterySag,
     /// True motor model `2ζ`.
     pub motor_two_zeta: f64,
     /// True motor model `ω_n`, rad/s.

@@ -52,6 +52,8 @@ pub mod limits {
     /// Highest reference altitude of the Dryden low-altitude model, m (1000 ft).
     pub const MAX_WIND_ALTITUDE_M: f64 = 304.8;
     pub use crate::airframe::aero::{MAX_AERO, MAX_HUB_HEIGHT_M};
+    /// Largest battery sag (fraction of the thrust lost).
+    pub const MAX_BATTERY_SAG: f64 = 0.9;
     /// Largest accelerometer noise or bias σ, m/s².
     pub const MAX_ACCELEROMETER_ERROR: f64 = 100.0;
     /// Largest motor `2ζ`.
@@ -261,6 +263,8 @@ impl Scenario {
         c.range("wind.gust_amplitude", w.gust_amplitude, true, MAX_WIND, " m/s")?;
         c.range("wind.gust_duration", w.gust_duration, false, MAX_DURATION_S, " s")?;
         c.range("wind.gust_interval", w.gust_interval, false, MAX_DURATION_S, " s")?;
+        c.range("battery.sag", self.battery.sag, true, MAX_BATTERY_SAG, "")?;
+        c.range("battery.over", self.battery.over, false, MAX_DURATION_S, " s")?;
         if let Some(a) = &self.aero {
             a.check().map_err(|(key, e)| c.err(format!("aero.{key}"), e))?;
         }
