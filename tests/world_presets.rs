@@ -97,7 +97,8 @@ fn the_aero_coefficients_come_from_the_airframe_file_and_a_scenario_key_wins() {
         assert!((a - b).abs() <= 1e-12 * b.abs(), "{key}: {a} vs {b}");
     }
     // (The file's rotor positions are the preset's to the last bit or two: its own defaults.)
-    let expected = AeroCoefficients { rotor_drag: 3e-3, flapping: 2e-5, ..Airframe::load(shipped).unwrap().aero() };
+    let mut expected = Airframe::load(shipped).unwrap().aero();
+    (expected.rotor_drag, expected.flapping) = (3e-3, 2e-5);
     assert_eq!(airframe.aero(), expected);
 
     let case1 = BUILT_IN.iter().find(|(n, _)| *n == "paper-case1").unwrap().1;
@@ -108,7 +109,11 @@ fn the_aero_coefficients_come_from_the_airframe_file_and_a_scenario_key_wins() {
     assert_eq!(load("[aero]\nenabled = true\n").aero, Some(expected));
     assert_eq!(
         load("[aero]\nenabled = true\nrotor_drag = 4e-3\n").aero,
-        Some(AeroCoefficients { rotor_drag: 4e-3, ..expected })
+        Some({
+            let mut e = expected;
+            e.rotor_drag = 4e-3;
+            e
+        })
     );
     // The preset airframe (no `[aero]` table) flies the paper hexarotor's coefficients.
     assert_eq!(with(&[("aero.enabled", "true")]).aero, Some(p));
