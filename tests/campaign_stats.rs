@@ -23,6 +23,7 @@ fn row(
         seed: 1,
         verdict: Verdict {
             isolated_rotor: decl.first().map(|d| d.0),
+            isolated_partner: None,
             alpha_hat,
             latency_s: latency,
             false_alarm: decl.iter().any(|d| d.1) || (fault.is_none() && !decl.is_empty()),

@@ -180,6 +180,7 @@ fn row(settings: &str, rotor: usize, alpha: f64, correct: bool, latency: f64) ->
         seed: 1,
         verdict: Verdict {
             isolated_rotor: Some(if correct { rotor } else { (rotor + 1) % 6 }),
+            isolated_partner: None,
             alpha_hat: Some(alpha),
             latency_s: correct.then_some(latency),
             false_alarm: false,

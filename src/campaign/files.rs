@@ -20,6 +20,7 @@ use thiserror::Error;
 
 use super::grid::GridFault;
 use super::run::{RunRow, Verdict};
+use crate::isolation::monitor::rotors_label;
 
 /// The header of `runs.csv`.
 pub const COLUMNS: [&str; 20] = [
@@ -90,7 +91,7 @@ pub fn row_fields(row: &RunRow) -> Vec<String> {
         opt(f.map(|f| f.alpha)),
         opt(f.map(|f| f.onset)),
         row.seed.to_string(),
-        v.isolated_rotor.map_or(0, |r| r + 1).to_string(),
+        v.isolated_rotor.map_or("0".to_string(), |r| rotors_label(r, v.isolated_partner)),
         opt(v.alpha_hat),
         opt(v.latency_s),
         v.false_alarm.to_string(),
@@ -153,12 +154,21 @@ pub fn parse_row(record: &csv::StringRecord, path: &Path, line: u64) -> Result<R
         let onset = opt_float(2)?.ok_or_else(|| err(2, "an onset (the rotor is not 0)"))?;
         Some(GridFault { rotor: rotor - 1, alpha, onset })
     };
-    let isolated = uint(4)? as usize;
+    // `0`, a rotor, or a parallel pair `6|8` (both 1-based).
+    let one_based = |text: &str| text.parse::<usize>().map_err(|_| err(4, "a rotor number, 0, or a pair as 6|8"));
+    let (isolated, partner) = match s(4).split_once('|') {
+        Some((a, b)) => (one_based(a)?, Some(one_based(b)?)),
+        None => (one_based(s(4))?, None),
+    };
+    if partner == Some(0) || (partner.is_some() && isolated == 0) {
+        return Err(err(4, "a pair of rotor numbers >= 1, as 6|8"));
+    }
     Ok(RunRow {
         fault,
         seed: uint(3)?,
         verdict: Verdict {
             isolated_rotor: isolated.checked_sub(1),
+            isolated_partner: partner.and_then(|p| p.checked_sub(1)),
             alpha_hat: opt_float(5)?,
             latency_s: opt_float(6)?,
             false_alarm: boolean(7)?,

@@ -75,6 +75,9 @@ impl RunRow {
 pub struct Verdict {
     /// The first declared rotor, if any.
     pub isolated_rotor: Option<usize>,
+    /// The rotor declared together with `isolated_rotor` when the two have parallel
+    /// columns (a pair is declared as one: `6|8` in `runs.csv`), if any.
+    pub isolated_partner: Option<usize>,
     /// The last factor installed for the faulty rotor; `None` without a fault or if
     /// nothing was ever declared.
     pub alpha_hat: Option<f64>,
@@ -88,23 +91,45 @@ pub struct Verdict {
     pub declarations: usize,
 }
 
-/// The decision columns from the declarations `(time, 0-based rotor)` in order and the
-/// factors installed at the end (`installed[i]` for rotor `i`; ignored when nothing was
-/// declared).
-pub fn classify(fault: Option<GridFault>, declarations: &[(f64, usize)], installed: &[f64]) -> Verdict {
+/// One declaration as [`classify`] reads it: time, 0-based rotor, and the parallel
+/// partner declared with it (a pair names both; `None` for one rotor).
+pub type Declared = (f64, usize, Option<usize>);
+
+/// The decision columns from the declarations in order and the factors installed at the
+/// end (`installed[i]` for rotor `i`; ignored when nothing was declared). A declaration of
+/// a parallel pair names the faulty rotor when either of the two is it.
+pub fn classify(fault: Option<GridFault>, declarations: &[Declared], installed: &[f64]) -> Verdict {
     let isolated_rotor = declarations.first().map(|d| d.1);
+    let isolated_partner = declarations.first().and_then(|d| d.2);
+    let names = |d: &Declared, rotor: usize| d.1 == rotor || d.2 == Some(rotor);
     let (alpha_hat, latency_s, false_alarm, wrong) = match fault {
         None => (None, None, !declarations.is_empty(), declarations.len()),
         Some(f) => {
-            let alpha_hat = if declarations.is_empty() { None } else { installed.get(f.rotor).copied() };
-            let latency = declarations.iter().find(|d| d.1 == f.rotor && d.0 >= f.onset).map(|d| d.0 - f.onset);
+            // A parallel pair's own factors are equal (its split cannot be known): the
+            // faulty rotor's is the pair's remaining effect with the partner healthy,
+            // `f_r + f_p − 1` (equal columns, as the printed octorotor's).
+            let partner = declarations.iter().find(|d| names(d, f.rotor)).and_then(|d| {
+                if d.1 == f.rotor {
+                    d.2
+                } else {
+                    Some(d.1)
+                }
+            });
+            let alpha_hat = match (declarations.is_empty(), partner) {
+                (true, _) => None,
+                (false, None) => installed.get(f.rotor).copied(),
+                (false, Some(p)) => installed.get(f.rotor).zip(installed.get(p)).map(|(a, b)| a + b - 1.0),
+            };
+            let latency =
+                declarations.iter().find(|d| names(d, f.rotor) && d.0 >= f.onset).map(|d| d.0 - f.onset);
             let early = declarations.iter().any(|d| d.0 < f.onset);
-            let wrong = declarations.iter().filter(|d| d.1 != f.rotor).count();
+            let wrong = declarations.iter().filter(|d| !names(d, f.rotor)).count();
             (alpha_hat, latency, early, wrong)
         }
     };
     Verdict {
         isolated_rotor,
+        isolated_partner,
         alpha_hat,
         latency_s,
         false_alarm,
@@ -145,7 +170,7 @@ pub fn run_one_recorded(
     let (flown, declarations, installed, loop_failure) = if ftc_on {
         let hook = FaultTolerantLoop::for_scenario(&scenario).map_err(|e| RunError::Ftc(e.to_string()))?;
         let (flown, hook) = fly(&scenario, hook, ftc_on, keep)?;
-        let d: Vec<(f64, usize)> = hook.declarations().iter().map(|d| (d.time, d.rotor)).collect();
+        let d: Vec<Declared> = hook.declarations().iter().map(|d| (d.time, d.rotor, d.partner)).collect();
         (flown, d, hook.installed_factors().to_vec(), hook.failure().map(|f| f.to_string()))
     } else {
         let (flown, _) = fly(&scenario, NoFaultTolerance, ftc_on, keep)?;
@@ -264,6 +289,7 @@ mod tests {
             none,
             Verdict {
                 isolated_rotor: None,
+                isolated_partner: None,
                 alpha_hat: None,
                 latency_s: None,
                 false_alarm: false,
@@ -271,30 +297,41 @@ mod tests {
                 declarations: 0
             }
         );
-        let right = classify(Some(F), &[(10.5, 2), (11.0, 2)], &installed);
+        let right = classify(Some(F), &[(10.5, 2, None), (11.0, 2, None)], &installed);
         assert_eq!(right.isolated_rotor, Some(2));
         assert_eq!(right.alpha_hat, Some(0.31));
         assert_eq!(right.latency_s, Some(0.5));
         assert!(!right.false_alarm);
         assert_eq!((right.wrong_declarations, right.declarations), (0, 2));
         // A wrong rotor first, then the right one: isolated is the first, latency the right one's.
-        let mixed = classify(Some(F), &[(10.2, 0), (10.8, 2)], &installed);
+        let mixed = classify(Some(F), &[(10.2, 0, None), (10.8, 2, None)], &installed);
         assert_eq!(mixed.isolated_rotor, Some(0));
         assert!((mixed.latency_s.unwrap() - 0.8).abs() < 1e-12);
         assert_eq!(mixed.wrong_declarations, 1);
         assert!(!mixed.false_alarm);
         // The right rotor before the onset is a false alarm, and not the detection.
-        let early = classify(Some(F), &[(9.0, 2), (10.4, 2)], &installed);
+        let early = classify(Some(F), &[(9.0, 2, None), (10.4, 2, None)], &installed);
         assert!(early.false_alarm);
         assert!((early.latency_s.unwrap() - 0.4).abs() < 1e-12);
         assert_eq!(early.wrong_declarations, 0);
         // A declaration exactly at the onset counts as a detection with latency 0.
-        assert_eq!(classify(Some(F), &[(10.0, 2)], &installed).latency_s, Some(0.0));
+        assert_eq!(classify(Some(F), &[(10.0, 2, None)], &installed).latency_s, Some(0.0));
         // Fault-free: anything declared is a false alarm and names a healthy rotor.
-        let clean = classify(None, &[(20.0, 1)], &installed);
+        let clean = classify(None, &[(20.0, 1, None)], &installed);
         assert!(clean.false_alarm);
         assert_eq!((clean.isolated_rotor, clean.alpha_hat, clean.latency_s), (Some(1), None, None));
         assert_eq!(clean.wrong_declarations, 1);
         assert!(!classify(None, &[], &installed).false_alarm);
+        // A parallel pair declared as one names the faulty rotor whichever of the two it is.
+        for (first, partner) in [(2, 3), (3, 2)] {
+            let pair = classify(Some(F), &[(10.1, first, Some(partner))], &installed);
+            assert_eq!((pair.isolated_rotor, pair.isolated_partner), (Some(first), Some(partner)));
+            assert_eq!((pair.wrong_declarations, pair.declarations), (0, 1));
+            assert!((pair.latency_s.unwrap() - 0.1).abs() < 1e-12);
+            // The pair's remaining effect 0.31 + 1.0 with the partner taken healthy.
+            assert!((pair.alpha_hat.unwrap() - 0.31).abs() < 1e-12, "{pair:?}");
+        }
+        let other_pair = classify(Some(F), &[(10.1, 0, Some(1))], &installed);
+        assert_eq!((other_pair.wrong_declarations, other_pair.latency_s), (1, None));
     }
 }

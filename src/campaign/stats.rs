@@ -252,7 +252,10 @@ pub struct CampaignStats {
 /// Correct isolation (module docs).
 pub fn correct(row: &RunRow) -> bool {
     match row.fault {
-        Some(f) => row.verdict.isolated_rotor == Some(f.rotor) && !row.verdict.false_alarm,
+        Some(f) => {
+            let v = &row.verdict;
+            (v.isolated_rotor == Some(f.rotor) || v.isolated_partner == Some(f.rotor)) && !v.false_alarm
+        }
         None => false,
     }
 }

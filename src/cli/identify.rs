@@ -447,7 +447,15 @@ fn summary(
         Decision::Glr(g) => {
             say!("decision: glr (the sequential detector on the gyro)");
             for d in g.declarations() {
-                say!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor);
+                match d.partner {
+                    None => say!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor),
+                    Some(_) => say!(
+                        "fault: rotors {} declared at t = {} s, factor = {:.4} each (parallel columns: the pair's lost effect is known, not which rotor lost it)",
+                        d.rotors_label(),
+                        d.time,
+                        d.factor
+                    ),
+                }
             }
             if let Some(d) = g.detector() {
                 let b = d.disturbance();
@@ -466,7 +474,7 @@ fn summary(
             for w in g.withdrawn() {
                 say!(
                     "withdrawn: rotor {} (declared at t = {} s; its refined loss is below --min-loss)",
-                    w.rotor + 1,
+                    w.rotors_label(),
                     w.time
                 );
             }

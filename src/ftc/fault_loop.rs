@@ -744,6 +744,10 @@ impl FaultTolerance for FaultTolerantLoop {
         self.declarations().first().map(|d| d.rotor)
     }
 
+    fn isolated_partner(&self) -> Option<usize> {
+        self.declarations().first().and_then(|d| d.partner)
+    }
+
     fn detection_time(&self) -> Option<f64> {
         self.declarations().first().map(|d| d.time)
     }

@@ -71,6 +71,20 @@
 //! A rotor whose factor is at most [`DEAD_FACTOR`] is not tested (it has nothing left to
 //! lose).
 //!
+//! ## Parallel pairs (declared together)
+//! When two columns of the model's `A` are parallel with a positive ratio, `a_j = t a_i`
+//! (the printed paper octorotor's rotors 6 and 8, `t = 1`), no measurement of the wrench
+//! tells their losses apart: under the controller's pseudo-inverse, with the two believed
+//! factors equal, the commands are `W_j = t W_i`, so `g_j = t² g_i` and a loss `(β_i, β_j)`
+//! enters the residual as `(β_i + t² β_j) g_i`. The detector then tests **one** hypothesis
+//! for the pair, a loss `δ` of both believed factors, direction `g_i + g_j`, and declares
+//! the pair ([`Declaration::partner`]); both factors are lowered by the same `δ̂`, so they
+//! stay equal, and the loop's redistribution is the same for every split of the loss with
+//! the same `β_i + t² β_j = (1 + t²) δ` (`proofs/detector_parallel_pair.md`). The minimum
+//! loss of interest is of one rotor's effect: `δ ≥ β_min / (1 + t²)`. What can be known:
+//! the pair's lost effect `(1 + t²) δ`; what cannot: which rotor lost it, or how it is
+//! split.
+//!
 //! ## The decision in the real sky
 //! The white-noise bound above holds only where the model is exact and the noise level
 //! known. Four additions keep the decision from harming a healthy vehicle elsewhere
@@ -608,6 +622,40 @@ fn fit(shared: &Shared, h: &Sums) -> (f64, f64, f64) {
     (n, d, v)
 }
 
+/// Columns whose cosine is above this are parallel (module docs, "Parallel pairs"); the
+/// printed octorotor's rotors 6 and 8 are equal to rounding.
+pub const PARALLEL_COSINE: f64 = 1.0 - 1e-9;
+
+/// The parallel pairs of `a` (module docs, "Parallel pairs"): for each rotor `i` the first
+/// later rotor `j` not yet paired whose column is `t a_i` with `t > 0`; whether each rotor
+/// is a pair's second; and each hypothesis's minimum loss (`β_min / (1 + t²)` for a pair).
+/// A third parallel column stays a hypothesis of its own (ties with the pair; none of the
+/// presets has one).
+fn parallel_pairs(a: &AllocationMatrix, beta_min: f64) -> (Vec<Option<usize>>, Vec<bool>, Vec<f64>) {
+    let n = a.rotor_count();
+    let column = |k: usize| nalgebra::Vector4::from(a.column(k));
+    let (mut partner, mut follower, mut minimum) = (vec![None; n], vec![false; n], vec![beta_min; n]);
+    for i in 0..n {
+        if follower[i] {
+            continue;
+        }
+        let ci = column(i);
+        for j in i + 1..n {
+            let cj = column(j);
+            let (ni, nj) = (ci.norm(), cj.norm());
+            if follower[j] || ni == 0.0 || nj == 0.0 || ci.dot(&cj) / (ni * nj) <= PARALLEL_COSINE {
+                continue;
+            }
+            let t = ci.dot(&cj) / (ni * ni);
+            partner[i] = Some(j);
+            follower[j] = true;
+            minimum[i] = beta_min / (1.0 + t * t);
+            break;
+        }
+    }
+    (partner, follower, minimum)
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Refinement {
     rotor: usize,
@@ -627,6 +675,14 @@ pub struct SequentialDetector {
     /// `M⁻¹ a_j` (torque part of column `j`, through the inverse inertia).
     directions: Vec<Vector3<f64>>,
     factors: Vec<f64>,
+    /// For the first rotor `i` of a parallel pair (module docs, "Parallel pairs"), its
+    /// partner `j > i`; `None` otherwise.
+    partner: Vec<Option<usize>>,
+    /// True for the second rotor of a parallel pair: it has no hypothesis of its own.
+    follower: Vec<bool>,
+    /// The minimum loss of interest of each hypothesis: `β_min`, or `β_min / (1 + t²)`
+    /// for a pair's (module docs).
+    minimum: Vec<f64>,
     shared: Shared,
     sums: Vec<Sums>,
     g: Vec<Vector3<f64>>,
@@ -675,12 +731,16 @@ impl SequentialDetector {
                 inertia_inverse * Vector3::new(c[0], c[1], c[2])
             })
             .collect();
+        let (partner, follower, minimum) = parallel_pairs(a, config.minimum_loss);
         Ok(SequentialDetector {
             config,
             inertia: *inertia,
             inertia_inverse,
             directions,
             factors: vec![1.0; n],
+            partner,
+            follower,
+            minimum,
             shared: Shared::default(),
             sums: vec![Sums::default(); n],
             g: vec![Vector3::zeros(); n],
@@ -760,6 +820,13 @@ impl SequentialDetector {
         for ((g, d), w) in self.g.iter_mut().zip(&self.directions).zip(effects()) {
             *g = d.component_mul(&gain) * (-h * w);
         }
+        // A parallel pair's one hypothesis: both believed factors lose the same `δ`.
+        for i in 0..n {
+            if let Some(j) = self.partner[i] {
+                let gj = self.g[j];
+                self.g[i] += gj;
+            }
+        }
         let one = Vector3::repeat(1.0);
         let dy = raw - (gain - one).component_mul(&u) * h - self.disturbance * h - du_lag * self.lag.lag;
         if self.isolating.is_none() && self.refinement.is_none() {
@@ -813,11 +880,11 @@ impl SequentialDetector {
         let lambda = (-h / self.config.window).exp();
         accumulate(&mut self.shared, &mut self.sums, &self.g, &dy, lambda);
         let sigma = self.noise_scale();
-        let beta_min = self.config.minimum_loss;
         let mut best: Option<usize> = None;
         for j in 0..n {
             let (num, d, v) = fit(&self.shared, &self.sums[j]);
-            let live = self.factors[j] > DEAD_FACTOR && d > 0.0 && v > 0.0;
+            let beta_min = self.minimum[j];
+            let live = !self.follower[j] && self.factors[j] > DEAD_FACTOR && d > 0.0 && v > 0.0;
             self.z[j] = if live { num / (sigma * v.sqrt()) } else { 0.0 };
             // The composite test of `β ≥ β_min` (module docs).
             self.composite[j] = if live { (num - beta_min * d) / (sigma * v.sqrt()) } else { 0.0 };
@@ -855,11 +922,10 @@ impl SequentialDetector {
         accumulate(&mut self.iso_shared, &mut self.iso_sums, &self.g, dy, 1.0);
         let sigma = self.noise_scale();
         let sigma2 = sigma * sigma;
-        let beta_min = self.config.minimum_loss;
         let mut best: Option<usize> = None;
         for j in 0..n {
             let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[j]);
-            let live = self.factors[j] > DEAD_FACTOR && d > 0.0 && num > 0.0;
+            let live = !self.follower[j] && self.factors[j] > DEAD_FACTOR && d > 0.0 && num > 0.0;
             self.beta[j] = if live { num / d } else { 0.0 };
             self.explained[j] = if live { num * num / (d * sigma2) } else { 0.0 };
             if live && best.map_or(true, |b| self.explained[j] > self.explained[b]) {
@@ -873,7 +939,7 @@ impl SequentialDetector {
             // Significant against `β ≤ β_min` (the composite hypothesis), and better than
             // every other loss hypothesis by the margin.
             let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[b]);
-            let excess = num - beta_min * d;
+            let excess = num - self.minimum[b] * d;
             let composite = excess > 0.0 && excess * excess / (d * sigma2) >= significant;
             if composite && self.explained[b] - runner_up >= self.config.isolation_margin {
                 self.isolating = None;
@@ -888,6 +954,21 @@ impl SequentialDetector {
         DetectorEvent::None
     }
 
+    /// Set hypothesis `i`'s believed factor: rotor `i`'s, and its parallel partner's
+    /// (module docs, "Parallel pairs": the two stay equal).
+    fn set_factor(&mut self, i: usize, factor: f64) {
+        self.factors[i] = factor;
+        if let Some(j) = self.partner[i] {
+            self.factors[j] = factor;
+        }
+    }
+
+    /// The parallel partner of `rotor` (module docs, "Parallel pairs"), either way round:
+    /// the rotor whose column is a positive multiple of its own, if any.
+    pub fn parallel_partner(&self, rotor: usize) -> Option<usize> {
+        self.partner.get(rotor).copied().flatten().or_else(|| self.partner.iter().position(|p| *p == Some(rotor)))
+    }
+
     fn restart_detection(&mut self) {
         self.shared = Shared::default();
         self.sums.iter_mut().for_each(|s| *s = Sums::default());
@@ -897,9 +978,10 @@ impl SequentialDetector {
     fn declare(&mut self, t: f64, rotor: usize) -> Declaration {
         let before = self.factors[rotor];
         let factor = (before - self.beta[rotor]).clamp(0.0, before);
-        self.factors[rotor] = factor;
+        self.set_factor(rotor, factor);
         let onset = self.lead.map_or(t, |(_, s)| s);
-        let d = Declaration { rotor, time: t, onset, alpha: factor / before, factor };
+        let partner = self.partner[rotor];
+        let d = Declaration { rotor, time: t, onset, alpha: factor / before, factor, partner };
         self.declarations.push(d);
         // The refinement goes on with the isolation fit of this rotor (same residual:
         // the factors held before the declaration).
@@ -921,17 +1003,17 @@ impl SequentialDetector {
             let factor = (r.before - num / d).clamp(0.0, r.before);
             r.sd = sigma / d.sqrt();
             if factor != self.factors[i] {
-                self.factors[i] = factor;
+                self.set_factor(i, factor);
                 event = DetectorEvent::Refined { rotor: i, factor };
             }
         }
         if t - r.start >= self.config.refine_time {
             self.refinement = None;
             self.restart_detection();
-            if r.before - self.factors[i] < self.config.minimum_loss {
+            if r.before - self.factors[i] < self.minimum[i] {
                 // The refined loss is below the minimum of interest: the later evidence
                 // contradicts the declaration, which is withdrawn (module docs).
-                self.factors[i] = r.before;
+                self.set_factor(i, r.before);
                 if let Some(mut last) = self.declarations.pop() {
                     last.factor = r.before;
                     last.alpha = 1.0;
@@ -1055,6 +1137,10 @@ impl SequentialDetector {
     /// design.
     pub fn minimum_detectable_loss(&self, rotor: usize, effect: f64, step: f64) -> Option<f64> {
         let g = self.directions.get(rotor)?.norm() * effect * step;
+        if self.parallel_partner(rotor).is_some() {
+            // A parallel pair is tested as one (module docs): no single-rotor figure.
+            return None;
+        }
         if g.is_nan() || g <= 0.0 {
             return None;
         }
@@ -1148,3 +1234,6 @@ mod tests {
 
 #[cfg(test)]
 mod mutation_tests;
+
+#[cfg(test)]
+mod pair_tests;

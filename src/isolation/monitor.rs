@@ -141,6 +141,27 @@ pub struct Declaration {
     pub alpha: f64,
     /// The rotor's cumulative factor relative to the healthy airframe after this fault.
     pub factor: f64,
+    /// The rotor declared together with `rotor` when their columns are parallel
+    /// (`a_partner = t a_rotor`, `t > 0`): which of the two lost the effect cannot be
+    /// known, and both carry `factor` (`proofs/detector_parallel_pair.md`). `None` for a
+    /// single rotor (always, for the paper's decision).
+    pub partner: Option<usize>,
+}
+
+impl Declaration {
+    /// The declared rotors, 1-based, as `runs.csv` and `identify` write them
+    /// ([`rotors_label`]): `3`, or `6|8` for a parallel pair.
+    pub fn rotors_label(&self) -> String {
+        rotors_label(self.rotor, self.partner)
+    }
+}
+
+/// `rotor` (0-based) and its parallel `partner`, 1-based: `3`, or `6|8` (smaller first).
+pub fn rotors_label(rotor: usize, partner: Option<usize>) -> String {
+    match partner {
+        Some(p) => format!("{}|{}", rotor.min(p) + 1, rotor.max(p) + 1),
+        None => (rotor + 1).to_string(),
+    }
 }
 
 /// How the last sample was classified (module docs, step 1).
@@ -335,7 +356,7 @@ impl FaultMonitor {
             Err(e) => return Err(e.into()),
         }
         self.run = None;
-        let d = Declaration { rotor: run.rotor, time: t, onset: run.start, alpha, factor };
+        let d = Declaration { rotor: run.rotor, time: t, onset: run.start, alpha, factor, partner: None };
         self.declarations.push(d);
         Ok(d)
     }

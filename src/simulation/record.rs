@@ -71,6 +71,21 @@ fn from_one_based<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<usize
     }
 }
 
+#[cfg(feature = "serde")]
+fn all_one_based<S: serde::Serializer>(rotors: &[usize], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(rotors.iter().map(|r| r + 1))
+}
+
+/// The inverse of `all_one_based` (a rotor 0 in the file is an error).
+#[cfg(feature = "serde")]
+fn all_from_one_based<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<usize>, D::Error> {
+    let rotors = <Vec<usize> as serde::Deserialize>::deserialize(d)?;
+    if rotors.contains(&0) {
+        return Err(serde::de::Error::custom("rotor numbers in summary.json start at 1"));
+    }
+    Ok(rotors.into_iter().map(|r| r - 1).collect())
+}
+
 /// How to run and what to record.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RecordOptions {
@@ -108,6 +123,14 @@ pub struct Summary {
     /// null if none or no FTC).
     #[cfg_attr(feature = "serde", serde(serialize_with = "one_based", deserialize_with = "from_one_based"))]
     pub isolated_rotor: Option<usize>,
+    /// Every rotor the first declaration names, 0-based (1-based in `summary.json`):
+    /// `[isolated_rotor]`, both rotors of a parallel pair declared as one (`[5, 7]`), or
+    /// empty. Absent in older files (read as empty).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, serialize_with = "all_one_based", deserialize_with = "all_from_one_based")
+    )]
+    pub isolated_rotors: Vec<usize>,
     /// Mean `α̂_i` per rotor over the last `alpha_window` seconds (null without FTC).
     pub alpha_hat: Option<Vec<f64>>,
     /// When the fault was first declared, s (null if never or no FTC).
@@ -503,6 +526,7 @@ fn drive<R: Reference, F: FaultTolerance>(
         wall_time_s: wall,
         fault_time_s: fault_time,
         isolated_rotor: ftc.isolated_rotor(),
+        isolated_rotors: ftc.isolated_rotor().into_iter().chain(ftc.isolated_partner()).collect(),
         alpha_hat,
         detection_time_s: ftc.detection_time(),
         pos_rmse_m: rms(sum_sq, count),

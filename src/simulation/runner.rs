@@ -79,6 +79,12 @@ pub trait FaultTolerance {
         None
     }
 
+    /// The rotor declared together with [`FaultTolerance::isolated_rotor`] when their
+    /// columns are parallel (a pair declared as one), if any.
+    fn isolated_partner(&self) -> Option<usize> {
+        None
+    }
+
     /// When a fault was first declared, s.
     fn detection_time(&self) -> Option<f64> {
         None

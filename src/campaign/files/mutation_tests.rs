@@ -19,6 +19,7 @@ fn row(seed: u64, fault: Option<GridFault>) -> RunRow {
         seed,
         verdict: Verdict {
             isolated_rotor: fault.map(|f| f.rotor),
+            isolated_partner: None,
             alpha_hat: fault.map(|f| f.alpha + 0.01),
             latency_s: fault.map(|_| 0.25),
             false_alarm: false,

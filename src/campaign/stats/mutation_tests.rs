@@ -15,6 +15,7 @@ fn row(fault: Option<(usize, f64)>, declarations: usize, diverged: bool) -> RunR
         seed: 1,
         verdict: Verdict {
             isolated_rotor: fault.map(|f| f.rotor),
+            isolated_partner: None,
             alpha_hat: fault.map(|f| f.alpha),
             latency_s: fault.map(|_| 0.1),
             false_alarm: fault.is_none() && declarations > 0,
