@@ -15,6 +15,7 @@ use rotor_ftc::isolation::detector::{
 };
 use rotor_ftc::isolation::monitor::Declaration;
 use rotor_ftc::simulation::motors::Fault;
+use rotor_ftc::simulation::plant::Disturbance;
 use rotor_ftc::simulation::scenario::{Mismatch, Scenario};
 
 #[test]
@@ -510,6 +511,66 @@ fn a_steady_torque_is_a_disturbance_and_a_jump_is_a_loss() {
         if declared {
             assert_eq!(d[0].rotor, 0, "{d:?}");
             assert!(d[0].time - 2.0 < 0.1, "{d:?}");
+        }
+    }
+}
+
+/// The thrust confirmation (the accelerometer): the same torque step along rotor 1's
+/// column at 2 s, with the accelerometer seeing no thrust change (σ 0.02 m/s²), is not a
+/// loss and is never declared; a true loss of 0.7 of rotor 1 at 2 s, whose thrust the
+/// accelerometer sees go, is declared at once with its factor.
+#[test]
+fn a_torque_step_without_a_thrust_drop_is_not_a_loss() {
+    let hex = presets::paper_hexarotor();
+    let a = hex.allocation_matrix();
+    let mass = hex.mass().unwrap();
+    let mut noise = StdRng::seed_from_u64(99);
+    for loss in [false, true] {
+        let (det, mut stream) = hexarotor_detector(DetectorConfig::default());
+        let mut det = det.with_thrust_confirmation(&a, mass);
+        if !loss {
+            stream.disturbance = torque_step_at_two_seconds;
+        }
+        for _ in 0..6000 {
+            let (t, w, e) = stream.next(1e-3);
+            if loss && t >= 2.0 {
+                stream.factors[0] = 0.3;
+            }
+            let thrust: f64 = (0..6).map(|j| a.column(j)[3] * e[j] * stream.factors[j]).sum();
+            let n: f64 = StandardNormal.sample(&mut noise);
+            det.observe_specific_force(-thrust / mass + 0.02 * n);
+            det.update(t, &w, &e).unwrap();
+        }
+        let d = det.declarations();
+        if loss {
+            assert_eq!(d.len(), 1, "{d:?}");
+            assert_eq!(d[0].rotor, 0);
+            assert!(d[0].time - 2.0 < 0.1 && (d[0].factor - 0.3).abs() <= 0.05, "{d:?}");
+        } else {
+            assert!(d.is_empty(), "a torque step without a thrust drop was declared: {d:?}");
+        }
+    }
+}
+
+/// A steady torque bias of 0.02 N·m (on x, y or z, from take-off) and then a loss of 0.7
+/// of rotor 1, 2 or 3 at 10 s (paper world, seed 7105, not used for tuning): only the lost
+/// rotor is declared, its factor within 0.05, and the vehicle flies on. Without the
+/// thrust confirmation the bias corrupted the gain and motor-lag nuisances, healthy rotors
+/// were declared after the loss, and 10 of 18 such runs crashed (seeds 7101, 7102).
+#[test]
+fn a_torque_bias_then_a_loss_names_only_the_lost_rotor_and_flies_on() {
+    let mut s = Scenario::load("paper-case1").unwrap();
+    s.seed = 7105;
+    for axis in 0..3 {
+        let mut torque = Vector3::zeros();
+        torque[axis] = 0.02;
+        s.disturbance = Disturbance { force: Vector3::zeros(), torque };
+        for rotor in 0..3 {
+            let (d, installed, dev, _) = glr_run(&s, &[Fault { rotor, alpha: 0.3, time: 10.0 }], 16.0);
+            let what = format!("torque on axis {axis}, rotor {}", rotor + 1);
+            assert_eq!(d.iter().map(|d| d.rotor).collect::<Vec<_>>(), vec![rotor], "{what}: {d:?}");
+            assert!((installed[rotor] - 0.3).abs() <= 0.05, "{what}: {installed:?}");
+            assert!(dev <= 1.0, "{what}: maximum deviation {dev} m");
         }
     }
 }

@@ -299,6 +299,9 @@ pub struct GyroChannel {
     detector: SequentialDetector,
     motors: Motors,
     delay: VectorDelay,
+    /// The accelerometer's specific force delayed to the gyro's instant, when its delay is
+    /// at most the gyro's ([`GyroChannel::align_accelerometer`]); `None`: not used.
+    force_delay: Option<VectorDelay>,
     speeds: Vec<f64>,
     effect: Vec<f64>,
     started: bool,
@@ -324,22 +327,47 @@ impl GyroChannel {
             expected: "an airframe with an inertia",
         })?;
         let n = model.rotor_count();
-        let detector = SequentialDetector::new(&model.allocation_matrix(), &inertia, config)?;
+        let a = model.allocation_matrix();
+        let mut detector = SequentialDetector::new(&a, &inertia, config)?;
+        if let Some(mass) = model.mass() {
+            detector = detector.with_thrust_confirmation(&a, mass);
+        }
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
         let max = top_speeds(model)?;
         let motors =
             Motors::new(min, max, timing.step, timing.motor_two_zeta, timing.motor_natural_frequency, Vec::new())?;
         let delay = VectorDelay::new(n, delay_steps(timing.delays.angular_velocity, timing.step));
-        Ok(GyroChannel { detector, motors, delay, speeds: vec![0.0; n], effect: vec![0.0; n], started: false })
+        Ok(GyroChannel {
+            detector,
+            motors,
+            delay,
+            force_delay: None,
+            speeds: vec![0.0; n],
+            effect: vec![0.0; n],
+            started: false,
+        })
+    }
+
+    /// Use the accelerometer for the detector's thrust confirmation
+    /// (`rotor_ftc::isolation::detector`, "Thrust confirmation"), its specific force read
+    /// `accelerometer_delay` seconds late: delayed further to the gyro's delay `d_ω` when
+    /// `accelerometer_delay ≤ d_ω`; otherwise (it cannot be advanced) not used.
+    pub fn align_accelerometer(&mut self, timing: Timing, accelerometer_delay: f64) {
+        let (k_w, k_a) =
+            (delay_steps(timing.delays.angular_velocity, timing.step), delay_steps(accelerometer_delay, timing.step));
+        self.force_delay = (accelerometer_delay.is_finite() && k_a <= k_w).then(|| VectorDelay::new(1, k_w - k_a));
     }
 
     /// One sample: time `t`, the gyro's `ω`, the commanded effect `W̄` (after saturation)
-    /// that drove the motors up to `t`; the detector decides only when `armed`.
+    /// that drove the motors up to `t`, the accelerometer's specific force if any (used
+    /// only after [`GyroChannel::align_accelerometer`]); the detector decides only when
+    /// `armed`.
     pub fn update(
         &mut self,
         t: f64,
         omega: &Vector3<f64>,
         commanded: &[f64],
+        specific_force: Option<&Vector3<f64>>,
         armed: bool,
     ) -> Result<DetectorEvent, DetectorError> {
         if commanded.len() != self.speeds.len() {
@@ -356,6 +384,10 @@ impl GyroChannel {
         }
         self.motors.effect(&mut self.effect);
         let w = self.delay.push(&self.effect);
+        if let (Some(line), Some(f)) = (self.force_delay.as_mut(), specific_force) {
+            let f_z = line.push(&[f.z])[0];
+            self.detector.observe_specific_force(f_z);
+        }
         self.detector.arm(armed);
         self.detector.update(t, omega, w)
     }
@@ -431,7 +463,11 @@ impl FaultTolerantLoop {
         let monitor = FaultMonitor::new(&model.allocation_matrix(), settings.monitor)?;
         let detector = match settings.detector {
             DetectorKind::Paper => None,
-            DetectorKind::Glr => Some(GyroChannel::new(model, timing, settings.sequential)?),
+            DetectorKind::Glr => {
+                let mut channel = GyroChannel::new(model, timing, settings.sequential)?;
+                channel.align_accelerometer(timing, belief.sensors().accelerometer_delay);
+                Some(channel)
+            }
         };
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
         let max = top_speeds(model)?;
@@ -619,7 +655,7 @@ impl FaultTolerantLoop {
         self.aligned_wrench[..3].copy_from_slice(tau);
         self.aligned_wrench[3] = self.thrust_delay.push(&chi[3..])[0];
         if self.detector.is_some() {
-            return self.sequential_step(t, &omega, commanded);
+            return self.sequential_step(t, &omega, &m.specific_force, commanded);
         }
         // 3. The commanded effect through the motor model and the delay line.
         if self.settings.alignment == Alignment::Matched {
@@ -688,13 +724,15 @@ impl FaultTolerantLoop {
         &mut self,
         t: f64,
         omega: &Vector3<f64>,
+        specific_force: &Vector3<f64>,
         commanded: &[f64],
     ) -> Result<Option<AllocationUpdate>, LoopFailure> {
         let Some(channel) = self.detector.as_mut() else { return Ok(None) };
         // From the first sample the detector learns; it decides from the start time on.
         let armed = t >= self.settings.start_time;
-        let event =
-            channel.update(t, omega, commanded, armed).map_err(|source| LoopFailure::Detector { time: t, source })?;
+        let event = channel
+            .update(t, omega, commanded, Some(specific_force), armed)
+            .map_err(|source| LoopFailure::Detector { time: t, source })?;
         let detector = channel.detector();
         let reinstall = match event {
             DetectorEvent::None => false,

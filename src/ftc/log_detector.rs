@@ -95,12 +95,12 @@ impl LogDetector {
                 motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
             };
             let mut channel = GyroChannel::new(&self.airframe, timing, self.config)?;
-            channel.update(t0, &omega0, &self.previous_commanded, false)?;
+            channel.update(t0, &omega0, &self.previous_commanded, None, false)?;
             self.channel = Some(channel);
         }
         // Invariant: set just above.
         let Some(channel) = self.channel.as_mut() else { return Ok(None) };
-        let event = channel.update(t, omega, &self.previous_commanded, armed)?;
+        let event = channel.update(t, omega, &self.previous_commanded, None, armed)?;
         self.remember(t, omega, commanded);
         Ok(match event {
             DetectorEvent::Declared(d) => Some(d),

@@ -85,6 +85,24 @@
 //! the pair's lost effect `(1 + t²) δ`; what cannot: which rotor lost it, or how it is
 //! split.
 //!
+//! ## Thrust confirmation (the accelerometer)
+//! A loss removes thrust as well as torque; a torque disturbance, or a model error the
+//! torque residual reads as a loss, removes none. When the accelerometer's body-z specific
+//! force `f_z` is given ([`SequentialDetector::observe_specific_force`], lined up with the
+//! effect like the gyro) and the model's mass `m` is known
+//! ([`SequentialDetector::with_thrust_confirmation`]), the thrust residual
+//! `e_T = −m f_z − Σ_j f_j a_{T,j} W_j` (`a_T` the thrust row of `A`) is tracked: its level
+//! `ē_T` and spread `σ̂_T` learn like `b̂`, from lagged samples, frozen from a detection. A
+//! loss `β` of hypothesis `i` lowers `e_T` by `β a_{T,i} W_i` (the pair's sum for a parallel
+//! pair). Over the `n` isolation samples the accelerometer's own estimate is
+//! `β_acc = −Σ (e_T − ē_T) / Σ a_{T,i} W_i`, of standard deviation `σ̂_T √n / Σ a_{T,i} W_i`;
+//! a hypothesis is declared only when `β_acc ≥ β̂/2` and `β_acc ≥` [`THRUST_SIGNIFICANCE`]
+//! standard deviations (else isolation goes on, and is dropped at `isolation_time`). A
+//! rotor commanded near zero has no thrust to lose and is never confirmed. During the
+//! refinement the sums go on (at the factors held before the declaration), and the gyro's
+//! refined loss is kept within `β_acc ± max(`[`THRUST_SIGNIFICANCE`]` sd, β_min)`: the two
+//! sensors must agree to within the minimum loss of interest.
+//!
 //! ## The decision in the real sky
 //! The white-noise bound above holds only where the model is exact and the noise level
 //! known. Four additions keep the decision from harming a healthy vehicle elsewhere
@@ -177,6 +195,16 @@ pub const BIAS_LAG_STEPS: usize = 50;
 /// sky"): 0.1 of a rotor's effect, half the smallest loss the goals test (`α = 0.8`) and
 /// ten times a rotor 1 % weaker than the model.
 pub const MINIMUM_LOSS: f64 = 0.1;
+
+/// The accelerometer's loss estimate must be this many of its standard deviations above
+/// zero to confirm a declaration (module docs, "Thrust confirmation").
+pub const THRUST_SIGNIFICANCE: f64 = 3.0;
+
+/// Isolation samples the thrust confirmation needs at least.
+const THRUST_MIN_SAMPLES: f64 = 5.0;
+
+/// `√(π/2)`: for `x` normal of standard deviation `σ`, `E|x| = σ √(2/π)`.
+const MEAN_ABS_TO_SD: f64 = 1.253_314_137_315_500_3;
 
 /// The online noise scale is never taken below this fraction of the told `σ`.
 pub const SCALE_FLOOR_FRACTION: f64 = 0.5;
@@ -656,6 +684,38 @@ fn parallel_pairs(a: &AllocationMatrix, beta_min: f64) -> (Vec<Option<usize>>, V
     (partner, follower, minimum)
 }
 
+/// The thrust residual's state (module docs, "Thrust confirmation").
+#[derive(Debug, Clone)]
+struct ThrustCheck {
+    mass: f64,
+    /// `a_{T,j}`: the thrust row of the model's `A`, N per unit effect.
+    row: Vec<f64>,
+    /// The specific force `f_z` given for the coming update, m/s².
+    pending: Option<f64>,
+    /// The level `ē_T` (x) and mean absolute deviation (y) of the residual, N.
+    level: WeightedMean,
+    spread: WeightedMean,
+    queue: Queue<1>,
+    /// Over the isolation samples: their count and `Σ e_T` (N), and `Σ a_{T,i} W_i` per hypothesis.
+    count: f64,
+    sum: f64,
+    direction: Vec<f64>,
+}
+
+impl ThrustCheck {
+    /// `(β_acc, sd)` of hypothesis `i` over the isolation samples, if any can be formed.
+    fn estimate(&self, i: usize) -> Option<(f64, f64)> {
+        let d = self.direction[i];
+        if self.count < THRUST_MIN_SAMPLES || !(d > 0.0) || self.level.weight <= 0.0 {
+            return None;
+        }
+        let level = self.level.mean().x;
+        let scale = self.spread.mean().x * MEAN_ABS_TO_SD;
+        let beta = -(self.sum - self.count * level) / d;
+        Some((beta, scale * self.count.sqrt() / d))
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Refinement {
     rotor: usize,
@@ -707,6 +767,8 @@ pub struct SequentialDetector {
     lag: Lag,
     /// Declarations withdrawn (module docs, "The decision in the real sky").
     withdrawn: Vec<Declaration>,
+    /// The thrust confirmation (module docs, "Thrust confirmation"), when enabled.
+    thrust: Option<ThrustCheck>,
     armed: bool,
     /// Since when the isolation fit runs (after a detection).
     isolating: Option<f64>,
@@ -763,6 +825,7 @@ impl SequentialDetector {
             spread: WeightedMean::default(),
             lag: Lag::default(),
             withdrawn: Vec::with_capacity(2 * n),
+            thrust: None,
             armed: true,
             isolating: None,
             iso_shared: Shared::default(),
@@ -867,6 +930,43 @@ impl SequentialDetector {
                 self.disturbance = self.bias.mean();
             }
         }
+        let learning = self.isolating.is_none() && self.refinement.is_none();
+        let refining = self.refinement.map(|r| (r.rotor, r.before));
+        if let Some(c) = self.thrust.as_mut() {
+            if let Some(f_z) = c.pending.take() {
+                // The thrust residual e_T and each hypothesis's thrust direction (module docs),
+                // while refining at the factors held before the declaration.
+                let predicted: f64 = c.row.iter().zip(&self.factors).zip(effect).map(|((a, f), w)| a * f * w).sum();
+                let mut e = -c.mass * f_z - predicted;
+                if let Some((i, before)) = refining {
+                    let mut d = c.row[i] * effect[i];
+                    if let Some(j) = self.partner[i] {
+                        d += c.row[j] * effect[j];
+                    }
+                    e -= (before - self.factors[i]) * d;
+                }
+                if learning {
+                    if let Some([old]) = c.queue.push([e]) {
+                        let lambda = (-h / self.config.bias_window).exp();
+                        let deviation = (old - c.level.mean().x).abs();
+                        if c.level.weight > 0.0 {
+                            c.spread.add(&Vector3::new(deviation, 0.0, 0.0), lambda);
+                        }
+                        c.level.add(&Vector3::new(old, 0.0, 0.0), lambda);
+                    }
+                } else {
+                    c.count += 1.0;
+                    c.sum += e;
+                    for i in 0..n {
+                        let mut d = c.row[i] * effect[i];
+                        if let Some(j) = self.partner[i] {
+                            d += c.row[j] * effect[j];
+                        }
+                        c.direction[i] += d;
+                    }
+                }
+            }
+        }
         self.previous = Some((t, *omega));
         self.previous_effect.copy_from_slice(effect);
 
@@ -908,6 +1008,12 @@ impl SequentialDetector {
             self.isolating = Some(t);
             self.nuisance_queue.clear();
             self.bias_queue.clear();
+            if let Some(c) = self.thrust.as_mut() {
+                c.queue.clear();
+                c.count = 0.0;
+                c.sum = 0.0;
+                c.direction.iter_mut().for_each(|d| *d = 0.0);
+            }
             self.iso_shared = Shared::default();
             self.iso_sums.iter_mut().for_each(|s| *s = Sums::default());
         }
@@ -941,7 +1047,7 @@ impl SequentialDetector {
             let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[b]);
             let excess = num - self.minimum[b] * d;
             let composite = excess > 0.0 && excess * excess / (d * sigma2) >= significant;
-            if composite && self.explained[b] - runner_up >= self.config.isolation_margin {
+            if composite && self.explained[b] - runner_up >= self.config.isolation_margin && self.thrust_agrees(b) {
                 self.isolating = None;
                 return DetectorEvent::Declared(self.declare(t, b));
             }
@@ -952,6 +1058,20 @@ impl SequentialDetector {
             self.restart_detection();
         }
         DetectorEvent::None
+    }
+
+    /// The accelerometer agrees with a loss of hypothesis `i` (module docs, "Thrust
+    /// confirmation"), or the confirmation is off (no mass, or no specific force given).
+    fn thrust_agrees(&self, i: usize) -> bool {
+        let Some(c) = self.thrust.as_ref() else { return true };
+        if c.count == 0.0 {
+            // No specific force during this isolation: nothing to confirm with.
+            return true;
+        }
+        match c.estimate(i) {
+            Some((beta, sd)) => beta >= 0.5 * self.beta[i] && beta >= THRUST_SIGNIFICANCE * sd,
+            None => false,
+        }
     }
 
     /// Set hypothesis `i`'s believed factor: rotor `i`'s, and its parallel partner's
@@ -1000,7 +1120,14 @@ impl SequentialDetector {
         let sigma = self.noise_scale();
         let mut event = DetectorEvent::None;
         if d > 0.0 {
-            let factor = (r.before - num / d).clamp(0.0, r.before);
+            let mut loss = num / d;
+            if let Some((beta, sd)) = self.thrust.as_ref().and_then(|c| c.estimate(i)) {
+                // The accelerometer's loss bounds the gyro's to within the larger of its
+                // own THRUST_SIGNIFICANCE standard deviations and β_min (module docs).
+                let tolerance = (THRUST_SIGNIFICANCE * sd).max(self.config.minimum_loss);
+                loss = loss.clamp(beta - tolerance, beta + tolerance);
+            }
+            let factor = (r.before - loss).clamp(0.0, r.before);
             r.sd = sigma / d.sqrt();
             if factor != self.factors[i] {
                 self.set_factor(i, factor);
@@ -1029,6 +1156,44 @@ impl SequentialDetector {
         }
         self.refinement = Some(*r);
         event
+    }
+
+    /// Enable the thrust confirmation (module docs, "Thrust confirmation") for a vehicle
+    /// whose model has mass `mass` (kg, `> 0`; otherwise left off) and allocation `a`
+    /// (the one given to [`SequentialDetector::new`]): declarations then need the
+    /// accelerometer's agreement on every update that has a specific force
+    /// ([`SequentialDetector::observe_specific_force`]).
+    pub fn with_thrust_confirmation(mut self, a: &AllocationMatrix, mass: f64) -> Self {
+        let n = self.factors.len();
+        if mass.is_finite() && mass > 0.0 && a.rotor_count() == n {
+            self.thrust = Some(ThrustCheck {
+                mass,
+                row: (0..n).map(|j| a.column(j)[3]).collect(),
+                pending: None,
+                level: WeightedMean::default(),
+                spread: WeightedMean::default(),
+                queue: Queue::new(BIAS_LAG_STEPS),
+                count: 0.0,
+                sum: 0.0,
+                direction: vec![0.0; n],
+            });
+        }
+        self
+    }
+
+    /// The accelerometer's body-z specific force `f_z` (m/s², about −9.81 at hover) for the
+    /// next [`SequentialDetector::update`], read at the instant the gyro sample reports
+    /// (module docs, "Thrust confirmation"). Ignored unless the confirmation is enabled; a
+    /// non-finite value is ignored.
+    pub fn observe_specific_force(&mut self, f_z: f64) {
+        if let Some(c) = self.thrust.as_mut() {
+            c.pending = f_z.is_finite().then_some(f_z);
+        }
+    }
+
+    /// The thrust residual's level `ē_T` and scale `σ̂_T` (N), when the confirmation runs.
+    pub fn thrust_residual(&self) -> Option<(f64, f64)> {
+        self.thrust.as_ref().map(|c| (c.level.mean().x, c.spread.mean().x * MEAN_ABS_TO_SD))
     }
 
     /// Arm or disarm the decision: a disarmed detector learns (residual, nuisance gain)
