@@ -175,7 +175,8 @@ fn campaign(grid: Grid) -> Campaign {
 /// A row as the run of `spec` might give it (one declaration of the faulty rotor).
 fn row_for(campaign: &Campaign, spec: &RunSpec) -> RunRow {
     let base = &campaign.scenarios[spec.settings];
-    let declarations: Vec<(f64, usize)> = spec.fault.map(|f| vec![(f.onset + 0.05, f.rotor)]).unwrap_or_default();
+    let declarations: Vec<(f64, usize, Option<usize>)> =
+        spec.fault.map(|f| vec![(f.onset + 0.05, f.rotor, None)]).unwrap_or_default();
     RunRow {
         fault: spec.fault,
         seed: spec.seed,
@@ -222,6 +223,8 @@ fn rows() -> impl Strategy<Value = RunRow> {
         .prop_map(|(second, ftc, fault, mut declarations, diverged, failed, installed)| {
             declarations.sort_by(|a, b| a.0.total_cmp(&b.0));
             let fault = fault.map(|(rotor, alpha)| GridFault { rotor, alpha, onset: 10.0 });
+            let declarations: Vec<(f64, usize, Option<usize>)> =
+                declarations.iter().map(|&(t, r)| (t, r, None)).collect();
             RunRow {
                 fault,
                 seed: 1,
