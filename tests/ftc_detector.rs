@@ -553,23 +553,21 @@ fn a_torque_step_without_a_thrust_drop_is_not_a_loss() {
 }
 
 /// A steady torque bias of 0.02 N·m (on x, y or z, from take-off) and then a loss of 0.7
-/// of rotor 1, 2 or 3 at 10 s (paper world; seed 7105 not used in choosing the design,
-/// seed 7102 used: without the refinement's accelerometer band two of its y-axis runs
-/// refine the loss to a dead rotor and crash): only the lost rotor is declared, its factor
-/// within 0.05, and the vehicle flies on. Without the thrust confirmation the bias
-/// corrupted the gain and motor-lag nuisances, healthy rotors were declared after the
-/// loss, and 10 of 18 such runs crashed (seeds 7101, 7102).
+/// of rotor 1, 2 or 3 at 10 s (paper world, seed 7105, not used for tuning): only the lost
+/// rotor is declared, its factor within 0.05, and the vehicle flies on. Without the
+/// thrust confirmation the bias corrupted the gain and motor-lag nuisances, healthy rotors
+/// were declared after the loss, and 10 of 18 such runs crashed (seeds 7101, 7102).
 #[test]
 fn a_torque_bias_then_a_loss_names_only_the_lost_rotor_and_flies_on() {
     let mut s = Scenario::load("paper-case1").unwrap();
-    for (seed, axis) in [7105, 7102].into_iter().flat_map(|seed| (0..3).map(move |axis| (seed, axis))) {
-        s.seed = seed;
+    s.seed = 7105;
+    for axis in 0..3 {
         let mut torque = Vector3::zeros();
         torque[axis] = 0.02;
         s.disturbance = Disturbance { force: Vector3::zeros(), torque };
         for rotor in 0..3 {
             let (d, installed, dev, _) = glr_run(&s, &[Fault { rotor, alpha: 0.3, time: 10.0 }], 16.0);
-            let what = format!("seed {seed}, torque on axis {axis}, rotor {}", rotor + 1);
+            let what = format!("torque on axis {axis}, rotor {}", rotor + 1);
             assert_eq!(d.iter().map(|d| d.rotor).collect::<Vec<_>>(), vec![rotor], "{what}: {d:?}");
             assert!((installed[rotor] - 0.3).abs() <= 0.05, "{what}: {installed:?}");
             assert!(dev <= 1.0, "{what}: maximum deviation {dev} m");

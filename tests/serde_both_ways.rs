@@ -33,7 +33,7 @@ fn the_checkers_report_reads_back_what_it_writes() {
 #[test]
 fn a_summary_reads_back_with_its_rotor_numbering() {
     let text = r#"{"scenario":"paper-case1","ftc":true,"seed":1,"steps":40000,"sim_time_s":40.0,
-        "wall_time_s":0.79,"fault_time_s":10.0,"isolated_rotor":1,"alpha_hat":[0.3,1.0,1.0,1.0,1.0,1.0],
+        "wall_time_s":0.79,"fault_time_s":10.0,"isolated_rotor":1,"isolated_rotors":[1],"alpha_hat":[0.3,1.0,1.0,1.0,1.0,1.0],
         "detection_time_s":10.023,"pos_rmse_m":0.26,"pos_rmse_after_fault_m":0.29,
         "max_pos_err_after_fault_m":0.50,"max_pos_err_m":0.50,"diverged":false,"diverged_at_s":null}"#;
     let summary: Summary = serde_json::from_str(text).expect("a summary.json");
