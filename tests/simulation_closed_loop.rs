@@ -179,7 +179,7 @@ impl FaultTolerance for Oracle {
         }
         if t >= self.fault_time && !self.installed {
             self.installed = true;
-            return Some(AllocationUpdate { allocation: self.nominal.with_fault_factors(&self.factors) });
+            return Some(AllocationUpdate::full(self.nominal.with_fault_factors(&self.factors)));
         }
         None
     }

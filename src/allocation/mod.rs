@@ -21,6 +21,7 @@
 pub mod acai;
 pub mod assumptions;
 pub mod double_fault;
+pub mod reduced;
 mod interop;
 
 use faer::{Mat, MatRef};

@@ -53,6 +53,8 @@ use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
 use crate::airframe::Airframe;
+use crate::allocation::acai::hover_wrench;
+use crate::allocation::reduced::{attitude_mode, AttitudeMode};
 use crate::allocation::AllocationMatrix;
 use crate::identification::{IdentificationError, Identifier, RiccatiParams};
 use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, SequentialDetector};
@@ -393,6 +395,9 @@ pub struct FaultTolerantLoop {
     installed: Vec<f64>,
     installed_at: f64,
     detector: Option<GyroChannel>,
+    /// The model's effect limits and hover wrench, for the attitude-mode rule.
+    mode_rule: Option<(Vec<[f64; 2]>, [f64; 4])>,
+    mode: AttitudeMode,
 }
 
 impl FaultTolerantLoop {
@@ -471,6 +476,8 @@ impl FaultTolerantLoop {
             installed: vec![1.0; n],
             installed_at: f64::NEG_INFINITY,
             detector,
+            mode_rule: model.effect_limits().ok().zip(model.mass().map(hover_wrench)),
+            mode: AttitudeMode::Full,
         })
     }
 
@@ -667,16 +674,14 @@ impl FaultTolerantLoop {
         if declared.is_some() {
             self.installed.copy_from_slice(self.monitor.model().factors());
             self.installed_at = t;
-            return Ok(Some(AllocationUpdate { allocation: self.monitor.model().matrix().clone() }));
+            return Ok(self.hand_over(self.monitor.model().matrix().clone()));
         }
         let estimates = self.monitor.alpha_estimates();
         let drifted = self.installed.iter().zip(estimates).any(|(i, e)| (i - e).abs() > self.settings.refine_tolerance);
         if drifted && t - self.installed_at >= self.settings.settle_time {
             self.installed.copy_from_slice(estimates);
             self.installed_at = t;
-            return Ok(Some(AllocationUpdate {
-                allocation: self.model_allocation.with_fault_factors(&self.installed),
-            }));
+            return Ok(self.hand_over(self.model_allocation.with_fault_factors(&self.installed)));
         }
         Ok(None)
     }
@@ -708,7 +713,30 @@ impl FaultTolerantLoop {
         }
         self.installed.copy_from_slice(detector.factors());
         self.installed_at = t;
-        Ok(Some(AllocationUpdate { allocation: self.model_allocation.with_fault_factors(&self.installed) }))
+        Ok(self.hand_over(self.model_allocation.with_fault_factors(&self.installed)))
+    }
+
+    /// The update handing `allocation` to the controller with the attitude law the rule
+    /// of [`crate::allocation::reduced`] chooses for it at the model's hover (full when
+    /// the model has no speed limits or mass, or the index cannot be computed). Once the
+    /// reduced law is installed it is final and no later allocation is handed over: the
+    /// rotor it gave up on is commanded `W = 0` (its column is 0), so the evidence on it
+    /// that follows carries no information about its factor.
+    fn hand_over(&mut self, allocation: AllocationMatrix) -> Option<AllocationUpdate> {
+        if self.mode == AttitudeMode::Reduced {
+            return None;
+        }
+        self.mode = self
+            .mode_rule
+            .as_ref()
+            .and_then(|(limits, hover)| attitude_mode(&allocation, limits, hover).ok())
+            .unwrap_or(AttitudeMode::Full);
+        Some(AllocationUpdate { allocation, mode: self.mode })
+    }
+
+    /// The attitude law handed to the controller last.
+    pub fn attitude_mode(&self) -> AttitudeMode {
+        self.mode
     }
 }
 

@@ -39,6 +39,8 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::plant::GRAVITY;
 use super::sensors::Measurement;
+use super::reduced_attitude::reduced_attitude_torque;
+use crate::allocation::reduced::{reduced_pseudo_inverse, AttitudeMode, ReducedError};
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::geometry::vee;
 
@@ -87,6 +89,7 @@ pub struct Controller {
     nominal_allocation: AllocationMatrix,
     allocation: AllocationMatrix,
     pinv_rows: Vec<[f64; 4]>,
+    reduced_rows: Option<Vec<[f64; 3]>>,
     min_effect: Vec<f64>,
     max_effect: Vec<f64>,
     wrench: [f64; 4],
@@ -189,6 +192,7 @@ impl Controller {
             nominal_allocation: allocation.clone(),
             allocation,
             pinv_rows,
+            reduced_rows: None,
             min_effect: min_speed.iter().map(|s| s * s).collect(),
             max_effect: max_speed.iter().map(|s| s * s).collect(),
             wrench: [0.0; 4],
@@ -207,7 +211,30 @@ impl Controller {
         }
         self.pinv_rows = allocation.factorize()?.pseudo_inverse_rows();
         self.allocation = allocation;
+        self.reduced_rows = None;
         Ok(())
+    }
+
+    /// Choose the attitude law for the allocation in use: [`AttitudeMode::Full`] is
+    /// the geometric law of the module docs, [`AttitudeMode::Reduced`] the law of
+    /// [`super::reduced_attitude`] (thrust direction and thrust, yaw left over) through the
+    /// 3-row right inverse of the current allocation, computed here once.
+    /// [`Controller::set_allocation`] returns to the full law.
+    pub fn set_mode(&mut self, mode: AttitudeMode) -> Result<(), ReducedError> {
+        self.reduced_rows = match mode {
+            AttitudeMode::Full => None,
+            AttitudeMode::Reduced => Some(reduced_pseudo_inverse(&self.allocation)?),
+        };
+        Ok(())
+    }
+
+    /// The attitude law in use.
+    pub fn mode(&self) -> AttitudeMode {
+        if self.reduced_rows.is_some() {
+            AttitudeMode::Reduced
+        } else {
+            AttitudeMode::Full
+        }
     }
 
     /// The allocation in use now.
@@ -245,6 +272,20 @@ impl Controller {
         let r = &m.attitude;
         let thrust = force.dot(&r.column(2)).max(g.min_thrust_fraction * mass * GRAVITY);
         let rd = attitude_from_thrust_direction(&force, target.yaw);
+        if let Some(rows) = &self.reduced_rows {
+            // Reduced attitude: thrust direction and thrust only (module docs of
+            // `reduced_attitude`), W̄ = clip(Â₃⁺ (τ̄x, τ̄y, T̄)).
+            let torque = reduced_attitude_torque(m, &force, target, j, g.attitude, g.rate);
+            self.wrench = [torque.x, torque.y, 0.0, thrust];
+            self.desired_attitude = rd;
+            for (i, row) in rows.iter().enumerate() {
+                let w_bar = row[0] * torque.x + row[1] * torque.y + row[2] * thrust;
+                let clipped = w_bar.clamp(self.min_effect[i], self.max_effect[i]);
+                self.commanded_effect[i] = clipped;
+                self.commanded_speed[i] = clipped.sqrt();
+            }
+            return;
+        }
         // 3. Attitude loop.
         let (omega_d, omega_d_dot) = feedforward_rates(target);
         let rt_rd = r.transpose() * rd;

@@ -15,6 +15,7 @@ pub mod plant;
 #[cfg_attr(docsrs, doc(cfg(feature = "plots")))]
 pub mod plots;
 pub mod record;
+pub mod reduced_attitude;
 pub mod runner;
 pub mod scenario;
 pub mod sensors;

@@ -24,6 +24,7 @@ use super::plant::{rkmk4_step, Disturbance, State, Wrench};
 use super::sensors::{Measurement, Sensors};
 use super::trajectory::ReferencePoint;
 use super::wind::Wind;
+use crate::allocation::reduced::{AttitudeMode, ReducedError};
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::identification::RigidBodyModel;
 
@@ -52,6 +53,16 @@ impl Reference for HoverAt {
 pub struct AllocationUpdate {
     /// The allocation the controller must use from now on (4 × n).
     pub allocation: AllocationMatrix,
+    /// The attitude law to use with it ([`crate::allocation::reduced::attitude_mode`]:
+    /// full, or reduced when the allocation cannot hold yaw with margin).
+    pub mode: AttitudeMode,
+}
+
+impl AllocationUpdate {
+    /// An update that keeps the full attitude law.
+    pub fn full(allocation: AllocationMatrix) -> Self {
+        AllocationUpdate { allocation, mode: AttitudeMode::Full }
+    }
 }
 
 /// The fault-tolerance loop of Figure 1 (identifier → decision → isolator →
@@ -106,6 +117,14 @@ pub enum SimulationError {
         time: f64,
         /// Why.
         source: AllocationError,
+    },
+    /// The hook asked for the reduced attitude with an allocation that has no 3-row inverse.
+    #[error("t = {time} s: the reduced-attitude allocation was refused: {source}")]
+    BadReducedAllocation {
+        /// When.
+        time: f64,
+        /// Why.
+        source: ReducedError,
     },
 }
 
@@ -261,6 +280,11 @@ impl<R: Reference, F: FaultTolerance> Simulation<R, F> {
             self.controller
                 .set_allocation(update.allocation)
                 .map_err(|source| SimulationError::BadAllocation { time: t, source })?;
+            if update.mode != AttitudeMode::Full {
+                self.controller
+                    .set_mode(update.mode)
+                    .map_err(|source| SimulationError::BadReducedAllocation { time: t, source })?;
+            }
         }
         self.controller.compute(&self.measurement, &self.target);
         let t_end = (self.steps + 1) as f64 * self.h;

@@ -142,7 +142,7 @@ impl FaultTolerance for OracleReconstruction {
         let (time, a) = self.schedule.get(self.next)?;
         if t >= *time {
             self.next += 1;
-            return Some(AllocationUpdate { allocation: a.clone() });
+            return Some(AllocationUpdate::full(a.clone()));
         }
         None
     }

@@ -1,0 +1,115 @@
+//! The reduced-attitude law of the controller (`proofs/reduced_attitude.md`): after a
+//! loss that leaves no yaw authority ([`crate::allocation::reduced`]), track the thrust
+//! direction on S² and the collective thrust, and leave yaw to spin.
+//!
+//! With the outer loop's desired force `F` (world frame, the same bounded law as the full
+//! controller, step 1 of [`super::controller`]), its direction `b₃d = F/|F|`, the measured
+//! attitude `R̃` and rates `ω̃`, and `e₃` the body z axis:
+//!
+//! 1. the desired thrust axis in the body: `n_d = R̃ᵀ b₃d`; the attitude error
+//!    `e = e₃ × n_d` (the rotation vector, `|e| = sin θ`, that takes `e₃` to `n_d`; its
+//!    z entry is 0, so no yaw is asked for);
+//! 2. the desired roll and pitch rates from the reference's thrust direction
+//!    `b₃r = R_r e₃` ([`super::controller::feedforward_rates`]): `ḃ₃r = R_r (Ω_r × e₃)`,
+//!    `ω_d = e₃ × (R̃ᵀ ḃ₃r)` (the rate normal to `e₃` that moves `e₃` at that speed);
+//! 3. `τ̄_{x,y} = [M̂ (k_R e − k_Ω (ω̃ − ω_d)_{x,y}) + ω̃ × M̂ω̃]_{x,y}` with `(ω̃ − ω_d)_{x,y}`
+//!    the error with its z entry set to 0 (the spin is not damped by the rotors), and
+//!    `τ̄_z` not asked for;
+//! 4. `W̄ = clip(Â₃⁺ (τ̄x, τ̄y, T̄))` through the 3-row right inverse of the current
+//!    allocation ([`crate::allocation::reduced::reduced_pseudo_inverse`]), the yaw torque
+//!    `Â_z W̄` left over.
+//!
+//! Position control needs no change: `F` is built in the world frame from world-frame
+//! errors, so the body's spin does not enter it.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::controller::{attitude_from_thrust_direction, feedforward_rates};
+use super::plant::GRAVITY;
+use super::sensors::Measurement;
+use super::trajectory::ReferencePoint;
+
+/// The torque `(τ̄x, τ̄y)` of steps 1–3 of the module docs (`τ̄z = 0`, not asked for), for
+/// the measurement `m`, the outer loop's desired force `force` (world), the reference
+/// `target`, the model's inertia `inertia` and the gains `k_R = c_R M̂`, `k_Ω = c_Ω M̂`.
+pub fn reduced_attitude_torque(
+    m: &Measurement,
+    force: &Vector3<f64>,
+    target: &ReferencePoint,
+    inertia: &Matrix3<f64>,
+    attitude_gain: f64,
+    rate_gain: f64,
+) -> Vector3<f64> {
+    let e3 = Vector3::z();
+    let r = &m.attitude;
+    let norm = force.norm();
+    let b3d = if norm > 1e-9 { force / norm } else { e3 };
+    let n_d = r.transpose() * b3d;
+    let e = e3.cross(&n_d);
+    // The reference's thrust axis rate, from the flatness feedforward.
+    let (omega_r, _) = feedforward_rates(target);
+    let r_ref = attitude_from_thrust_direction(&(Vector3::new(0.0, 0.0, GRAVITY) - target.acceleration), target.yaw);
+    let b3r_dot = r_ref * omega_r.cross(&e3);
+    let omega_d = e3.cross(&(r.transpose() * b3r_dot));
+    let w = &m.angular_velocity;
+    let mut e_w = w - omega_d;
+    e_w.z = 0.0;
+    let mut torque = inertia * (e * attitude_gain - e_w * rate_gain) + w.cross(&(inertia * w));
+    torque.z = 0.0;
+    torque
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::exp_so3;
+
+    fn measurement(attitude: Matrix3<f64>, rates: Vector3<f64>) -> Measurement {
+        Measurement {
+            time: 0.0,
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            attitude,
+            angular_velocity: rates,
+            specific_force: Vector3::new(0.0, 0.0, -GRAVITY),
+        }
+    }
+
+    /// At the relaxed hover (thrust axis along the desired force, spinning about it at any
+    /// rate, J diagonal) the law asks for no torque at all; whatever the yaw angle.
+    #[test]
+    fn no_torque_at_the_relaxed_hover_whatever_the_yaw() {
+        let j = Matrix3::from_diagonal(&Vector3::new(0.226, 0.224, 0.355));
+        let target = ReferencePoint::at_rest(Vector3::zeros(), 0.0);
+        let f = Vector3::new(0.0, 0.0, 6.0 * GRAVITY);
+        for (yaw, spin) in [(0.0, 0.0), (1.3, -1.0), (-2.5, 3.0)] {
+            let m = measurement(exp_so3(&Vector3::new(0.0, 0.0, yaw)), Vector3::new(0.0, 0.0, spin));
+            let t = reduced_attitude_torque(&m, &f, &target, &j, 36.0, 9.6);
+            assert!(t.norm() < 1e-12, "yaw {yaw} spin {spin}: {t}");
+        }
+    }
+
+    /// A tilt about body x is corrected about body x with `k_R J sin θ` (sign: back towards
+    /// the desired axis), a roll rate is damped, and the yaw torque is never asked for.
+    #[test]
+    fn a_tilt_is_corrected_and_a_roll_rate_damped_about_the_right_axes() {
+        let j = Matrix3::from_diagonal(&Vector3::new(0.226, 0.224, 0.355));
+        let target = ReferencePoint::at_rest(Vector3::zeros(), 0.0);
+        let f = Vector3::new(0.0, 0.0, 6.0 * GRAVITY);
+        let theta = 0.2;
+        // Rolled by +θ about x: the desired axis (world z) is at −θ about body x.
+        let m = measurement(exp_so3(&Vector3::new(theta, 0.0, 0.7)), Vector3::zeros());
+        let t = reduced_attitude_torque(&m, &f, &target, &j, 36.0, 9.6);
+        // Under a yaw of 0.7 applied after the roll the body axes are turned, so check in
+        // the frame where it is a pure roll: rebuild with yaw first.
+        let m0 = measurement(exp_so3(&Vector3::new(0.0, 0.0, 0.7)) * exp_so3(&Vector3::new(theta, 0.0, 0.0)), Vector3::zeros());
+        let t0 = reduced_attitude_torque(&m0, &f, &target, &j, 36.0, 9.6);
+        assert!((t0.x + 36.0 * 0.226 * theta.sin()).abs() < 1e-12, "{t0}");
+        assert!(t0.y.abs() < 1e-12 && t0.z == 0.0 && t.z == 0.0);
+        let m1 = measurement(Matrix3::identity(), Vector3::new(0.5, 0.0, 2.0));
+        let t1 = reduced_attitude_torque(&m1, &f, &target, &j, 36.0, 9.6);
+        // −k_Ω J p plus the gyroscopic ω × Jω = (0, p r (Jx − Jz), 0).
+        assert!((t1.x + 9.6 * 0.226 * 0.5).abs() < 1e-12, "{t1}");
+        assert!((t1.y - 0.5 * 2.0 * (0.226 - 0.355)).abs() < 1e-12, "{t1}");
+    }
+}
