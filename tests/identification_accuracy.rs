@@ -23,9 +23,10 @@ fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let rec = record::run(&mut sim, &options, &labels, &mut |_| {}).unwrap();
     let cols = &rec.timeseries_columns;
     let names = ["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"];
-    // After `pos_err`; only the true wind (`wind_x, wind_y, wind_z`) comes after them.
+    // After `pos_err`, before the true wind (`wind_x, wind_y, wind_z`).
+    let at = cols.iter().position(|c| c == "pos_err").unwrap();
     assert_eq!(
-        &cols[cols.len() - 8..],
+        &cols[at..at + 8],
         &["pos_err", names[0], names[1], names[2], names[3], "wind_x", "wind_y", "wind_z"]
     );
     let true_cols: Vec<Vec<f64>> = names.iter().map(|c| rec.timeseries_column(c).unwrap()).collect();

@@ -29,6 +29,7 @@ use rotor_ftc::identification::{Identifier, RiccatiParams};
 use rotor_ftc::isolation::detector::DetectorConfig;
 use rotor_ftc::isolation::monitor::Declaration;
 use rotor_ftc::isolation::review::DesignReview;
+use rotor_ftc::simulation::aero::AeroCoefficients;
 use rotor_ftc::isolation::{Isolation, Isolator, Outcome};
 use rotor_ftc::nalgebra::Vector3;
 use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
@@ -266,6 +267,7 @@ impl PyAirframe {
 /// `row_deletion_full_rank`, `isolable`, `margins`, …, then `isolable_in_exact_arithmetic`,
 /// `isolable_by_loop`, `min_confidence`, `separation`, `nearest_rotor`, `noise_margin`,
 /// `noise_margin_hover`, `acai`, `acai_after_loss`, `alpha`, `acai_with_alpha`,
+/// `acai_after_loss_without_yaw`, `needs_yaw_given_up`, `spin_rate_at_hover_rad_s`,
 /// `double_fault_ambiguous_pairs`, `double_fault_algebraic_pairs` and `notes` (rotors
 /// 1-based). `alpha` in [0, 1] adds the controllability index with each rotor at that
 /// fraction of its effect; outside it raises `InputError`.
@@ -273,7 +275,8 @@ impl PyAirframe {
 #[pyo3(signature = (airframe, alpha=None))]
 fn check<'py>(py: Python<'py>, airframe: &PyAirframe, alpha: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
     let review = guard(|| {
-        DesignReview::new(&airframe.inner, &airframe.source, alpha).map_err(|e| match e {
+        let rotor_drag = AeroCoefficients::defaults_for(&airframe.inner).rotor_drag;
+        DesignReview::with_rotor_drag(&airframe.inner, &airframe.source, alpha, Some(rotor_drag)).map_err(|e| match e {
             rotor_ftc::isolation::review::ReviewError::Alpha(_) => err::<InputError>(e),
             other => err::<RotorFtcError>(other),
         })

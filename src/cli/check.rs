@@ -13,7 +13,9 @@ use super::{CliError, CliResult};
 use clap::Args;
 use rotor_ftc::airframe::{presets, Airframe};
 use rotor_ftc::allocation::assumptions::AssumptionReport;
+use rotor_ftc::allocation::reduced::REDUCED_ATTITUDE_THRESHOLD;
 use rotor_ftc::allocation::RANK_TOLERANCE;
+use rotor_ftc::simulation::aero::AeroCoefficients;
 use rotor_ftc::isolation::review::{
     pair_list as pairs, rotor_list as list, DesignReview, ReviewFigures, NOISE_MARGIN_ALPHA,
 };
@@ -41,7 +43,9 @@ pub fn run(args: &CheckArgs) -> CliResult {
         }
     }
     let airframe = Airframe::load(&args.airframe)?;
-    let review = DesignReview::new(&airframe, &source(&args.airframe), args.alpha)?;
+    // The in-plane rotor drag the simulator uses for this airframe with `[aero]` on.
+    let rotor_drag = AeroCoefficients::defaults_for(&airframe).rotor_drag;
+    let review = DesignReview::with_rotor_drag(&airframe, &source(&args.airframe), args.alpha, Some(rotor_drag))?;
     if args.json {
         super::emit(&(serde_json::to_string_pretty(&review)? + "\n"))?;
     } else {
@@ -143,7 +147,11 @@ fn table(airframe: &Airframe, arg: &str, review: &DesignReview) -> String {
     let origin = if presets::by_name(arg).is_some() { "preset".to_string() } else { arg.to_string() };
     let _ = writeln!(out, "airframe: {} ({origin}), {} rotors", airframe.name(), r.rotors);
     let _ = writeln!(out, "verdict: {}", verdict(r, &review.figures));
-    let _ = writeln!(out, "{}\n", controllability_line(&review.figures));
+    let _ = writeln!(out, "{}", controllability_line(&review.figures));
+    if let Some(line) = yaw_line(&review.figures) {
+        let _ = writeln!(out, "{line}");
+    }
+    let _ = writeln!(out);
     let _ =
         writeln!(out, "margins are unit-free, in [0, 1]; a condition fails when its margin <= {RANK_TOLERANCE:e}\n");
     let line = |row: &[String; 4]| {
@@ -199,6 +207,19 @@ fn verdict(r: &AssumptionReport, j: &ReviewFigures) -> String {
     }
 }
 
+/// The losses after which the loop gives up yaw, in words (none: no line).
+fn yaw_line(j: &ReviewFigures) -> Option<String> {
+    let v = j.needs_yaw_given_up.as_ref()?;
+    let given_up: Vec<usize> = (0..v.len()).filter(|&i| v[i]).map(|i| i + 1).collect();
+    (!given_up.is_empty()).then(|| {
+        format!(
+            "reduced attitude: after the loss of rotor {} the loop gives up yaw (ACAI without yaw > 0): it keeps \
+             thrust, roll and pitch and lets the body spin",
+            list(&given_up)
+        )
+    })
+}
+
 fn controllability_line(j: &ReviewFigures) -> String {
     match (j.acai, &j.acai_after_loss) {
         (Some(h), Some(after)) => {
@@ -230,6 +251,7 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
             .map(String::from)
             .collect::<Vec<_>>();
     header.push("ACAI after loss".into());
+    header.extend(["without yaw", "yaw given up", "spin at hover (rad/s)"].map(String::from));
     if let Some(a) = j.alpha {
         header.push(format!("ACAI at alpha {a}"));
     }
@@ -249,6 +271,12 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
             j.noise_margin.as_ref().map_or("-".into(), |v| format!("{:.3e}", v[i])),
             hover,
             opt(&j.acai_after_loss, i, 4),
+            opt(&j.acai_after_loss_without_yaw, i, 4),
+            j.needs_yaw_given_up.as_ref().map_or("-".into(), |v| if v[i] { "yes" } else { "no" }.to_string()),
+            j.spin_rate_at_hover_rad_s
+                .as_ref()
+                .and_then(|v| v[i])
+                .map_or("-".to_string(), |r| format!("{r:.3}")),
         ];
         if j.alpha.is_some() {
             row.push(opt(&j.acai_with_alpha, i, 4));
@@ -269,8 +297,12 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
         out,
         "separation = 1 - max cos^2 between fault directions (the exact-wrench confidence, {} needed); noise \
          margin = the smallest wrench error that flips the isolator, over the fault's own deficit (row-equilibrated); \
-         at hover: that error for a loss at alpha = {NOISE_MARGIN_ALPHA}",
-        j.min_confidence
+         at hover: that error for a loss at alpha = {NOISE_MARGIN_ALPHA}; without yaw = the ACAI of the rows \
+         [roll, pitch, thrust] after the loss; yaw given up when the full ACAI is below {} m g and the one \
+         without yaw is positive; spin at hover = the body z rate where the rotor drag (the simulator's \
+         [aero] default k_d) balances the yaw torque left over",
+        j.min_confidence,
+        REDUCED_ATTITUDE_THRESHOLD
     );
     let _ = n;
     out

@@ -115,6 +115,10 @@ pub struct LoopSettings {
     pub detector: DetectorKind,
     /// The settings of [`DetectorKind::Glr`].
     pub sequential: DetectorConfig,
+    /// Whether a reconstruction may give up yaw ([`crate::allocation::reduced`]; on in
+    /// [`LoopSettings::tuned`]; for a scenario, its `[ftc] reduced_attitude` and only with
+    /// `[aero]` on, whose rotor drag damps the spin).
+    pub reduced_attitude: bool,
 }
 
 impl LoopSettings {
@@ -131,6 +135,7 @@ impl LoopSettings {
             refine_tolerance: 0.02,
             detector: DetectorKind::Paper,
             sequential: DetectorConfig::default(),
+            reduced_attitude: true,
         }
     }
 
@@ -492,7 +497,11 @@ impl FaultTolerantLoop {
     /// the tuned thresholds, the scenario's FTC start time and, for the sequential
     /// detector, the told gyro noise ([`Scenario::belief`], at least [`GYRO_NOISE_FLOOR`]).
     pub fn scenario_settings(scenario: &Scenario, detector: DetectorKind) -> LoopSettings {
-        Self::belief_settings(&scenario.belief(), scenario.ftc.start_time, detector)
+        let settings = Self::belief_settings(&scenario.belief(), scenario.ftc.start_time, detector);
+        // Yaw is given up only where the rotors' drag damps the spin (`[aero]` on): without
+        // it the relaxed hover has no equilibrium (`proofs/reduced_attitude.md`).
+        let damped = scenario.aero.is_some();
+        LoopSettings { reduced_attitude: scenario.ftc.reduced_attitude && damped, ..settings }
     }
 
     /// The tuned settings for a flight computer told `belief`, deciding from `start_time`
@@ -718,7 +727,8 @@ impl FaultTolerantLoop {
 
     /// The update handing `allocation` to the controller with the attitude law the rule
     /// of [`crate::allocation::reduced`] chooses for it at the model's hover (full when
-    /// the model has no speed limits or mass, or the index cannot be computed). Once the
+    /// the model has no speed limits or mass, or the index cannot be computed, or the
+    /// setting is off). Once the
     /// reduced law is installed it is final and no later allocation is handed over: the
     /// rotor it gave up on is commanded `W = 0` (its column is 0), so the evidence on it
     /// that follows carries no information about its factor.
@@ -726,11 +736,7 @@ impl FaultTolerantLoop {
         if self.mode == AttitudeMode::Reduced {
             return None;
         }
-        self.mode = self
-            .mode_rule
-            .as_ref()
-            .and_then(|(limits, hover)| attitude_mode(&allocation, limits, hover).ok())
-            .unwrap_or(AttitudeMode::Full);
+        self.mode = mode_rule(self.mode_rule.as_ref(), self.settings.reduced_attitude, &allocation);
         Some(AllocationUpdate { allocation, mode: self.mode })
     }
 
@@ -738,6 +744,14 @@ impl FaultTolerantLoop {
     pub fn attitude_mode(&self) -> AttitudeMode {
         self.mode
     }
+}
+
+/// The rule of [`crate::allocation::reduced`] for `allocation` at the model's hover
+/// (`rule`: its limits and hover wrench), full when off or not computable.
+fn mode_rule(rule: Option<&(Vec<[f64; 2]>, [f64; 4])>, enabled: bool, allocation: &AllocationMatrix) -> AttitudeMode {
+    rule.filter(|_| enabled)
+        .and_then(|(limits, hover)| attitude_mode(allocation, limits, hover).ok())
+        .unwrap_or(AttitudeMode::Full)
 }
 
 impl FaultTolerance for FaultTolerantLoop {

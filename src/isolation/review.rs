@@ -20,6 +20,7 @@ use super::{IsolationError, Isolator};
 use crate::airframe::Airframe;
 use crate::allocation::acai::{self, FacetNormals};
 use crate::allocation::assumptions::{self, AssumptionReport};
+use crate::allocation::reduced::{self, AttitudeMode};
 use crate::allocation::{double_fault, AllocationError};
 
 /// The fault factor at which the noise margin at hover is stated: `α = 0.5`.
@@ -82,6 +83,15 @@ pub struct ReviewFigures {
     pub acai_with_alpha: Option<Vec<f64>>,
     /// Why ACAI was not computed.
     pub acai_skipped: Option<String>,
+    /// The ACAI without yaw after the complete loss of each rotor (the margin on thrust,
+    /// roll and pitch alone, same units as `acai`; [`crate::allocation::reduced`]).
+    pub acai_after_loss_without_yaw: Option<Vec<f64>>,
+    /// Whether the loss of each rotor needs yaw given up: the rule of
+    /// [`crate::allocation::reduced`] (full ACAI below the threshold, ACAI without yaw > 0).
+    pub needs_yaw_given_up: Option<Vec<bool>>,
+    /// The predicted spin rate at hover after each loss that needs yaw given up, rad/s (body
+    /// z, FRD), from the in-plane rotor drag `k_d` when it is known; `null` otherwise.
+    pub spin_rate_at_hover_rad_s: Option<Vec<Option<f64>>>,
     /// Pairs whose positive losses can produce the same deficit (1-based).
     pub double_fault_ambiguous_pairs: Vec<[usize; 2]>,
     /// Pairs with losses of either sign that can (1-based).
@@ -112,15 +122,28 @@ pub struct DesignReview {
 
 impl DesignReview {
     /// The review of `airframe` (read from `source`), with the ACAI after a partial loss
-    /// to `alpha ∈ [0, 1]` of each rotor when given.
+    /// to `alpha ∈ [0, 1]` of each rotor when given; no spin-rate prediction
+    /// ([`DesignReview::with_rotor_drag`] gives one).
     pub fn new(airframe: &Airframe, source: &str, alpha: Option<f64>) -> Result<DesignReview, ReviewError> {
+        Self::with_rotor_drag(airframe, source, alpha, None)
+    }
+
+    /// [`DesignReview::new`] with the in-plane rotor drag `k_d` (N/(rad/s · m/s)) when
+    /// known: then each loss that needs yaw given up gets its predicted spin rate at hover,
+    /// `r* = A_z W_h / (k_d Σ √W_h d²)` ([`crate::allocation::reduced::spin_rate_at_hover`]).
+    pub fn with_rotor_drag(
+        airframe: &Airframe,
+        source: &str,
+        alpha: Option<f64>,
+        rotor_drag: Option<f64>,
+    ) -> Result<DesignReview, ReviewError> {
         if let Some(a) = alpha {
             if !(0.0..=1.0).contains(&a) {
                 return Err(ReviewError::Alpha(a));
             }
         }
         let report = assumptions::check(&airframe.allocation_matrix())?;
-        let (figures, review_notes) = figures(airframe, &report, alpha)?;
+        let (figures, review_notes) = figures(airframe, &report, alpha, rotor_drag)?;
         let tilted = tilted_rotors(airframe);
         let mut notes = notes(&report, &tilted);
         let coincident = airframe.coincident_pairs();
@@ -154,6 +177,7 @@ fn figures(
     airframe: &Airframe,
     report: &AssumptionReport,
     alpha: Option<f64>,
+    rotor_drag: Option<f64>,
 ) -> Result<(ReviewFigures, Vec<String>), ReviewError> {
     let a = airframe.allocation_matrix();
     let n = a.rotor_count();
@@ -201,6 +225,7 @@ fn figures(
 
     // Controllability (ACAI) needs the mass and every rotor's speed limits.
     let (mut acai_healthy, mut after_loss, mut with_alpha, mut skipped) = (None, None, None, None);
+    let (mut without_yaw, mut needs_reduced, mut spin) = (None, None, None);
     match (hover, airframe.effect_limits()) {
         (Some(g), Ok(limits)) => {
             let normals = FacetNormals::new(&a);
@@ -209,6 +234,7 @@ fn figures(
                 (0..n).map(|i| normals.index(&acai::with_loss(&limits, i, al).ok()?, &g).ok()).collect()
             };
             after_loss = lost(0.0);
+            (without_yaw, needs_reduced, spin) = yaw_given_up(airframe, &limits, &g, after_loss.as_deref(), rotor_drag);
             if let Some(al) = alpha {
                 with_alpha = lost(al);
             }
@@ -237,10 +263,47 @@ fn figures(
         alpha,
         acai_with_alpha: with_alpha,
         acai_skipped: skipped,
+        acai_after_loss_without_yaw: without_yaw,
+        needs_yaw_given_up: needs_reduced,
+        spin_rate_at_hover_rad_s: spin,
         double_fault_ambiguous_pairs: one_based(&df.physical),
         double_fault_algebraic_pairs: one_based(&df.algebraic),
     };
     Ok((figures, notes))
+}
+
+/// Per rotor, after its complete loss: the ACAI without yaw, whether the rule gives up yaw
+/// (from the full ACAI `after_loss`), and the predicted spin at hover where it does and
+/// `rotor_drag` is known.
+#[allow(clippy::type_complexity)]
+fn yaw_given_up(
+    airframe: &Airframe,
+    limits: &[[f64; 2]],
+    g: &[f64; 4],
+    after_loss: Option<&[f64]>,
+    rotor_drag: Option<f64>,
+) -> (Option<Vec<f64>>, Option<Vec<bool>>, Option<Vec<Option<f64>>>) {
+    let a = airframe.allocation_matrix();
+    let n = a.rotor_count();
+    let lost_limits = |i: usize| acai::with_loss(limits, i, 0.0).ok();
+    let without: Option<Vec<f64>> =
+        (0..n).map(|i| reduced::acai_without_yaw(&a, &lost_limits(i)?, g).ok()).collect();
+    let needs: Option<Vec<bool>> = without.as_ref().zip(after_loss).map(|(w, f)| {
+        w.iter().zip(f).map(|(w, f)| reduced::mode_from_indices(*f, *w, g[3]) == AttitudeMode::Reduced).collect()
+    });
+    let radii: Vec<f64> = airframe.rotors().iter().map(|r| r.position.xy().norm()).collect();
+    let spin = needs.as_ref().map(|needs| {
+        (0..n)
+            .map(|i| {
+                let kd = rotor_drag.filter(|_| needs[i])?;
+                let mut factors = vec![1.0; n];
+                factors[i] = 0.0;
+                let lost = a.try_with_fault_factors(&factors).ok()?;
+                reduced::spin_rate_at_hover(&lost, &lost_limits(i)?, g, kd, &radii).ok()
+            })
+            .collect()
+    });
+    (without, needs, spin)
 }
 
 /// The report with every rotor index 1-based, for output.

@@ -49,7 +49,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
 }
 
 /// The names of the files a simulate run writes (all in one folder).
-pub const RUN_FILES: [&str; 7] = [
+pub const RUN_FILES: [&str; 8] = [
     "timeseries.csv",
     "flight_log.csv",
     "summary.json",
@@ -57,6 +57,7 @@ pub const RUN_FILES: [&str; 7] = [
     "position.svg",
     "fault_factors.svg",
     "rotor_speeds.svg",
+    "spin.svg",
 ];
 
 fn write_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
@@ -178,7 +179,9 @@ pub fn write_record(dir: &mut OutputDir, record: &Record) -> Result<Vec<PathBuf>
 /// - `fault_factors.svg`: the true `α_i` dashed and, when a fault-tolerance loop provides
 ///   them, the estimates `α̂_i` solid, one colour per rotor whose factor leaves 1, the
 ///   rest grey (Figures 6, 10; [`plots::fault_factor_chart`]);
-/// - `rotor_speeds.svg`: the actual rotor speeds (Figure 11).
+/// - `rotor_speeds.svg`: the actual rotor speeds (Figure 11);
+/// - `spin.svg`: the body z rate `r` (the spin once yaw is given up) and the thrust axis'
+///   horizontal components (world), with the faults and the declaration marked.
 pub fn write_plots(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Result<Vec<PathBuf>, OutputError> {
     let files = plot_files(dir, record, scenario)?;
     commit_all(dir, files)
@@ -249,6 +252,18 @@ fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Resu
     let labels: Vec<String> = (1..=n).map(|i| format!("rotor {i}")).collect();
     let series: Vec<Series> = (0..n).map(|i| Series { label: &labels[i], x: &t, y: &speeds[i] }).collect();
     plots::line_chart(&p, &format!("{name}: rotor speeds"), "t (s)", "rotor speed (rad/s)", &series)?;
+    written.push(f);
+
+    let f = dir.create("spin.svg")?;
+    let p = f.temp_path().to_path_buf();
+    let (r, ax, ay) = (col("r"), col("thrust_axis_x"), col("thrust_axis_y"));
+    let spin = [Series { label: "r", x: &t, y: &r }];
+    let axis = [Series { label: "x (north)", x: &t, y: &ax }, Series { label: "y (east)", x: &t, y: &ay }];
+    let panels = [
+        Panel { title: "body z rate", y_label: "r (rad/s)", series: &spin },
+        Panel { title: "thrust axis -R e3, horizontal components (world)", y_label: "component", series: &axis },
+    ];
+    plots::stacked_line_charts_marked(&p, &format!("{name}: spin and thrust axis"), "t (s)", &panels, &marks)?;
     written.push(f);
     Ok(written)
 }

@@ -8,6 +8,7 @@
 //! (at most [`MAX_PLOT_ROWS`] rows, for the plots) and the last `alpha_window` seconds
 //! of `α̂`, so its memory does not grow with the flight. Neither allocates per step.
 
+use crate::allocation::reduced::AttitudeMode;
 use std::time::Instant;
 
 use nalgebra::Matrix3;
@@ -166,7 +167,10 @@ impl Record {
 /// fault-tolerance loop provides them), `pos_err`, and the simulator's true wrench
 /// `tau_x_true tau_y_true tau_z_true thrust_true` ([`Simulation::true_wrench`], true
 /// units: `A_true W` with the faults) and the true wind at the vehicle `wind_x wind_y
-/// wind_z` (m/s, world), appended last so the earlier columns keep their places.
+/// wind_z` (m/s, world), then the attitude law `reduced` (1 while the controller gives up
+/// yaw, [`crate::allocation::reduced`], else 0) and the thrust axis `thrust_axis_x
+/// thrust_axis_y thrust_axis_z` (`−R e₃`, world, z down: `(0, 0, −1)` level), appended
+/// last so the earlier columns keep their places.
 pub fn timeseries_columns(n: usize) -> Vec<String> {
     let mut c: Vec<String> = [
         "t",
@@ -201,6 +205,7 @@ pub fn timeseries_columns(n: usize) -> Vec<String> {
     c.push("pos_err".into());
     c.extend(["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"].iter().map(|s| s.to_string()));
     c.extend(["wind_x", "wind_y", "wind_z"].iter().map(|s| s.to_string()));
+    c.extend(["reduced", "thrust_axis_x", "thrust_axis_y", "thrust_axis_z"].iter().map(|s| s.to_string()));
     c
 }
 
@@ -353,6 +358,8 @@ fn push_timeseries_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, 
     out.push((x.position - target.position).norm());
     out.extend(sim.true_wrench());
     out.extend(sim.wind().iter());
+    out.push(if sim.controller().mode() == AttitudeMode::Reduced { 1.0 } else { 0.0 });
+    out.extend((-x.attitude.column(2)).iter());
 }
 
 fn push_flight_log_row<R: Reference, F: FaultTolerance>(sim: &Simulation<R, F>, out: &mut Vec<f64>) {

@@ -112,4 +112,52 @@ mod tests {
         assert!((t1.x + 9.6 * 0.226 * 0.5).abs() < 1e-12, "{t1}");
         assert!((t1.y - 0.5 * 2.0 * (0.226 - 0.355)).abs() < 1e-12, "{t1}");
     }
+
+    /// The eigenvalues of the linearised tilt loop (`proofs/reduced_attitude.md`, 3a):
+    /// `λ = μ − i r`, `μ² + (c_Ω − i r) μ + c_R = 0`, have negative real parts at every spin
+    /// rate; and the nonlinear law, flown on the rigid body (Euler's equation, exact inertia)
+    /// from a 0.3 rad tilt while spinning, brings the thrust axis back to the vertical at the
+    /// rate the slowest eigenvalue predicts (slower the faster the spin: `Re λ` = −4.8 at
+    /// rest, −0.60 at 20 rad/s).
+    #[test]
+    fn the_tilt_loop_is_stable_at_every_spin_rate() {
+        let (c_r, c_w) = (36.0, 9.6);
+        let slowest = |r: f64| {
+            // Roots of μ² + β μ + c_R with β = c_Ω − i r, in complex arithmetic by hand.
+            let (br, bi) = (c_w, -r);
+            let (dr, di) = ((br * br - bi * bi) / 4.0 - c_r, br * bi / 2.0);
+            let m = (dr * dr + di * di).sqrt();
+            let sr = ((m + dr) / 2.0).sqrt();
+            -br / 2.0 + sr
+        };
+        for r in [0.0, 0.5, 1.0, 5.0, 20.0, 100.0, 1000.0] {
+            assert!(slowest(r) < 0.0, "r = {r}: {}", slowest(r));
+        }
+        let j = Matrix3::from_diagonal(&Vector3::new(0.226, 0.224, 0.355));
+        let target = ReferencePoint::at_rest(Vector3::zeros(), 0.0);
+        let f = Vector3::new(0.0, 0.0, 6.0 * GRAVITY);
+        for spin in [0.0, 1.0, 5.0, 20.0] {
+            let mut rot = exp_so3(&Vector3::new(0.3, 0.0, 0.0));
+            let mut w = Vector3::new(0.0, 0.0, spin);
+            let dt = 1e-4;
+            let tilt = |rot: &Matrix3<f64>| rot[(2, 2)].clamp(-1.0, 1.0).acos();
+            let steps = 30_000;
+            for _ in 0..steps {
+                let tau = reduced_attitude_torque(&measurement(rot, w), &f, &target, &j, c_r, c_w);
+                let w_dot = j.try_inverse().unwrap() * (tau - w.cross(&(j * w)));
+                w += w_dot * dt;
+                rot *= exp_so3(&(w * dt));
+            }
+            let t = steps as f64 * dt;
+            let bound = 0.3 * 4.0 * (slowest(spin) * t).exp();
+            assert!(tilt(&rot) < bound, "spin {spin}: tilt {} after {t} s, bound {bound}", tilt(&rot));
+            if spin <= 5.0 {
+                assert!(tilt(&rot) < 1e-3, "spin {spin}: tilt {}", tilt(&rot));
+            } else {
+                // The slowest mode dominates (Re λ = −0.60 at 20 rad/s): not faster either.
+                assert!(tilt(&rot) > 0.3 / 4.0 * (slowest(spin) * t).exp(), "spin {spin}: tilt {}", tilt(&rot));
+            }
+            assert!((w.z - spin).abs() < 0.05 * spin.max(1.0), "the spin is left alone: {}", w.z);
+        }
+    }
 }

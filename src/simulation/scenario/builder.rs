@@ -232,7 +232,7 @@ impl Scenario {
             motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
             gains: Gains::NOTES,
             disturbance: Disturbance { force: Vector3::zeros(), torque: Vector3::zeros() },
-            ftc: FtcSettings { enabled: false, start_time: 0.0, detector: DetectorKind::Glr },
+            ftc: FtcSettings { enabled: false, start_time: 0.0, detector: DetectorKind::Glr, reduced_attitude: true },
             faults: Vec::new(),
         }
     }

@@ -179,6 +179,7 @@ struct FtcFile {
     enabled: Option<bool>,
     start_time: Option<f64>,
     detector: Option<String>,
+    reduced_attitude: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -402,6 +403,7 @@ impl Scenario {
             enabled: file.ftc.enabled.unwrap_or(false),
             start_time: file.ftc.start_time.unwrap_or(0.0),
             detector,
+            reduced_attitude: file.ftc.reduced_attitude.unwrap_or(true),
         });
         for (k, f) in file.fault.iter().enumerate() {
             if f.rotor == 0 {

@@ -40,7 +40,8 @@
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
 //!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25
 //! [disturbance]    # force = [0,0,0] (N, world), torque = [0,0,0] (N m, body); default none
-//! [ftc]            # enabled = false, start_time = 0.0, detector = "glr" | "paper" (defaults)
+//! [ftc]            # enabled = false, start_time = 0.0, detector = "glr" | "paper",
+//!                  # reduced_attitude = true (give up yaw when the loss leaves no yaw authority) (defaults)
 //!
 //! [[fault]]        # any number; rotor is 1-based
 //! rotor = 1
@@ -228,6 +229,11 @@ pub struct FtcSettings {
     pub start_time: f64,
     /// Which fault decision runs (`detector = "glr"`, the default, or `"paper"`).
     pub detector: DetectorKind,
+    /// Whether the loop may give up yaw after a loss that leaves no yaw authority
+    /// (`reduced_attitude = true`, the default; [`crate::allocation::reduced`]), which it
+    /// does only with `[aero]` on (the rotor drag damps the spin); `false` keeps the full
+    /// attitude law whatever the reconstructed allocation.
+    pub reduced_attitude: bool,
 }
 
 /// A validated scenario.
