@@ -140,7 +140,7 @@ fn concurrent_and_killed_runs_leave_complete_files() {
     let o = bin().arg("simulate").arg(&short).arg("--out").arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let before = contents(&out);
-    assert_eq!(before.len(), 7);
+    assert_eq!(before.len(), 8, "the files of a run: rotor_ftc::simulation::output::RUN_FILES");
 
     let mut first = bin()
         .arg("simulate")
