@@ -377,17 +377,4 @@ mod tests {
         assert!(spin_rate_at_hover(&lost, &limits, &g, 0.0, &radii).is_err());
         assert!(spin_rate_at_hover(&lost, &limits, &g, 1e-3, &radii[..5]).is_err());
     }
-
-    #[test]
-    fn print_figures() {
-        let (a, limits, g) = hexarotor();
-        for alpha in [0.0, 0.05, 0.1, 0.15, 0.2, 0.3] {
-            let l = with_loss(&limits, 0, alpha).unwrap();
-            println!("alpha {alpha}: {:?}", indices(&a, &l, &g).unwrap());
-        }
-        let lost = a.with_fault_factors(&[0.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
-        let (w, yaw) = hover_without_yaw(&lost, &limits, &g).unwrap();
-        println!("W {w:?} speeds {:?} yaw {yaw}", w.iter().map(|x| x.sqrt()).collect::<Vec<_>>());
-        println!("r* {}", spin_rate_at_hover(&lost, &limits, &g, 1.2e-3, &[0.45; 6]).unwrap());
-    }
 }
