@@ -104,10 +104,12 @@ fn the_design_review_says_which_losses_need_yaw_given_up() {
     use rotor_ftc::airframe::presets;
     use rotor_ftc::isolation::review::DesignReview;
     let hex = presets::paper_hexarotor();
-    let kd = AeroCoefficients::defaults_for(&hex).rotor_drag;
+    let kd = hex.aero().rotor_drag;
     let f = DesignReview::with_rotor_drag(&hex, "preset", None, Some(kd)).unwrap().figures;
     assert_eq!(f.needs_yaw_given_up, Some(vec![true; 6]));
-    for (k, (w, r)) in f.acai_after_loss_without_yaw.unwrap().iter().zip(f.spin_rate_at_hover_rad_s.unwrap()).enumerate() {
+    for (k, (w, r)) in
+        f.acai_after_loss_without_yaw.unwrap().iter().zip(f.spin_rate_at_hover_rad_s.unwrap()).enumerate()
+    {
         assert!((w - 9.2705).abs() < 1e-4, "rotor {}: {w}", k + 1);
         let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
         assert!((r.unwrap() - sign * 1.011).abs() < 1e-3, "rotor {}: {r:?}", k + 1);

@@ -25,10 +25,7 @@ fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let names = ["tau_x_true", "tau_y_true", "tau_z_true", "thrust_true"];
     // After `pos_err`, before the true wind (`wind_x, wind_y, wind_z`).
     let at = cols.iter().position(|c| c == "pos_err").unwrap();
-    assert_eq!(
-        &cols[at..at + 8],
-        &["pos_err", names[0], names[1], names[2], names[3], "wind_x", "wind_y", "wind_z"]
-    );
+    assert_eq!(&cols[at..at + 8], &["pos_err", names[0], names[1], names[2], names[3], "wind_x", "wind_y", "wind_z"]);
     let true_cols: Vec<Vec<f64>> = names.iter().map(|c| rec.timeseries_column(c).unwrap()).collect();
     let speed: Vec<Vec<f64>> = (1..=n).map(|i| rec.timeseries_column(&format!("speed_{i}")).unwrap()).collect();
     let alpha: Vec<Vec<f64>> = (1..=n).map(|i| rec.timeseries_column(&format!("alpha_{i}")).unwrap()).collect();

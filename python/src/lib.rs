@@ -29,7 +29,6 @@ use rotor_ftc::identification::{Identifier, RiccatiParams};
 use rotor_ftc::isolation::detector::DetectorConfig;
 use rotor_ftc::isolation::monitor::Declaration;
 use rotor_ftc::isolation::review::DesignReview;
-use rotor_ftc::simulation::aero::AeroCoefficients;
 use rotor_ftc::isolation::{Isolation, Isolator, Outcome};
 use rotor_ftc::nalgebra::Vector3;
 use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
@@ -276,7 +275,7 @@ impl PyAirframe {
 #[pyo3(signature = (airframe, alpha=None))]
 fn check<'py>(py: Python<'py>, airframe: &PyAirframe, alpha: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
     let review = guard(|| {
-        let rotor_drag = AeroCoefficients::defaults_for(&airframe.inner).rotor_drag;
+        let rotor_drag = airframe.inner.aero().rotor_drag;
         DesignReview::with_rotor_drag(&airframe.inner, &airframe.source, alpha, Some(rotor_drag)).map_err(|e| match e {
             rotor_ftc::isolation::review::ReviewError::Alpha(_) => err::<InputError>(e),
             other => err::<RotorFtcError>(other),

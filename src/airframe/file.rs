@@ -39,17 +39,8 @@ use toml::{Table, Value};
 
 use super::{rotor_field, validate_rotor, AeroCoefficients, Airframe, AirframeError, Rotor, Spin};
 
-const TOP_KEYS: [&str; 9] = [
-    "name",
-    "mass",
-    "inertia",
-    "thrust_coefficient",
-    "torque_coefficient",
-    "min_speed",
-    "max_speed",
-    "aero",
-    "rotor",
-];
+const TOP_KEYS: [&str; 9] =
+    ["name", "mass", "inertia", "thrust_coefficient", "torque_coefficient", "min_speed", "max_speed", "aero", "rotor"];
 const AERO_KEYS: [&str; 6] =
     ["body_drag", "rotor_drag", "rotor_drag_axial", "translational_lift", "flapping", "hub_height"];
 const ROTOR_KEYS: [&str; 7] =

@@ -21,8 +21,8 @@
 pub mod acai;
 pub mod assumptions;
 pub mod double_fault;
-pub mod reduced;
 mod interop;
+pub mod reduced;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;

@@ -283,7 +283,10 @@ mod tests {
             let brute = dirs
                 .iter()
                 .map(|nv| {
-                    cols.iter().zip(&limits).map(|(c, [lo, hi])| (nv.dot(&rows3(*c)) * lo).max(nv.dot(&rows3(*c)) * hi)).sum::<f64>()
+                    cols.iter()
+                        .zip(&limits)
+                        .map(|(c, [lo, hi])| (nv.dot(&rows3(*c)) * lo).max(nv.dot(&rows3(*c)) * hi))
+                        .sum::<f64>()
                         - nv.dot(&g3)
                 })
                 .fold(f64::INFINITY, f64::min);
@@ -319,7 +322,8 @@ mod tests {
         let (a, limits, g) = hexarotor();
         assert_eq!(attitude_mode(&a, &limits, &g).unwrap(), AttitudeMode::Full);
         for rotor in 0..6 {
-            for (alpha, want) in [(0.0, AttitudeMode::Reduced), (0.1, AttitudeMode::Reduced), (0.2, AttitudeMode::Full)] {
+            for (alpha, want) in [(0.0, AttitudeMode::Reduced), (0.1, AttitudeMode::Reduced), (0.2, AttitudeMode::Full)]
+            {
                 let l = with_loss(&limits, rotor, alpha).unwrap();
                 let (full, no_yaw) = indices(&a, &l, &g).unwrap();
                 assert!(no_yaw > 1.0, "rotor {rotor} α {alpha}: {no_yaw}");

@@ -102,31 +102,31 @@ pub fn classify(fault: Option<GridFault>, declarations: &[Declared], installed: 
     let isolated_rotor = declarations.first().map(|d| d.1);
     let isolated_partner = declarations.first().and_then(|d| d.2);
     let names = |d: &Declared, rotor: usize| d.1 == rotor || d.2 == Some(rotor);
-    let (alpha_hat, latency_s, false_alarm, wrong) = match fault {
-        None => (None, None, !declarations.is_empty(), declarations.len()),
-        Some(f) => {
-            // A parallel pair's own factors are equal (its split cannot be known): the
-            // faulty rotor's is the pair's remaining effect with the partner healthy,
-            // `f_r + f_p − 1` (equal columns, as the printed octorotor's).
-            let partner = declarations.iter().find(|d| names(d, f.rotor)).and_then(|d| {
-                if d.1 == f.rotor {
-                    d.2
-                } else {
-                    Some(d.1)
-                }
-            });
-            let alpha_hat = match (declarations.is_empty(), partner) {
-                (true, _) => None,
-                (false, None) => installed.get(f.rotor).copied(),
-                (false, Some(p)) => installed.get(f.rotor).zip(installed.get(p)).map(|(a, b)| a + b - 1.0),
-            };
-            let latency =
-                declarations.iter().find(|d| names(d, f.rotor) && d.0 >= f.onset).map(|d| d.0 - f.onset);
-            let early = declarations.iter().any(|d| d.0 < f.onset);
-            let wrong = declarations.iter().filter(|d| !names(d, f.rotor)).count();
-            (alpha_hat, latency, early, wrong)
-        }
-    };
+    let (alpha_hat, latency_s, false_alarm, wrong) =
+        match fault {
+            None => (None, None, !declarations.is_empty(), declarations.len()),
+            Some(f) => {
+                // A parallel pair's own factors are equal (its split cannot be known): the
+                // faulty rotor's is the pair's remaining effect with the partner healthy,
+                // `f_r + f_p − 1` (equal columns, as the printed octorotor's).
+                let partner = declarations.iter().find(|d| names(d, f.rotor)).and_then(|d| {
+                    if d.1 == f.rotor {
+                        d.2
+                    } else {
+                        Some(d.1)
+                    }
+                });
+                let alpha_hat = match (declarations.is_empty(), partner) {
+                    (true, _) => None,
+                    (false, None) => installed.get(f.rotor).copied(),
+                    (false, Some(p)) => installed.get(f.rotor).zip(installed.get(p)).map(|(a, b)| a + b - 1.0),
+                };
+                let latency = declarations.iter().find(|d| names(d, f.rotor) && d.0 >= f.onset).map(|d| d.0 - f.onset);
+                let early = declarations.iter().any(|d| d.0 < f.onset);
+                let wrong = declarations.iter().filter(|d| !names(d, f.rotor)).count();
+                (alpha_hat, latency, early, wrong)
+            }
+        };
     Verdict {
         isolated_rotor,
         isolated_partner,

@@ -15,7 +15,6 @@ use rotor_ftc::airframe::{presets, Airframe};
 use rotor_ftc::allocation::assumptions::AssumptionReport;
 use rotor_ftc::allocation::reduced::REDUCED_ATTITUDE_THRESHOLD;
 use rotor_ftc::allocation::RANK_TOLERANCE;
-use rotor_ftc::simulation::aero::AeroCoefficients;
 use rotor_ftc::isolation::review::{
     pair_list as pairs, rotor_list as list, DesignReview, ReviewFigures, NOISE_MARGIN_ALPHA,
 };
@@ -43,8 +42,9 @@ pub fn run(args: &CheckArgs) -> CliResult {
         }
     }
     let airframe = Airframe::load(&args.airframe)?;
-    // The in-plane rotor drag the simulator uses for this airframe with `[aero]` on.
-    let rotor_drag = AeroCoefficients::defaults_for(&airframe).rotor_drag;
+    // The in-plane rotor drag the simulator uses for this airframe with `[aero]` on: the
+    // airframe file's `[aero]` table, or the defaults of its size and rotors.
+    let rotor_drag = airframe.aero().rotor_drag;
     let review = DesignReview::with_rotor_drag(&airframe, &source(&args.airframe), args.alpha, Some(rotor_drag))?;
     if args.json {
         super::emit(&(serde_json::to_string_pretty(&review)? + "\n"))?;
@@ -273,10 +273,7 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
             opt(&j.acai_after_loss, i, 4),
             opt(&j.acai_after_loss_without_yaw, i, 4),
             j.needs_yaw_given_up.as_ref().map_or("-".into(), |v| if v[i] { "yes" } else { "no" }.to_string()),
-            j.spin_rate_at_hover_rad_s
-                .as_ref()
-                .and_then(|v| v[i])
-                .map_or("-".to_string(), |r| format!("{r:.3}")),
+            j.spin_rate_at_hover_rad_s.as_ref().and_then(|v| v[i]).map_or("-".to_string(), |r| format!("{r:.3}")),
         ];
         if j.alpha.is_some() {
             row.push(opt(&j.acai_with_alpha, i, 4));
@@ -301,8 +298,7 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
          [roll, pitch, thrust] after the loss; yaw given up when the full ACAI is below {} m g and the one \
          without yaw is positive; spin at hover = the body z rate where the rotor drag (the simulator's \
          [aero] default k_d) balances the yaw torque left over",
-        j.min_confidence,
-        REDUCED_ATTITUDE_THRESHOLD
+        j.min_confidence, REDUCED_ATTITUDE_THRESHOLD
     );
     let _ = n;
     out

@@ -295,8 +295,7 @@ fn yaw_given_up(
     let a = airframe.allocation_matrix();
     let n = a.rotor_count();
     let lost_limits = |i: usize| acai::with_loss(limits, i, 0.0).ok();
-    let without: Option<Vec<f64>> =
-        (0..n).map(|i| reduced::acai_without_yaw(&a, &lost_limits(i)?, g).ok()).collect();
+    let without: Option<Vec<f64>> = (0..n).map(|i| reduced::acai_without_yaw(&a, &lost_limits(i)?, g).ok()).collect();
     let needs: Option<Vec<bool>> = without.as_ref().zip(after_loss).map(|(w, f)| {
         w.iter().zip(f).map(|(w, f)| reduced::mode_from_indices(*f, *w, g[3]) == AttitudeMode::Reduced).collect()
     });

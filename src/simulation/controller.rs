@@ -38,8 +38,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::plant::GRAVITY;
-use super::sensors::Measurement;
 use super::reduced_attitude::reduced_attitude_torque;
+use super::sensors::Measurement;
 use crate::allocation::reduced::{reduced_pseudo_inverse, AttitudeMode, ReducedError};
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::geometry::vee;

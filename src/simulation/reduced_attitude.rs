@@ -102,7 +102,10 @@ mod tests {
         let t = reduced_attitude_torque(&m, &f, &target, &j, 36.0, 9.6);
         // Under a yaw of 0.7 applied after the roll the body axes are turned, so check in
         // the frame where it is a pure roll: rebuild with yaw first.
-        let m0 = measurement(exp_so3(&Vector3::new(0.0, 0.0, 0.7)) * exp_so3(&Vector3::new(theta, 0.0, 0.0)), Vector3::zeros());
+        let m0 = measurement(
+            exp_so3(&Vector3::new(0.0, 0.0, 0.7)) * exp_so3(&Vector3::new(theta, 0.0, 0.0)),
+            Vector3::zeros(),
+        );
         let t0 = reduced_attitude_torque(&m0, &f, &target, &j, 36.0, 9.6);
         assert!((t0.x + 36.0 * 0.226 * theta.sin()).abs() < 1e-12, "{t0}");
         assert!(t0.y.abs() < 1e-12 && t0.z == 0.0 && t.z == 0.0);
