@@ -727,10 +727,46 @@ struct Refinement {
     sd: f64,
 }
 
+/// The forgetting factors `λ = e^{−h/T}` of a step `h` for each window `T` of the
+/// settings, kept while the step stays the same, so that a row at a fixed rate costs no
+/// `exp`. "The same" is to a relative 1e-9: times such as `k · 0.001` give steps that differ
+/// in their last bits (≈ 1e-16 relative), and a λ reused for a step off by `δ` relative
+/// is off by `(h/T) δ` relative, far below any figure the detector produces.
+#[derive(Debug, Clone, Copy)]
+struct Forgetting {
+    /// The step they are for (NaN before the first).
+    step: f64,
+    window: f64,
+    nuisance: f64,
+    lag: f64,
+    scale: f64,
+    bias: f64,
+}
+
+impl Forgetting {
+    const NONE: Forgetting = Forgetting { step: f64::NAN, window: 0.0, nuisance: 0.0, lag: 0.0, scale: 0.0, bias: 0.0 };
+
+    /// The factors for the step `h` under the settings `c` (recomputed when `h` differs).
+    fn for_step(&mut self, h: f64, c: &DetectorConfig) -> Forgetting {
+        if !((h - self.step).abs() <= 1e-9 * self.step) {
+            *self = Forgetting {
+                step: h,
+                window: (-h / c.window).exp(),
+                nuisance: (-h / c.nuisance_window).exp(),
+                lag: (-h / c.lag_window).exp(),
+                scale: (-h / c.scale_window).exp(),
+                bias: (-h / c.bias_window).exp(),
+            };
+        }
+        *self
+    }
+}
+
 /// The sequential detector (module docs).
 #[derive(Debug, Clone)]
 pub struct SequentialDetector {
     config: DetectorConfig,
+    forgetting: Forgetting,
     inertia: Matrix3<f64>,
     inertia_inverse: Matrix3<f64>,
     /// `M⁻¹ a_j` (torque part of column `j`, through the inverse inertia).
@@ -797,6 +833,7 @@ impl SequentialDetector {
         let (partner, follower, minimum) = parallel_pairs(a, config.minimum_loss);
         Ok(SequentialDetector {
             config,
+            forgetting: Forgetting::NONE,
             inertia: *inertia,
             inertia_inverse,
             directions,
@@ -862,6 +899,7 @@ impl SequentialDetector {
             return Err(DetectorError::TimeNotIncreasing { previous: t0, got: t });
         }
         let h = t - t0;
+        let lambdas = self.forgetting.for_step(h, &self.config);
         // The residual dy and the regressors g_j of the module docs.
         let mid = (omega + omega0) * 0.5;
         let drift = -(self.inertia_inverse * mid.cross(&(self.inertia * mid)));
@@ -912,22 +950,22 @@ impl SequentialDetector {
                     // read as a gain error of −100 % on its axis (a rotor 1 % weak from
                     // take-off drove κ̂ to 0, and every rotor was then declared).
                     let after_disturbance = r - self.disturbance * h;
-                    self.nuisance.add(&after_disturbance, &d, (-h / self.config.nuisance_window).exp());
+                    self.nuisance.add(&after_disturbance, &d, lambdas.nuisance);
                 }
                 let after_gain = r - (gain - one).component_mul(&d);
                 if self.declarations.is_empty() {
                     // Like the gain, the motor lag is learnt on the healthy vehicle only.
                     let sigma = self.noise_scale();
-                    self.lag.add(&after_gain, &d_lag, (-h / self.config.lag_window).exp(), sigma);
+                    self.lag.add(&after_gain, &d_lag, lambdas.lag, sigma);
                 }
                 let deviation = after_gain - d_lag * self.lag.lag - self.disturbance * h;
-                self.spread.add(&deviation.abs(), (-h / self.config.scale_window).exp());
+                self.spread.add(&deviation.abs(), lambdas.scale);
             }
             if let Some(old) = self.bias_queue.push(sample) {
                 let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
                 let d_lag = Vector3::new(old[6], old[7], old[8]);
                 let e = r - (gain - one).component_mul(&d) - d_lag * self.lag.lag;
-                self.bias.add(&(e / h), (-h / self.config.bias_window).exp());
+                self.bias.add(&(e / h), lambdas.bias);
                 self.disturbance = self.bias.mean();
             }
         }
@@ -948,7 +986,7 @@ impl SequentialDetector {
                 }
                 if learning {
                     if let Some([old]) = c.queue.push([e]) {
-                        let lambda = (-h / self.config.bias_window).exp();
+                        let lambda = lambdas.bias;
                         let deviation = (old - c.level.mean().x).abs();
                         if c.level.weight > 0.0 {
                             c.spread.add(&Vector3::new(deviation, 0.0, 0.0), lambda);
@@ -978,7 +1016,7 @@ impl SequentialDetector {
             return Ok(self.isolate(t, start, &dy));
         }
         // Exponentially weighted sums, shifted to the newest sample (module docs).
-        let lambda = (-h / self.config.window).exp();
+        let lambda = lambdas.window;
         accumulate(&mut self.shared, &mut self.sums, &self.g, &dy, lambda);
         let sigma = self.noise_scale();
         let mut best: Option<usize> = None;
@@ -1336,6 +1374,29 @@ impl SequentialDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn forgetting_factors_follow_the_step_and_are_reused_only_for_the_same_step() {
+        let c = DetectorConfig::default();
+        let mut f = Forgetting::NONE;
+        let fresh = |h: f64| (-h / c.window).exp();
+        assert_eq!(f.for_step(1e-3, &c).window, fresh(1e-3));
+        // Times such as k · 0.001 give steps that differ from 0.001 in their last bits;
+        // within 1e-9 they are the same step.
+        let h: f64 = 1e-3 * (1.0 + 1e-13);
+        assert_ne!(h.to_bits(), 1e-3f64.to_bits());
+        let reused = f.for_step(h, &c);
+        assert_eq!(reused.step, 1e-3);
+        // |Δλ| = λ (h/T) |Δh/h| at most: here 1e-13 of h/T.
+        assert!((reused.window - fresh(h)).abs() <= 1e-13 * h / c.window);
+        // A different step (a log at 2 ms, a dropped row) recomputes every factor.
+        let two = f.for_step(2e-3, &c);
+        assert_eq!(two.step, 2e-3);
+        assert_eq!(
+            [two.window, two.nuisance, two.lag, two.scale, two.bias],
+            [c.window, c.nuisance_window, c.lag_window, c.scale_window, c.bias_window].map(|w| (-2e-3 / w).exp())
+        );
+    }
 
     /// The recursive, shifted sums give the `(N, D, V)` of the literal weighted sums
     /// over the whole history (`proofs/detector_false_alarm_bound.md`, step 1).
