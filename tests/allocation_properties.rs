@@ -476,7 +476,11 @@ proptest! {
         let d = a.row_scales();
         let (ci, cj) = (a.column(i), a.column(j));
         let sine = assumptions::sine_between(&[0, 1, 2, 3].map(|k| d[k] * ci[k]), &[0, 1, 2, 3].map(|k| d[k] * cj[k]));
-        prop_assert!(report.margins.pairwise <= sine * (1.0 + 1e-12), "margin {} > sine {}", report.margins.pairwise, sine);
+        // The two are the same sine computed two ways; for a small angle the rounding of
+        // either is absolute, a few ε (not relative: 5e-17 apart at a sine of 2e-5 was seen,
+        // 2.5e-12 relative), so the bound allows 4ε beside the relative 1e-12.
+        let bound = sine * (1.0 + 1e-12) + 4.0 * f64::EPSILON;
+        prop_assert!(report.margins.pairwise <= bound, "margin {} > sine {}", report.margins.pairwise, sine);
     }
 
     #[test]
