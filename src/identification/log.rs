@@ -265,7 +265,7 @@ pub struct LogReader<R: Read> {
 /// a CRLF file's lines one short (the `\n` of a record's CRLF is consumed only when the
 /// next record starts), and the messages name lines. A lone `\r` is kept.
 #[derive(Debug)]
-pub struct CrlfAsLf<R> {
+struct CrlfAsLf<R> {
     inner: R,
     /// The last byte read was a `\r`, not yet passed on: whether it is dropped depends on
     /// the next byte.
