@@ -8,7 +8,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rotor_ftc::airframe::presets;
-use rotor_ftc::ftc::fault_loop::{DetectorKind, FaultTolerantLoop};
+use rotor_ftc::ftc::fault_loop::{DetectorKind, FaultTolerantLoop, LoopSettings};
 use rotor_ftc::identification::{Identifier, RiccatiParams, RigidBodyModel, StructuredRiccati};
 use rotor_ftc::isolation::detector::{
     expected_false_alarms, normal_tail, threshold_for, DetectorConfig, DetectorEvent, SequentialDetector,
@@ -194,11 +194,19 @@ fn a_synthetic_loss_is_declared_once_with_its_factor_and_a_tiny_one_is_not() {
 }
 
 fn glr_run(s: &Scenario, faults: &[Fault], duration: f64) -> (Vec<Declaration>, Vec<f64>, f64, f64) {
+    glr_run_with(s, faults, duration, FaultTolerantLoop::scenario_settings(s, DetectorKind::Glr))
+}
+
+fn glr_run_with(
+    s: &Scenario,
+    faults: &[Fault],
+    duration: f64,
+    settings: LoopSettings,
+) -> (Vec<Declaration>, Vec<f64>, f64, f64) {
     let mut s = s.clone();
     s.faults = faults.to_vec();
     s.duration = duration;
-    let fl =
-        FaultTolerantLoop::for_scenario_with(&s, FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr)).unwrap();
+    let fl = FaultTolerantLoop::for_scenario_with(&s, settings).unwrap();
     let mut sim = s.build(fl).unwrap();
     let t_f = faults.first().map_or(f64::INFINITY, |f| f.time);
     let mut max_dev: f64 = 0.0;
@@ -575,6 +583,29 @@ fn a_torque_bias_then_a_loss_names_only_the_lost_rotor_and_flies_on() {
             assert!(dev <= 1.0, "{what}: maximum deviation {dev} m");
         }
     }
+}
+
+/// A centre of mass 3 mm off and a 2 % rotor spread (the realistic world's, here alone in
+/// the paper's world, the loop told the nominal vehicle; seed 7106, not used for tuning),
+/// then a loss of 0.7 of any rotor at 10 s. With the motor-lag error not learnt
+/// (`learn_motor_lag = false`): the right rotor first, its factor within 0.05 (not
+/// asserted, measured: after rotor 5's loss healthy rotor 2 is also declared, factor 0.87).
+/// With the default (learnt), the steady torque reads as a lag and the factor of rotor 1
+/// settles more than 0.05 off: the limit `docs/src/decision.md` states.
+#[test]
+fn a_steady_torque_from_the_centre_of_mass_biases_the_refined_loss_only_through_the_motor_lag() {
+    let mut s = Scenario::load("paper-case1").unwrap();
+    s.seed = 7106;
+    s.mismatch = Mismatch { com_offset: 0.003, rotor_spread: 0.02, ..Mismatch::NONE };
+    let mut without_lag = FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr);
+    without_lag.sequential.learn_motor_lag = false;
+    for rotor in 0..6 {
+        let (d, installed, _, _) = glr_run_with(&s, &[Fault { rotor, alpha: 0.3, time: 10.0 }], 12.0, without_lag);
+        assert_eq!(d.first().map(|d| d.rotor), Some(rotor), "rotor {}: {d:?}", rotor + 1);
+        assert!((installed[rotor] - 0.3).abs() <= 0.05, "rotor {}: {installed:?}", rotor + 1);
+    }
+    let (_, installed, _, _) = glr_run(&s, &[Fault { rotor: 0, alpha: 0.3, time: 10.0 }], 12.0);
+    assert!((installed[0] - 0.3).abs() > 0.05, "the lag learnt: {installed:?}");
 }
 
 /// A torque pulse of 40 ms as large as rotor 1's loss of 0.3: declared, then the

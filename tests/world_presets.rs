@@ -35,6 +35,11 @@ fn the_paper_world_is_the_default_and_the_realistic_one_is_as_hard_as_asked() {
         assert_eq!(with(&[("world", "realistic"), ("wind.turbulence", v)]).wind.turbulence, v.parse::<f64>().unwrap());
     }
     assert_eq!(with(&[("world", "realistic"), ("aero.enabled", "false")]).aero, None);
+    // The allocation sheds yaw first in the realistic world only; the key wins both ways.
+    assert!(!p.gains.yaw_last, "the paper's clip");
+    assert!(r.gains.yaw_last);
+    assert!(!with(&[("world", "realistic"), ("gains.yaw_last", "false")]).gains.yaw_last);
+    assert!(with(&[("gains.yaw_last", "true")]).gains.yaw_last);
     let e = Scenario::load_with_overrides("paper-case1", &[("world".into(), "mars".into())]).unwrap_err();
     assert!(e.to_string().contains("`world`: expected one of paper, realistic"), "{e}");
     let e = Scenario::load_with_overrides("paper-case1", &[("aero.flapping".into(), "1e-5".into())]).unwrap_err();

@@ -23,6 +23,7 @@ pub mod assumptions;
 pub mod double_fault;
 mod interop;
 pub mod reduced;
+pub mod yaw_last;
 
 use faer::{Mat, MatRef};
 use thiserror::Error;

@@ -125,7 +125,13 @@
 //!   the jump, not the level: a loss is a step, `b̂` follows only what was there before.
 //! - **A motor-lag error** `Δτ̂`: the model's motor response shifted by `Δτ`
 //!   (`W(t + Δτ) ≈ W + Δτ Ẇ`) leaves `Δτ Δu` in each step; one scalar, learnt on the
-//!   healthy vehicle, removed from every step.
+//!   healthy vehicle, removed from every step ([`DetectorConfig::learn_motor_lag`], on
+//!   by default). It learns from the residual before `b̂` is removed, so a steady torque
+//!   reads as a lag (a ramp of the command under it) and drives `Δτ̂` to its limit: with
+//!   a centre of mass 3 mm off, a loss of 0.7 is refined to 1.10 (held at the
+//!   accelerometer's 0.70 + β_min); with the estimate off, to 0.703. On RotorPy's flights
+//!   in wind the estimate off declares more healthy rotors; the measurements and the
+//!   trade-off are in `docs/src/decision.md`.
 //!
 //! All these learn from samples lagged by a queue, not while a change is being isolated
 //! or refined, and their queues are emptied at a detection, so that a loss's first
@@ -256,6 +262,12 @@ pub struct DetectorConfig {
     pub scale_window: f64,
     /// Time constant of the motor-lag error estimate `Δτ̂`, s. `> 0`; default 2.
     pub lag_window: f64,
+    /// Learn the motor-lag error `Δτ̂` on the healthy vehicle (module docs). Default
+    /// `true`: on flights of another simulator (RotorPy, whose motors are quicker than the
+    /// nominal model) it keeps healthy rotors from being declared. `false` leaves `Δτ̂` at 0,
+    /// which is better where a steady torque (a centre of mass 3 mm off, a 2 % rotor
+    /// spread) would read as a lag (`docs/src/decision.md`, "The motor-lag error").
+    pub learn_motor_lag: bool,
 }
 
 impl Default for DetectorConfig {
@@ -273,6 +285,7 @@ impl Default for DetectorConfig {
             bias_window: 0.3,
             scale_window: 1.0,
             lag_window: 2.0,
+            learn_motor_lag: true,
         }
     }
 }
@@ -953,7 +966,7 @@ impl SequentialDetector {
                     self.nuisance.add(&after_disturbance, &d, lambdas.nuisance);
                 }
                 let after_gain = r - (gain - one).component_mul(&d);
-                if self.declarations.is_empty() {
+                if self.declarations.is_empty() && self.config.learn_motor_lag {
                     // Like the gain, the motor lag is learnt on the healthy vehicle only.
                     let sigma = self.noise_scale();
                     self.lag.add(&after_gain, &d_lag, lambdas.lag, sigma);

@@ -41,6 +41,7 @@ use super::plant::GRAVITY;
 use super::reduced_attitude::reduced_attitude_torque;
 use super::sensors::Measurement;
 use crate::allocation::reduced::{reduced_pseudo_inverse, AttitudeMode, ReducedError};
+use crate::allocation::yaw_last::allocate_yaw_last;
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::geometry::vee;
 
@@ -66,6 +67,11 @@ pub struct Gains {
     /// `T_min`: lower bound of the commanded thrust, in units of the model's weight
     /// `m̂ g` (module docs, step 2).
     pub min_thrust_fraction: f64,
+    /// Allocate with yaw last ([`crate::allocation::yaw_last`]): when a command would
+    /// clip, the yaw torque is scaled down before roll, pitch or thrust are touched.
+    /// `false` (the paper's) clips `A⁺ ν` as it is. A scenario's default is its world's
+    /// (`world = "realistic"`: true).
+    pub yaw_last: bool,
 }
 
 impl Gains {
@@ -78,6 +84,7 @@ impl Gains {
         max_acceleration_g: 0.5,
         max_error_speed: 5.0,
         min_thrust_fraction: 0.25,
+        yaw_last: false,
     };
 }
 
@@ -298,7 +305,14 @@ impl Controller {
             - j * (w.cross(&omega_d_body) - rt_rd * omega_d_dot);
         self.wrench = [torque.x, torque.y, torque.z, thrust];
         self.desired_attitude = rd;
-        // 4. Allocation through the current Â, then clipping.
+        // 4. Allocation through the current Â, then clipping (yaw first, if so set).
+        if g.yaw_last {
+            allocate_yaw_last(&self.pinv_rows, &self.wrench, &self.min_effect, &self.max_effect, &mut self.commanded_effect);
+            for (s, w) in self.commanded_speed.iter_mut().zip(&self.commanded_effect) {
+                *s = w.sqrt();
+            }
+            return;
+        }
         for (i, row) in self.pinv_rows.iter().enumerate() {
             let w_bar = row[0] * torque.x + row[1] * torque.y + row[2] * torque.z + row[3] * thrust;
             let clipped = w_bar.clamp(self.min_effect[i], self.max_effect[i]);

@@ -255,7 +255,8 @@ pub enum WorldPreset {
     /// 1.15 × the true one, gyro delay believed 2 ms longer and its noise half the true
     /// one; aerodynamics on; mean wind 3 m/s with Dryden turbulence σ 1 m/s; gyro bias σ
     /// 0.01 rad/s with a walk of 0.001 rad/s/√s, vibration 0.002 rad/s; accelerometer σ
-    /// 0.1 m/s² (vibration) and bias σ 0.05 m/s²; battery sag 8 % of the thrust over 20 min.
+    /// 0.1 m/s² (vibration) and bias σ 0.05 m/s²; battery sag 8 % of the thrust over 20 min;
+    /// and the controller's allocation sheds yaw first (`[gains] yaw_last = true`).
     Realistic,
 }
 
@@ -313,6 +314,13 @@ impl WorldPreset {
 
     /// Whether `[aero] enabled` defaults to true.
     pub fn aero(self) -> bool {
+        self == WorldPreset::Realistic
+    }
+
+    /// The `[gains] yaw_last` default: the paper's clipped pseudo-inverse in the paper's
+    /// world, a mixer that sheds yaw first ([`crate::allocation::yaw_last`], as flight
+    /// controllers do) in the realistic one.
+    pub fn yaw_last(self) -> bool {
         self == WorldPreset::Realistic
     }
 

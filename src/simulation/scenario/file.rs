@@ -175,6 +175,7 @@ struct GainsFile {
     max_acceleration_g: Option<f64>,
     max_error_speed: Option<f64>,
     min_thrust_fraction: Option<f64>,
+    yaw_last: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -407,6 +408,7 @@ impl Scenario {
             max_acceleration_g: g.max_acceleration_g.unwrap_or(gd.max_acceleration_g),
             max_error_speed: g.max_error_speed.unwrap_or(gd.max_error_speed),
             min_thrust_fraction: g.min_thrust_fraction.unwrap_or(gd.min_thrust_fraction),
+            yaw_last: g.yaw_last.unwrap_or(preset.yaw_last()),
         });
         b = b.disturbance(Disturbance {
             force: v3(file.disturbance.force.unwrap_or([0.0; 3])),

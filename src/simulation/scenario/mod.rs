@@ -9,7 +9,8 @@
 //! seed = 1                     # sensor-noise seed (default 1)
 //! output_rate = 100.0          # rows of timeseries.csv per second (default 100)
 //! world = "paper"              # or "realistic": the defaults of [mismatch], [sensors], [wind],
-//!                              # [aero] (simulation::world::WorldPreset); every key still wins
+//!                              # [aero], [battery], gains.yaw_last (simulation::world::WorldPreset);
+//!                              # every key still wins
 //!
 //! [trajectory]                 # kind = hover | circle | minimum-snap | paper-case1 | paper-case2
 //! kind = "hover"
@@ -39,7 +40,7 @@
 //! [battery]        # sag, over: thrust fraction lost over seconds (crate::simulation::battery)
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
-//!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25
+//!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25, yaw_last = false
 //! [disturbance]    # force = [0,0,0] (N, world), torque = [0,0,0] (N m, body); default none
 //! [ftc]            # enabled = false, start_time = 0.0, detector = "glr" | "paper",
 //!                  # reduced_attitude = true (give up yaw when the loss leaves no yaw authority) (defaults)
