@@ -58,3 +58,33 @@ fn claimed_names_and_subfolders_are_recorded_before_they_exist() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `read_text` reads a file of exactly `limit` bytes whole and refuses one byte more
+/// (a shorter read would return a truncated text as if it were the whole file).
+#[test]
+fn read_text_takes_exactly_the_limit_and_refuses_one_byte_more() {
+    let d = temp("read-text");
+    std::fs::create_dir_all(&d).unwrap();
+    let (at, over) = (d.join("at.txt"), d.join("over.txt"));
+    std::fs::write(&at, "0123456789").unwrap();
+    std::fs::write(&over, "0123456789A").unwrap();
+    assert_eq!(read_text(&at, 10).unwrap(), "0123456789");
+    assert_eq!(read_text(&over, 10).unwrap_err().kind(), std::io::ErrorKind::InvalidData);
+    assert_eq!(read_text(&over, 11).unwrap(), "0123456789A");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `LineBound` passes lines of up to `max_line` bytes through unchanged (the count
+/// restarts after each newline) and fails on the first byte of a longer line.
+#[test]
+fn line_bound_allows_lines_up_to_the_bound_and_refuses_longer_ones() {
+    let read = |text: &str, max: usize| {
+        let mut out = String::new();
+        LineBound::new(text.as_bytes(), max).read_to_string(&mut out).map(|_| out)
+    };
+    assert_eq!(read("ab\ncd\n\nef", 2).unwrap(), "ab\ncd\n\nef");
+    assert_eq!(read("abc\nd", 3).unwrap(), "abc\nd");
+    for long in ["abc\n", "ab\ncde", "a\nb\nxyz\n"] {
+        assert_eq!(read(long, 2).unwrap_err().kind(), std::io::ErrorKind::InvalidData, "{long:?}");
+    }
+}

@@ -99,3 +99,151 @@ fn the_largest_loss_survived_is_the_largest_of_the_all_surviving_alphas() {
     assert_eq!(g.survival_by_alpha[0].share.rate, Some(0.5));
     assert_eq!(g.false_alarms.per_flight_hour, None, "no fault-free run, no monitored time");
 }
+
+/// Rotors are 0-based in the library and written 1-based: rotor index 2 is written 3
+/// (neither `2 − 1` nor `2 · 1`).
+#[test]
+fn rotors_are_written_one_based() {
+    let cell = AccuracyCell { rotor: 2, alpha: 0.5, correct: Rate::of(1, 1) };
+    let json = serde_json::to_value(&cell).unwrap();
+    assert_eq!(json["rotor"], serde_json::json!(3));
+}
+
+/// A correct isolation needs both the right rotor and no declaration before the onset:
+/// the right rotor after an early declaration is not correct, nor is a wrong rotor
+/// without one; the parallel partner counts as the right rotor.
+#[test]
+fn a_correct_isolation_needs_the_right_rotor_and_no_early_declaration() {
+    let right = row(Some((1, 0.5)), 1, false);
+    assert!(correct(&right));
+    let mut early = right.clone();
+    early.verdict.false_alarm = true;
+    assert!(!correct(&early), "right rotor, but declared before the onset");
+    let mut wrong = right.clone();
+    wrong.verdict.isolated_rotor = Some(0);
+    assert!(!correct(&wrong), "wrong rotor, no early declaration");
+    let mut partner = wrong.clone();
+    partner.verdict.isolated_partner = Some(1);
+    assert!(correct(&partner), "the faulty rotor named as the partner of a pair");
+    assert!(!correct(&row(None, 1, false)), "a fault-free run is never a correct isolation");
+}
+
+/// Groups come FTC first for the same scenario and settings (the module docs), and the
+/// comparison pairs the FTC group with the other.
+#[test]
+fn groups_with_ftc_come_first() {
+    let mut off = row(Some((0, 0.5)), 1, true);
+    off.ftc = false;
+    let rows = vec![off, row(Some((0, 0.5)), 1, false)];
+    let s = statistics(&rows);
+    assert_eq!(s.groups.iter().map(|g| g.ftc).collect::<Vec<_>>(), vec![true, false]);
+    assert_eq!(s.comparisons.len(), 1);
+    assert_eq!((s.comparisons[0].with_ftc.count, s.comparisons[0].without_ftc.count), (1, 0));
+}
+
+/// An even count's median is the mean of the two middle values, and the mean is the
+/// sum over the count: for 10, 1, 3, 2 (unsorted, non-finite values dropped) the sorted
+/// sample is 1, 2, 3, 10, so median (2 + 3) / 2 = 2.5, mean 16 / 4 = 4.
+#[test]
+fn an_even_counts_median_is_the_mean_of_the_middle_two() {
+    let d = distribution([10.0, f64::NAN, 1.0, 3.0, f64::INFINITY, 2.0]).unwrap();
+    assert_eq!(d, Distribution { count: 4, min: 1.0, mean: 4.0, median: 2.5, p95: 10.0, max: 10.0 });
+    assert_eq!(distribution([f64::NAN]), None);
+}
+
+/// The exact 95 % Poisson upper bound for `k` events: the `μ` with
+/// `Σ_{j ≤ k} e^{−μ} μʲ / j! = 0.05`, i.e. `χ²₀.₉₅(2k + 2) / 2`. The figures are an
+/// independent bisection (200 halvings of `[0, 1000]` on that direct sum, in Python);
+/// `k = 0` is `−ln 0.05`. Every `k` here must bracket and converge, `k = 0` included
+/// (its `μ = 0` end has `ln μ = −∞`).
+#[test]
+fn the_poisson_upper_bound_matches_an_independent_bisection() {
+    for (k, mu) in [
+        (0, 2.995732273553991),
+        (1, 4.743864518390578),
+        (2, 6.295793621871989),
+        (10, 16.9622192357219),
+        (50, 63.287074095747165),
+    ] {
+        let got = poisson_upper_bound(k, 0.95);
+        assert!((got - mu).abs() <= 1e-9 * mu, "k = {k}: {got}, expected {mu}");
+    }
+    assert!((poisson_upper_bound(0, 0.95) + 0.05f64.ln()).abs() < 1e-9);
+}
+
+/// At a confidence where the first bracket guess is too low (`k = 0`, `1 − 10⁻⁶`: `μ =
+/// −ln 10⁻⁶ ≈ 13.8` beyond the guess of 10 for `k = 0`) the bracket must grow: the
+/// closed form `−ln(1 − confidence)` for `k = 0`.
+#[test]
+fn the_poisson_bracket_grows_until_it_holds_the_bound() {
+    for c in [0.999999f64, 1.0 - 1e-12] {
+        let mu = -(1.0 - c).ln();
+        assert!(mu > 10.0);
+        let got = poisson_upper_bound(0, c);
+        assert!((got - mu).abs() <= 1e-9 * mu, "confidence {c}: {got}, expected {mu}");
+    }
+}
+
+/// A share of no runs has no rate (null in the JSON), not `0 / 0`: a group of
+/// fault-free rows only has no detection or survival rate.
+#[test]
+fn a_share_of_no_runs_has_no_rate() {
+    assert_eq!(Rate::of(0, 0).rate, None);
+    assert_eq!(Rate::of(3, 0).rate, Some(0.0));
+    let g = &statistics(&[row(None, 0, false)]).groups[0];
+    assert_eq!((g.detection.runs, g.detection.rate), (0, None));
+    assert_eq!((g.survival.runs, g.survival.rate), (0, None));
+}
+
+/// Accuracy per rotor × α cell (rotor-major, α ascending, empty cells left out) and the
+/// `α̂ − α` errors over correct isolations (all, and of runs that did not diverge), on
+/// four runs with binary-exact factors:
+///
+/// | rotor | α | isolated | α̂ | diverged | correct | α̂ − α |
+/// |---|---|---|---|---|---|---|
+/// | 0 | 0.5 | 0 | 0.625 | no | yes | 0.125 |
+/// | 0 | 0.5 | 1 | 0.5 | no | no | — |
+/// | 1 | 0.5 | 1 | 0.25 | yes | yes | −0.25 |
+/// | 1 | 0.25 | 1 | 0.3125 | no | yes | 0.0625 |
+#[test]
+fn accuracy_cells_and_factor_errors_follow_their_definitions() {
+    let with = |rotor, alpha, isolated, alpha_hat, diverged| {
+        let mut r = row(Some((rotor, alpha)), 1, diverged);
+        r.verdict.isolated_rotor = Some(isolated);
+        r.verdict.alpha_hat = Some(alpha_hat);
+        r
+    };
+    let rows = vec![
+        with(0, 0.5, 0, 0.625, false),
+        with(0, 0.5, 1, 0.5, false),
+        with(1, 0.5, 1, 0.25, true),
+        with(1, 0.25, 1, 0.3125, false),
+    ];
+    let g = &statistics(&rows).groups[0];
+    let cells: Vec<(usize, f64, usize, usize)> =
+        g.accuracy.iter().map(|c| (c.rotor, c.alpha, c.correct.runs, c.correct.count)).collect();
+    assert_eq!(cells, vec![(0, 0.5, 2, 1), (1, 0.25, 1, 1), (1, 0.5, 1, 1)]);
+    let e = g.alpha_error.as_ref().unwrap();
+    assert_eq!((e.count, e.min, e.median, e.max), (3, -0.25, 0.0625, 0.125));
+    let a = g.alpha_abs_error.as_ref().unwrap();
+    assert_eq!((a.count, a.min, a.max), (3, 0.0625, 0.25));
+    let s = g.alpha_abs_error_survived.as_ref().unwrap();
+    assert_eq!((s.count, s.min, s.max), (2, 0.0625, 0.125));
+}
+
+/// Fault-free runs whose loop never armed (no monitored time) give neither a rate nor
+/// a Poisson bound; and a run at `α = 1` (no loss) is no "smallest loss detected", even
+/// when isolated: the smallest is that of `α = 0.5`, 0.5.
+#[test]
+fn no_monitored_time_gives_no_bound_and_alpha_one_is_no_loss() {
+    let mut unarmed = row(None, 0, false);
+    unarmed.monitored_s = 0.0;
+    let rows = vec![unarmed, row(Some((0, 1.0)), 1, false), row(Some((0, 0.5)), 1, false)];
+    let g = &statistics(&rows).groups[0];
+    assert_eq!(g.false_alarms.monitored_h, 0.0);
+    assert_eq!(g.false_alarms.per_flight_hour, None);
+    assert_eq!(g.false_alarms.upper_95_per_flight_hour, None);
+    assert_eq!(g.detection_by_alpha.iter().map(|b| b.share.count).collect::<Vec<_>>(), vec![1, 1]);
+    assert_eq!(g.smallest_loss_always_detected, Some(0.5));
+    assert_eq!(g.smallest_loss_ever_detected, Some(0.5));
+}
