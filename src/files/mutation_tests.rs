@@ -88,3 +88,130 @@ fn line_bound_allows_lines_up_to_the_bound_and_refuses_longer_ones() {
         assert_eq!(read(long, 2).unwrap_err().kind(), std::io::ErrorKind::InvalidData, "{long:?}");
     }
 }
+
+/// An existing output that is another file than every input (not a link to one) is
+/// not refused as an input: only the same file is.
+#[test]
+fn an_existing_output_that_is_not_an_input_is_accepted() {
+    let d = temp("not-an-input");
+    std::fs::create_dir_all(&d).unwrap();
+    let (input, output) = (d.join("log.csv"), d.join("summary.json"));
+    std::fs::write(&input, "data").unwrap();
+    std::fs::write(&output, "old").unwrap();
+    let inputs = Inputs::new(&[&input]);
+    inputs.check(&output).expect("another file is not the input");
+    assert!(matches!(inputs.check(&input), Err(FilesError::SameAsInput { .. })));
+    let mut f = AtomicFile::create(&output, &inputs).unwrap();
+    f.write_all(b"new").unwrap();
+    f.commit().unwrap();
+    assert_eq!(std::fs::read_to_string(&output).unwrap(), "new");
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), "data");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The temporary lies in the target's own folder (so the rename never crosses a file
+/// system), and a target without a file name (`folder/..`, empty) is refused by name
+/// before anything is created.
+#[test]
+fn the_temporary_is_beside_its_target_and_a_nameless_target_is_refused() {
+    let d = temp("temporary-beside");
+    std::fs::create_dir_all(&d).unwrap();
+    let f = AtomicFile::create(&d.join("a.txt"), &Inputs::default()).unwrap();
+    assert_eq!(f.temp_path().parent(), Some(d.as_path()));
+    assert!(f.temp_path().file_name().unwrap().to_string_lossy().starts_with(TEMP_PREFIX));
+    drop(f);
+    for nameless in [d.join(".."), PathBuf::new()] {
+        let e = AtomicFile::create(&nameless, &Inputs::default()).unwrap_err();
+        assert!(matches!(e, FilesError::BadName { .. }), "{}: {e}", nameless.display());
+    }
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing was left");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `flush` pushes what was written into the temporary (a writer that reopens
+/// `temp_path` reads it), before any commit.
+#[test]
+fn flush_writes_the_buffer_into_the_temporary() {
+    let d = temp("flush");
+    std::fs::create_dir_all(&d).unwrap();
+    let mut f = AtomicFile::create(&d.join("a.txt"), &Inputs::default()).unwrap();
+    f.write_all(b"abc").unwrap();
+    assert_eq!(std::fs::read(f.temp_path()).unwrap(), b"", "still in the buffer");
+    f.flush().unwrap();
+    assert_eq!(std::fs::read(f.temp_path()).unwrap(), b"abc");
+    f.commit().unwrap();
+    assert_eq!(std::fs::read_to_string(d.join("a.txt")).unwrap(), "abc");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A folder prepared for one command is marked as its own (`.rotor-ftc-kind`) and
+/// refused to another, even with `force`; a folder from before kind files is known by
+/// its manifest (`campaign.json`: a campaign's, `timeseries.csv`: a simulation's).
+#[test]
+fn a_folder_is_marked_with_its_command_and_refused_to_another() {
+    let d = temp("kind");
+    drop(OutputDir::prepare_for(&d, "campaign", Inputs::default(), false).unwrap());
+    assert_eq!(std::fs::read_to_string(d.join(KIND_FILE)).unwrap(), "campaign");
+    let e = OutputDir::prepare_for(&d, "simulate", Inputs::default(), true).unwrap_err();
+    assert!(matches!(&e, FilesError::OtherCommand { found, wanted, .. } if found == "campaign" && wanted == "simulate"), "{e}");
+    drop(OutputDir::prepare_for(&d, "campaign", Inputs::default(), false).unwrap());
+    for (listed, kind, other) in [("campaign.json", "campaign", "simulate"), ("timeseries.csv", "simulate", "campaign")] {
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join(MANIFEST_FILE), format!("{listed}\n")).unwrap();
+        std::fs::write(d.join(listed), "").unwrap();
+        let e = OutputDir::prepare_for(&d, other, Inputs::default(), false).unwrap_err();
+        assert!(matches!(&e, FilesError::OtherCommand { found, .. } if found == kind), "{listed}: {e}");
+        drop(OutputDir::prepare_for(&d, kind, Inputs::default(), false).unwrap());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A `.rotor-ftc-tmp.*` file is a killed run's only in a folder that is already
+/// rotor-ftc's (its lock *or* its manifest is there): it is then not foreign and is
+/// removed; in a folder with neither it is the user's: foreign, and kept under `force`.
+#[test]
+fn temporaries_are_a_killed_runs_only_in_a_folder_of_ours() {
+    let d = temp("stale");
+    let stale = format!("{TEMP_PREFIX}1.0.summary.json");
+    // Ours by the lock alone (nothing recorded yet), then by the manifest alone.
+    drop(OutputDir::prepare(&d, Inputs::default(), false).unwrap());
+    assert!(d.join(LOCK_FILE).exists() && !d.join(MANIFEST_FILE).exists());
+    std::fs::write(d.join(&stale), "half").unwrap();
+    drop(OutputDir::prepare(&d, Inputs::default(), false).expect("a killed run's temporary"));
+    assert!(!d.join(&stale).exists(), "the stale temporary is removed");
+    OutputDir::prepare(&d, Inputs::default(), false).unwrap().write("a.txt", b"x").unwrap();
+    std::fs::remove_file(d.join(LOCK_FILE)).unwrap();
+    std::fs::write(d.join(&stale), "half").unwrap();
+    drop(OutputDir::prepare(&d, Inputs::default(), false).expect("a killed run's temporary"));
+    assert!(!d.join(&stale).exists(), "the stale temporary is removed");
+    // Neither lock nor manifest: the user's file.
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join(&stale), "mine").unwrap();
+    let e = OutputDir::prepare(&d, Inputs::default(), false).unwrap_err();
+    assert!(matches!(&e, FilesError::Foreign { files, .. } if files.contains(&stale)), "{e}");
+    drop(OutputDir::prepare(&d, Inputs::default(), true).unwrap());
+    assert_eq!(std::fs::read_to_string(d.join(&stale)).unwrap(), "mine", "the user's file is kept");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A refusal names at most five foreign files, sorted, and says how many more there
+/// are: seven give `a, b, c, d, e and 2 more`, five give the five alone.
+#[test]
+fn a_refusal_names_five_foreign_files_and_counts_the_rest() {
+    let d = temp("foreign-list");
+    std::fs::create_dir_all(&d).unwrap();
+    for name in ["g", "c", "a", "e", "b", "f", "d"] {
+        std::fs::write(d.join(name), "").unwrap();
+    }
+    let files = |d: &Path| match OutputDir::prepare(d, Inputs::default(), false) {
+        Err(FilesError::Foreign { files, .. }) => files,
+        other => panic!("expected a refusal, got {other:?}"),
+    };
+    assert_eq!(files(&d), "a, b, c, d, e and 2 more");
+    std::fs::remove_file(d.join("f")).unwrap();
+    std::fs::remove_file(d.join("g")).unwrap();
+    assert_eq!(files(&d), "a, b, c, d, e");
+    let _ = std::fs::remove_dir_all(&d);
+}

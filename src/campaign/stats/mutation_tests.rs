@@ -247,3 +247,68 @@ fn no_monitored_time_gives_no_bound_and_alpha_one_is_no_loss() {
     assert_eq!(g.smallest_loss_always_detected, Some(0.5));
     assert_eq!(g.smallest_loss_ever_detected, Some(0.5));
 }
+
+/// The smallest loss ever detected is over the α with at least one correct isolation:
+/// nothing isolated at α = 0.75 (loss 0.25), one of two at α = 0.5, so it is 0.5, and
+/// no loss is always detected.
+#[test]
+fn the_smallest_loss_ever_detected_skips_factors_never_isolated() {
+    let mut missed = row(Some((0, 0.75)), 0, false);
+    missed.verdict.isolated_rotor = None;
+    let mut missed_too = row(Some((1, 0.5)), 0, false);
+    missed_too.verdict.isolated_rotor = None;
+    let rows = vec![missed, missed_too, row(Some((0, 0.5)), 1, false)];
+    let g = &statistics(&rows).groups[0];
+    assert_eq!(g.detection_by_alpha.iter().map(|b| (b.alpha, b.share.count)).collect::<Vec<_>>(), vec![(0.5, 1), (0.75, 0)]);
+    assert_eq!(g.smallest_loss_ever_detected, Some(0.5));
+    assert_eq!(g.smallest_loss_always_detected, None);
+}
+
+/// Wrong declarations are summed over all runs, and the runs with at least one are
+/// counted: 0, 2 and 1 wrong declarations give 3 and 2 runs.
+#[test]
+fn runs_with_wrong_declarations_are_those_with_at_least_one() {
+    let rows: Vec<RunRow> = [0, 2, 1]
+        .into_iter()
+        .map(|w| {
+            let mut r = row(Some((0, 0.5)), 1 + w, false);
+            r.verdict.wrong_declarations = w;
+            r
+        })
+        .collect();
+    let g = &statistics(&rows).groups[0];
+    assert_eq!((g.wrong_declarations, g.runs_with_wrong_declarations), (3, 2));
+}
+
+/// Survival is compared only between the FTC and the no-FTC group of the same scenario
+/// *and* settings: two scenarios flown both ways give two comparisons, each with its
+/// own counts; settings flown with FTC only give none.
+#[test]
+fn survival_is_compared_within_one_scenario_and_settings() {
+    let run = |scenario: &str, settings: &str, ftc: bool, diverged: bool| {
+        let mut r = row(Some((0, 0.5)), 1, diverged);
+        (r.scenario, r.settings, r.ftc) = (scenario.into(), settings.into(), ftc);
+        r
+    };
+    let rows = vec![
+        run("a", "", true, false),
+        run("a", "", false, true),
+        run("b", "", true, false),
+        run("b", "", true, false),
+        run("b", "", false, false),
+        run("b", "", false, true),
+        run("a", "x", true, false),
+    ];
+    let s = statistics(&rows);
+    let got: Vec<(&str, &str, usize, usize, usize, usize)> = s
+        .comparisons
+        .iter()
+        .map(|c| {
+            let (w, o) = (&c.with_ftc, &c.without_ftc);
+            (c.scenario.as_str(), c.settings.as_str(), w.count, w.runs, o.count, o.runs)
+        })
+        .collect();
+    assert_eq!(got, vec![("a", "", 1, 1, 0, 1), ("b", "", 2, 2, 1, 2)]);
+    assert_eq!(s.comparisons[1].by_alpha.len(), 1);
+    assert_eq!((s.comparisons[1].by_alpha[0].1.count, s.comparisons[1].by_alpha[0].2.count), (2, 1));
+}
