@@ -215,3 +215,37 @@ fn a_refusal_names_five_foreign_files_and_counts_the_rest() {
     assert_eq!(files(&d), "a, b, c, d, e");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `holds` answers for the names in the manifest only.
+#[test]
+fn holds_names_the_files_of_the_manifest() {
+    let d = temp("holds");
+    let mut dir = OutputDir::prepare(&d, Inputs::default(), false).unwrap();
+    dir.write("a.txt", b"x").unwrap();
+    assert!(dir.holds("a.txt"));
+    assert!(!dir.holds("b.txt"));
+    drop(dir);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A subfolder of an earlier run is taken again; a file standing at its name is
+/// refused as not a folder; a subfolder the parent's manifest records is ours even
+/// before its own manifest exists (a run killed in between): with `force`, a killed
+/// run's temporary in it is removed.
+#[test]
+fn subfolders_are_reused_refused_over_a_file_and_ours_once_recorded() {
+    let d = temp("subdir");
+    let mut dir = OutputDir::prepare(&d, Inputs::default(), false).unwrap();
+    drop(dir.subdir("figures", false).unwrap());
+    assert!(!d.join("figures").join(MANIFEST_FILE).exists(), "nothing written in it yet");
+    let stale = d.join("figures").join(format!("{TEMP_PREFIX}1.0.plot.svg"));
+    std::fs::write(&stale, "half").unwrap();
+    drop(dir.subdir("figures", true).unwrap());
+    assert!(!stale.exists(), "the recorded subfolder's stale temporary is removed");
+    drop(dir.subdir("figures", false).unwrap());
+    std::fs::write(d.join("notes"), "a file").unwrap();
+    let e = dir.subdir("notes", true).unwrap_err();
+    assert!(matches!(e, FilesError::NotADirectory { .. }), "{e}");
+    drop(dir);
+    let _ = std::fs::remove_dir_all(&d);
+}

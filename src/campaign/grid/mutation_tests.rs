@@ -87,3 +87,15 @@ fn ranges_include_their_end_and_refuse_repeats() {
         assert!(e.contains("at most 1000000 values"), "{huge}: {e}");
     }
 }
+
+/// At most a million seeds: `1:1000000` is exactly [`MAX_RUNS`] of them and is read,
+/// `1:1000001` (one more) and `0:1000000` are refused.
+#[test]
+fn a_million_seeds_are_the_most() {
+    assert_eq!(MAX_RUNS, 1_000_000);
+    let seeds = parse_seeds("1:1000000").unwrap();
+    assert_eq!((seeds.len(), seeds[0], seeds[999_999]), (1_000_000, 1, 1_000_000));
+    assert_eq!(parse_seeds("0:999999").unwrap().len(), 1_000_000);
+    assert!(parse_seeds("1:1000001").is_err());
+    assert!(parse_seeds("0:1000000").is_err());
+}
