@@ -111,3 +111,40 @@ fn a_rotor_commanded_below_the_minimum_ratio_is_not_identifiable() {
         }
     }
 }
+
+/// `P = A⁺A` is symmetric, and the isolator stores it exactly symmetric (every pair
+/// `P_ij`, `P_ji` averaged once, the first row's included), so `cos² θ_ij = cos² θ_ji`
+/// to the last bit and two rotors nearest to each other have the same separation. An
+/// asymmetric 7-rotor matrix (rounding differs between `A⁺_i · a_j` and `A⁺_j · a_i`)
+/// and the PX4 omnicopter.
+#[test]
+fn the_projector_is_stored_exactly_symmetric() {
+    let mut frames = vec![AllocationMatrix::from_columns([
+        [0.31, -0.72, 0.05, 1.1],
+        [-0.57, 0.13, -0.041, 0.93],
+        [0.44, 0.61, 0.077, 1.27],
+        [-0.29, -0.38, -0.063, 0.81],
+        [0.67, -0.11, 0.029, 1.05],
+        [-0.13, 0.83, -0.052, 0.99],
+        [0.21, 0.27, 0.11, 0.7],
+    ])];
+    #[cfg(feature = "formats")]
+    frames.push(
+        crate::airframe::Airframe::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/px4/10019_omnicopter"))
+            .unwrap()
+            .allocation_matrix(),
+    );
+    for a in &frames {
+        let iso = Isolator::new(a).unwrap();
+        let n = iso.rotor_count();
+        for i in 0..n {
+            for j in 0..n {
+                assert_eq!(iso.projector[i * n + j], iso.projector[j * n + i], "P[{i}][{j}]");
+            }
+            let j = iso.nearest(i);
+            if iso.nearest(j) == i {
+                assert_eq!(iso.separation(i), iso.separation(j), "rotors {} and {}", i + 1, j + 1);
+            }
+        }
+    }
+}

@@ -99,3 +99,24 @@ fn a_million_seeds_are_the_most() {
     assert!(parse_seeds("1:1000001").is_err());
     assert!(parse_seeds("0:1000000").is_err());
 }
+
+/// `-0` reads as `+0` (`-0 + 0 = +0`; it would print as `-0` in the rows and labels),
+/// in a list and as a range's start.
+#[test]
+fn minus_zero_reads_as_plus_zero() {
+    let list = parse_values("--alpha", "-0,0.5", 0.0, 1.0).unwrap();
+    assert!(list[0] == 0.0 && list[0].is_sign_positive(), "{:?}", list);
+    let range = parse_values("--alpha", "-0:0.2:0.1", 0.0, 1.0).unwrap();
+    assert_eq!(range, vec![0.0, 0.1, 0.2]);
+    assert!(range[0].is_sign_positive(), "{range:?}");
+}
+
+/// A list of exactly [`MAX_RUNS`] values is read; one more is refused by its count.
+#[test]
+fn a_list_of_a_million_values_is_the_most() {
+    let list = |n: usize| (0..n).map(|k| k.to_string()).collect::<Vec<_>>().join(",");
+    let values = parse_values("--onset", &list(MAX_RUNS), 0.0, f64::MAX).unwrap();
+    assert_eq!((values.len(), values[MAX_RUNS - 1]), (MAX_RUNS, (MAX_RUNS - 1) as f64));
+    let e = parse_values("--onset", &list(MAX_RUNS + 1), 0.0, f64::MAX).unwrap_err().to_string();
+    assert!(e.contains("at most 1000000 values"), "{e}");
+}
