@@ -120,3 +120,13 @@ fn a_list_of_a_million_values_is_the_most() {
     let e = parse_values("--onset", &list(MAX_RUNS + 1), 0.0, f64::MAX).unwrap_err().to_string();
     assert!(e.contains("at most 1000000 values"), "{e}");
 }
+
+/// A range's step must be finite *and* positive: an infinite, negative or zero step is
+/// refused as malformed (not read as the start alone, or as no value).
+#[test]
+fn a_range_step_must_be_finite_and_positive() {
+    for bad in ["0:1:inf", "0:1:-0.1", "0:1:-inf", "0:1:NaN", "0:1:0", "0:0:0"] {
+        let e = parse_values("--alpha", bad, 0.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("A:B:STEP with A <= B and STEP > 0"), "{bad}: {e}");
+    }
+}
