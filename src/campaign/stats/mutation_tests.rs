@@ -173,12 +173,12 @@ fn the_poisson_upper_bound_matches_an_independent_bisection() {
 
 /// At a confidence where the first bracket guess is too low (`k = 0`, `1 − 10⁻⁶`: `μ =
 /// −ln 10⁻⁶ ≈ 13.8` beyond the guess of 10 for `k = 0`) the bracket must grow: the
-/// closed form `−ln(1 − confidence)` for `k = 0`.
+/// closed form `−ln(1 − confidence)` for `k = 0`. At a low confidence the bound is
+/// small (`μ ≈ 0.01` at 1 %) and the `10⁻¹⁰` tolerance stays relative to it.
 #[test]
 fn the_poisson_bracket_grows_until_it_holds_the_bound() {
-    for c in [0.999999f64, 1.0 - 1e-12] {
+    for c in [0.999999f64, 1.0 - 1e-12, 0.5, 0.01] {
         let mu = -(1.0 - c).ln();
-        assert!(mu > 10.0);
         let got = poisson_upper_bound(0, c);
         assert!((got - mu).abs() <= 1e-9 * mu, "confidence {c}: {got}, expected {mu}");
     }
