@@ -101,7 +101,9 @@ fn a_million_seeds_are_the_most() {
 }
 
 /// `-0` reads as `+0` (`-0 + 0 = +0`; it would print as `-0` in the rows and labels),
-/// in a list and as a range's start.
+/// in a list, as a range's start, and as a range's value: in `-0.9:0.3:0.3` the fourth
+/// value `-0.9 + 3 · 0.3` is `-1.1 · 10⁻¹⁶` in floating point, rounded to 12 decimals
+/// `-0`, written `0`.
 #[test]
 fn minus_zero_reads_as_plus_zero() {
     let list = parse_values("--alpha", "-0,0.5", 0.0, 1.0).unwrap();
@@ -109,6 +111,9 @@ fn minus_zero_reads_as_plus_zero() {
     let range = parse_values("--alpha", "-0:0.2:0.1", 0.0, 1.0).unwrap();
     assert_eq!(range, vec![0.0, 0.1, 0.2]);
     assert!(range[0].is_sign_positive(), "{range:?}");
+    let negative = parse_values("--x", "-0.9:0.3:0.3", -1.0, 1.0).unwrap();
+    assert_eq!(negative, vec![-0.9, -0.6, -0.3, 0.0, 0.3]);
+    assert!(negative[3].is_sign_positive(), "{negative:?}");
 }
 
 /// A list of exactly [`MAX_RUNS`] values is read; one more is refused by its count.
