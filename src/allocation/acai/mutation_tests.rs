@@ -53,3 +53,11 @@ fn a_rank_two_matrix_has_no_index() {
     assert!(FacetNormals::new(&a).is_empty());
     assert_eq!(acai(&a, &[[0.0, 1.0]; 2], &[0.5; 4]), Err(AcaiError::NoFacets));
 }
+
+/// `α [lo, hi]` is a product at both ends: with `lo = 2`, `α = 0.5` gives `[1, 2]`
+/// (`α / lo` would give 0.25; with `lo = 1` or `α = 0` the two agree).
+#[test]
+fn a_partial_loss_multiplies_both_limits() {
+    assert_eq!(with_loss(&[[2.0, 4.0], [3.0, 6.0]], 0, 0.5), Ok(vec![[1.0, 2.0], [3.0, 6.0]]));
+    assert_eq!(with_loss(&[[2.0, 4.0]], 0, 0.25), Ok(vec![[0.5, 1.0]]));
+}

@@ -135,3 +135,20 @@ fn a_range_step_must_be_finite_and_positive() {
         assert!(e.contains("A:B:STEP with A <= B and STEP > 0"), "{bad}: {e}");
     }
 }
+
+/// `check_size` is `settings × seeds × (1 + rotors × α × onsets)`: 2 × 3 × (1 + 4 · 5 · 6)
+/// = 726; exactly [`MAX_RUNS`] runs and [`MAX_SETTINGS`] combinations are allowed, one
+/// more of either is refused, and a product beyond `usize` is refused, not wrapped.
+#[test]
+fn check_size_counts_the_runs_and_refuses_one_past_each_limit() {
+    assert_eq!(check_size(2, 3, 4, 5, 6), Ok(726));
+    assert_eq!(check_size(1, 1, 0, 7, 7), Ok(1));
+    assert_eq!(check_size(1, 1, 999_999, 1, 1), Ok(1_000_000));
+    let too_many = check_size(1, 1, 1_000_000, 1, 1).unwrap_err().to_string();
+    assert!(too_many.contains("at most 1000000 runs") && too_many.contains("= 1000001"), "{too_many}");
+    assert_eq!(check_size(1000, 1, 0, 0, 0), Ok(1000));
+    let combos = check_size(1001, 1, 0, 0, 0).unwrap_err().to_string();
+    assert!(combos.contains("at most 1000 --set combinations"), "{combos}");
+    let wrapped = check_size(1, usize::MAX, 2, 1, 1).unwrap_err().to_string();
+    assert!(wrapped.contains("more than 2^64"), "{wrapped}");
+}
