@@ -116,13 +116,18 @@ fn minus_zero_reads_as_plus_zero() {
     assert!(negative[3].is_sign_positive(), "{negative:?}");
 }
 
-/// A list of exactly [`MAX_RUNS`] values is read; one more is refused by its count.
+/// A list or a range of exactly [`MAX_RUNS`] values is read; one more is refused by
+/// its count.
 #[test]
 fn a_list_of_a_million_values_is_the_most() {
     let list = |n: usize| (0..n).map(|k| k.to_string()).collect::<Vec<_>>().join(",");
     let values = parse_values("--onset", &list(MAX_RUNS), 0.0, f64::MAX).unwrap();
     assert_eq!((values.len(), values[MAX_RUNS - 1]), (MAX_RUNS, (MAX_RUNS - 1) as f64));
     let e = parse_values("--onset", &list(MAX_RUNS + 1), 0.0, f64::MAX).unwrap_err().to_string();
+    assert!(e.contains("at most 1000000 values"), "{e}");
+    let range = parse_values("--onset", "0:999999:1", 0.0, f64::MAX).unwrap();
+    assert_eq!((range.len(), range[MAX_RUNS - 1]), (MAX_RUNS, 999_999.0));
+    let e = parse_values("--onset", "0:1000000:1", 0.0, f64::MAX).unwrap_err().to_string();
     assert!(e.contains("at most 1000000 values"), "{e}");
 }
 
