@@ -119,6 +119,7 @@ fn a_rotor_commanded_below_the_minimum_ratio_is_not_identifiable() {
 /// and the PX4 omnicopter.
 #[test]
 fn the_projector_is_stored_exactly_symmetric() {
+    #[cfg_attr(not(feature = "formats"), allow(unused_mut))]
     let mut frames = vec![AllocationMatrix::from_columns([
         [0.31, -0.72, 0.05, 1.1],
         [-0.57, 0.13, -0.041, 0.93],
