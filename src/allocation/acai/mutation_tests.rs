@@ -61,3 +61,15 @@ fn a_partial_loss_multiplies_both_limits() {
     assert_eq!(with_loss(&[[2.0, 4.0], [3.0, 6.0]], 0, 0.5), Ok(vec![[1.0, 2.0], [3.0, 6.0]]));
     assert_eq!(with_loss(&[[2.0, 4.0]], 0, 0.25), Ok(vec![[0.5, 1.0]]));
 }
+
+/// `normalised` scales by the largest entry before it divides by the length, so tiny and
+/// huge vectors come out as unit vectors too: `(3, 4, 0, 0) · 10^±200` is
+/// `(0.6, 0.8, 0, 0)` (squaring `4 · 10^±200` would underflow to 0 or overflow to ∞).
+#[test]
+fn normalised_gives_a_unit_vector_at_any_scale() {
+    for scale in [1.0, 1e-200, 1e200] {
+        assert_eq!(normalised(&[3.0 * scale, 4.0 * scale, 0.0, 0.0]), Some([0.6, 0.8, 0.0, 0.0]), "scale {scale}");
+    }
+    assert_eq!(normalised(&[0.0, 0.0, -2e-300, 0.0]), Some([0.0, 0.0, -1.0, 0.0]));
+    assert_eq!(normalised(&[0.0; 4]), None);
+}

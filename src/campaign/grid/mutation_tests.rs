@@ -157,3 +157,10 @@ fn check_size_counts_the_runs_and_refuses_one_past_each_limit() {
     let wrapped = check_size(1, usize::MAX, 2, 1, 1).unwrap_err().to_string();
     assert!(wrapped.contains("more than 2^64"), "{wrapped}");
 }
+
+/// A closing quote ends the quoted part: the comma after it splits again.
+#[test]
+fn a_closing_quote_ends_the_quoted_part() {
+    assert_eq!(split_sweep("\"a,b\",c"), vec!["\"a,b\"", "c"]);
+    assert_eq!(split_sweep("'x,y','z'"), vec!["'x,y'", "'z'"]);
+}
