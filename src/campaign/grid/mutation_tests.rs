@@ -87,3 +87,80 @@ fn ranges_include_their_end_and_refuse_repeats() {
         assert!(e.contains("at most 1000000 values"), "{huge}: {e}");
     }
 }
+
+/// At most a million seeds: `1:1000000` is exactly [`MAX_RUNS`] of them and is read,
+/// `1:1000001` (one more) and `0:1000000` are refused.
+#[test]
+fn a_million_seeds_are_the_most() {
+    assert_eq!(MAX_RUNS, 1_000_000);
+    let seeds = parse_seeds("1:1000000").unwrap();
+    assert_eq!((seeds.len(), seeds[0], seeds[999_999]), (1_000_000, 1, 1_000_000));
+    assert_eq!(parse_seeds("0:999999").unwrap().len(), 1_000_000);
+    assert!(parse_seeds("1:1000001").is_err());
+    assert!(parse_seeds("0:1000000").is_err());
+}
+
+/// `-0` reads as `+0` (`-0 + 0 = +0`; it would print as `-0` in the rows and labels),
+/// in a list, as a range's start, and as a range's value: in `-0.9:0.3:0.3` the fourth
+/// value `-0.9 + 3 · 0.3` is `-1.1 · 10⁻¹⁶` in floating point, rounded to 12 decimals
+/// `-0`, written `0`.
+#[test]
+fn minus_zero_reads_as_plus_zero() {
+    let list = parse_values("--alpha", "-0,0.5", 0.0, 1.0).unwrap();
+    assert!(list[0] == 0.0 && list[0].is_sign_positive(), "{:?}", list);
+    let range = parse_values("--alpha", "-0:0.2:0.1", 0.0, 1.0).unwrap();
+    assert_eq!(range, vec![0.0, 0.1, 0.2]);
+    assert!(range[0].is_sign_positive(), "{range:?}");
+    let negative = parse_values("--x", "-0.9:0.3:0.3", -1.0, 1.0).unwrap();
+    assert_eq!(negative, vec![-0.9, -0.6, -0.3, 0.0, 0.3]);
+    assert!(negative[3].is_sign_positive(), "{negative:?}");
+}
+
+/// A list or a range of exactly [`MAX_RUNS`] values is read; one more is refused by
+/// its count.
+#[test]
+fn a_list_of_a_million_values_is_the_most() {
+    let list = |n: usize| (0..n).map(|k| k.to_string()).collect::<Vec<_>>().join(",");
+    let values = parse_values("--onset", &list(MAX_RUNS), 0.0, f64::MAX).unwrap();
+    assert_eq!((values.len(), values[MAX_RUNS - 1]), (MAX_RUNS, (MAX_RUNS - 1) as f64));
+    let e = parse_values("--onset", &list(MAX_RUNS + 1), 0.0, f64::MAX).unwrap_err().to_string();
+    assert!(e.contains("at most 1000000 values"), "{e}");
+    let range = parse_values("--onset", "0:999999:1", 0.0, f64::MAX).unwrap();
+    assert_eq!((range.len(), range[MAX_RUNS - 1]), (MAX_RUNS, 999_999.0));
+    let e = parse_values("--onset", "0:1000000:1", 0.0, f64::MAX).unwrap_err().to_string();
+    assert!(e.contains("at most 1000000 values"), "{e}");
+}
+
+/// A range's step must be finite *and* positive: an infinite, negative or zero step is
+/// refused as malformed (not read as the start alone, or as no value).
+#[test]
+fn a_range_step_must_be_finite_and_positive() {
+    for bad in ["0:1:inf", "0:1:-0.1", "0:1:-inf", "0:1:NaN", "0:1:0", "0:0:0"] {
+        let e = parse_values("--alpha", bad, 0.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("A:B:STEP with A <= B and STEP > 0"), "{bad}: {e}");
+    }
+}
+
+/// `check_size` is `settings × seeds × (1 + rotors × α × onsets)`: 2 × 3 × (1 + 4 · 5 · 6)
+/// = 726; exactly [`MAX_RUNS`] runs and [`MAX_SETTINGS`] combinations are allowed, one
+/// more of either is refused, and a product beyond `usize` is refused, not wrapped.
+#[test]
+fn check_size_counts_the_runs_and_refuses_one_past_each_limit() {
+    assert_eq!(check_size(2, 3, 4, 5, 6), Ok(726));
+    assert_eq!(check_size(1, 1, 0, 7, 7), Ok(1));
+    assert_eq!(check_size(1, 1, 999_999, 1, 1), Ok(1_000_000));
+    let too_many = check_size(1, 1, 1_000_000, 1, 1).unwrap_err().to_string();
+    assert!(too_many.contains("at most 1000000 runs") && too_many.contains("= 1000001"), "{too_many}");
+    assert_eq!(check_size(1000, 1, 0, 0, 0), Ok(1000));
+    let combos = check_size(1001, 1, 0, 0, 0).unwrap_err().to_string();
+    assert!(combos.contains("at most 1000 --set combinations"), "{combos}");
+    let wrapped = check_size(1, usize::MAX, 2, 1, 1).unwrap_err().to_string();
+    assert!(wrapped.contains("more than 2^64"), "{wrapped}");
+}
+
+/// A closing quote ends the quoted part: the comma after it splits again.
+#[test]
+fn a_closing_quote_ends_the_quoted_part() {
+    assert_eq!(split_sweep("\"a,b\",c"), vec!["\"a,b\"", "c"]);
+    assert_eq!(split_sweep("'x,y','z'"), vec!["'x,y'", "'z'"]);
+}
