@@ -153,9 +153,13 @@ fn a_folder_is_marked_with_its_command_and_refused_to_another() {
     drop(OutputDir::prepare_for(&d, "campaign", Inputs::default(), false).unwrap());
     assert_eq!(std::fs::read_to_string(d.join(KIND_FILE)).unwrap(), "campaign");
     let e = OutputDir::prepare_for(&d, "simulate", Inputs::default(), true).unwrap_err();
-    assert!(matches!(&e, FilesError::OtherCommand { found, wanted, .. } if found == "campaign" && wanted == "simulate"), "{e}");
+    assert!(
+        matches!(&e, FilesError::OtherCommand { found, wanted, .. } if found == "campaign" && wanted == "simulate"),
+        "{e}"
+    );
     drop(OutputDir::prepare_for(&d, "campaign", Inputs::default(), false).unwrap());
-    for (listed, kind, other) in [("campaign.json", "campaign", "simulate"), ("timeseries.csv", "simulate", "campaign")] {
+    for (listed, kind, other) in [("campaign.json", "campaign", "simulate"), ("timeseries.csv", "simulate", "campaign")]
+    {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join(MANIFEST_FILE), format!("{listed}\n")).unwrap();

@@ -307,7 +307,13 @@ impl Controller {
         self.desired_attitude = rd;
         // 4. Allocation through the current Â, then clipping (yaw first, if so set).
         if g.yaw_last {
-            allocate_yaw_last(&self.pinv_rows, &self.wrench, &self.min_effect, &self.max_effect, &mut self.commanded_effect);
+            allocate_yaw_last(
+                &self.pinv_rows,
+                &self.wrench,
+                &self.min_effect,
+                &self.max_effect,
+                &mut self.commanded_effect,
+            );
             for (s, w) in self.commanded_speed.iter_mut().zip(&self.commanded_effect) {
                 *s = w.sqrt();
             }

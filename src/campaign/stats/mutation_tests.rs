@@ -259,7 +259,10 @@ fn the_smallest_loss_ever_detected_skips_factors_never_isolated() {
     missed_too.verdict.isolated_rotor = None;
     let rows = vec![missed, missed_too, row(Some((0, 0.5)), 1, false)];
     let g = &statistics(&rows).groups[0];
-    assert_eq!(g.detection_by_alpha.iter().map(|b| (b.alpha, b.share.count)).collect::<Vec<_>>(), vec![(0.5, 1), (0.75, 0)]);
+    assert_eq!(
+        g.detection_by_alpha.iter().map(|b| (b.alpha, b.share.count)).collect::<Vec<_>>(),
+        vec![(0.5, 1), (0.75, 0)]
+    );
     assert_eq!(g.smallest_loss_ever_detected, Some(0.5));
     assert_eq!(g.smallest_loss_always_detected, None);
 }
