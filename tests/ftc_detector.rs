@@ -46,6 +46,8 @@ struct Stream {
     sigma: f64,
     /// A body torque the model does not know, N·m, as a function of time.
     disturbance: fn(f64) -> Vector3<f64>,
+    /// Each rotor's effect relative to the common one (1 unless a test sets it).
+    scale: Vec<f64>,
 }
 
 fn no_disturbance(_: f64) -> Vector3<f64> {
@@ -70,11 +72,12 @@ impl Stream {
             rng: StdRng::seed_from_u64(seed),
             sigma,
             disturbance: no_disturbance,
+            scale: vec![1.0; a.rotor_count()],
         }
     }
 
     fn effect(&self, t: f64) -> Vec<f64> {
-        (0..self.columns.len()).map(|j| 1.5e5 * (1.0 + 0.05 * (3.0 * t + j as f64).sin())).collect()
+        (0..self.columns.len()).map(|j| 1.5e5 * self.scale[j] * (1.0 + 0.05 * (3.0 * t + j as f64).sin())).collect()
     }
 
     fn rate(&self, t: f64, w: &Vector3<f64>) -> Vector3<f64> {
@@ -427,6 +430,28 @@ fn run_stream(det: &mut SequentialDetector, stream: &mut Stream, steps: usize, m
     }
 }
 
+/// Rotor 1 loses `loss` of its effect from 1 s on, in a 6 s stream whose rotors are
+/// commanded at `scale` of the common effect: it is declared exactly when `declared`, then
+/// once, on rotor 1, within 0.1 s, with its factor within `tolerance` of `1 − loss`; and
+/// nothing is withdrawn.
+fn check_loss_from_one_second(scale: &[f64], loss: f64, declared: bool, tolerance: f64) {
+    let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+    stream.scale.copy_from_slice(scale);
+    run_stream(&mut det, &mut stream, 6000, |k, s| {
+        if k == 1000 {
+            s.factors[0] = 1.0 - loss;
+        }
+    });
+    let d = det.declarations();
+    assert_eq!(!d.is_empty(), declared, "loss {loss}: {d:?}");
+    if declared {
+        assert_eq!((d.len(), d[0].rotor), (1, 0), "{d:?}");
+        assert!(d[0].time - 1.0 < 0.1, "latency {}", d[0].time - 1.0);
+        assert!((d[0].factor - (1.0 - loss)).abs() < tolerance, "{d:?}");
+    }
+    assert!(det.withdrawn().is_empty(), "{:?}", det.withdrawn());
+}
+
 /// The minimum loss of interest (`DetectorConfig::minimum_loss`, 0.1; the composite test,
 /// `proofs/detector_false_alarm_bound.md` part 5): a loss of 0.05 from 1 s on — twenty
 /// times the smallest loss the plain statistic detects at this noise — is never declared
@@ -434,23 +459,29 @@ fn run_stream(det: &mut SequentialDetector, stream: &mut Stream, steps: usize, m
 /// 0.1 s.
 #[test]
 fn a_loss_below_the_minimum_of_interest_is_never_declared() {
-    for (loss, declared) in [(0.05, false), (0.2, true)] {
-        let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
-        assert!(det.minimum_detectable_loss(0, 1.5e5, 1e-3).unwrap() - 0.1 < 0.0025);
-        run_stream(&mut det, &mut stream, 6000, |k, s| {
-            if k == 1000 {
-                s.factors[0] = 1.0 - loss;
-            }
-        });
-        let d = det.declarations();
-        assert_eq!(!d.is_empty(), declared, "loss {loss}: {d:?}");
-        if declared {
-            assert_eq!((d.len(), d[0].rotor), (1, 0), "{d:?}");
-            assert!(d[0].time - 1.0 < 0.1, "latency {}", d[0].time - 1.0);
-            assert!((d[0].factor - 0.8).abs() < 0.02, "{d:?}");
-        }
-        assert!(det.withdrawn().is_empty(), "{:?}", det.withdrawn());
-    }
+    let (det, _) = hexarotor_detector(DetectorConfig::default());
+    assert!(det.minimum_detectable_loss(0, 1.5e5, 1e-3).unwrap() - 0.1 < 0.0025);
+    check_loss_from_one_second(&[1.0; 6], 0.05, false, 0.02);
+    check_loss_from_one_second(&[1.0; 6], 0.2, true, 0.02);
+}
+
+/// The minimum loss of interest is of a typical rotor's effect
+/// (`proofs/detector_false_alarm_bound.md` part 6): rotors 1 and 4 (opposite torques, so
+/// the stream stays balanced) commanded at a fifth of the others' effect give a typical
+/// effect `W̄ = (4 + 2 · 0.2)/6 ≈ 0.733` of the others' and rotor 1 a minimum of
+/// `0.1 · 0.733 / 0.2 ≈ 0.367` of its own effect. A loss of 0.3 of it — three times the
+/// fixed minimum, and far above what this noise hides at that effect — is never declared
+/// in 5 s; a loss of 0.6 (lost effect 0.12 of the others', against the minimum's 0.073) is,
+/// on the right rotor, within 0.1 s, refined to within 0.05 (at a fifth of the effect the
+/// factor's noise is five times that of the full-effect test's 0.02).
+#[test]
+fn a_rotor_commanded_below_the_typical_effect_needs_a_loss_of_the_typical_size() {
+    let (det, _) = hexarotor_detector(DetectorConfig::default());
+    // Without the scaled minimum the smallest detectable loss at that effect is far below 0.3.
+    assert!(det.minimum_detectable_loss(0, 0.2 * 1.5e5, 1e-3).unwrap() < 0.12);
+    let scale = [0.2, 1.0, 1.0, 0.2, 1.0, 1.0];
+    check_loss_from_one_second(&scale, 0.3, false, 0.05);
+    check_loss_from_one_second(&scale, 0.6, true, 0.05);
 }
 
 /// Told a fifth of the true gyro noise (0.001 for 0.005 rad/s, the RotorPy flights'),
@@ -587,24 +618,24 @@ fn a_torque_bias_then_a_loss_names_only_the_lost_rotor_and_flies_on() {
 
 /// A centre of mass 3 mm off and a 2 % rotor spread (the realistic world's, here alone in
 /// the paper's world, the loop told the nominal vehicle; seed 7106, not used for tuning),
-/// then a loss of 0.7 of any rotor at 10 s. With the motor-lag error not learnt
-/// (`learn_motor_lag = false`): the right rotor first, its factor within 0.05 (not
-/// asserted, measured: after rotor 5's loss healthy rotor 2 is also declared, factor 0.87).
-/// With the default (learnt), the steady torque reads as a lag and the factor of rotor 1
-/// settles more than 0.05 off: the limit `docs/src/decision.md` states.
+/// then a loss of 0.7 of any rotor at 10 s. With the motor-lag error not learnt (the
+/// default, `learn_motor_lag = false`): the right rotor first, its factor within 0.05.
+/// With it learnt, the steady torque reads as a lag and the factor of rotor 1 settles more
+/// than 0.05 off: why it is off by default (`docs/src/decision.md`, "The motor-lag error").
 #[test]
 fn a_steady_torque_from_the_centre_of_mass_biases_the_refined_loss_only_through_the_motor_lag() {
     let mut s = Scenario::load("paper-case1").unwrap();
     s.seed = 7106;
     s.mismatch = Mismatch { com_offset: 0.003, rotor_spread: 0.02, ..Mismatch::NONE };
-    let mut without_lag = FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr);
-    without_lag.sequential.learn_motor_lag = false;
+    assert!(!FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr).sequential.learn_motor_lag);
     for rotor in 0..6 {
-        let (d, installed, _, _) = glr_run_with(&s, &[Fault { rotor, alpha: 0.3, time: 10.0 }], 12.0, without_lag);
+        let (d, installed, _, _) = glr_run(&s, &[Fault { rotor, alpha: 0.3, time: 10.0 }], 12.0);
         assert_eq!(d.first().map(|d| d.rotor), Some(rotor), "rotor {}: {d:?}", rotor + 1);
         assert!((installed[rotor] - 0.3).abs() <= 0.05, "rotor {}: {installed:?}", rotor + 1);
     }
-    let (_, installed, _, _) = glr_run(&s, &[Fault { rotor: 0, alpha: 0.3, time: 10.0 }], 12.0);
+    let mut with_lag = FaultTolerantLoop::scenario_settings(&s, DetectorKind::Glr);
+    with_lag.sequential.learn_motor_lag = true;
+    let (_, installed, _, _) = glr_run_with(&s, &[Fault { rotor: 0, alpha: 0.3, time: 10.0 }], 12.0, with_lag);
     assert!((installed[0] - 0.3).abs() > 0.05, "the lag learnt: {installed:?}");
 }
 
@@ -631,4 +662,27 @@ fn a_declaration_the_later_evidence_contradicts_is_withdrawn() {
         "{events:?}"
     );
     assert_eq!(det.factors(), &[1.0; 6]);
+}
+
+/// The realistic world shortened (case 1, the loop told nominal values, turbulence 0,
+/// seeds 9001–9004, rotor 1 loses 0.7 at 10 s; `docs/src/decision.md`, "A minimum loss in
+/// effect"): with the default decision the right rotor, no healthy one, and its factor
+/// within 0.05 at 12 s in every run (in the campaign of these runs, seeds 9001–9020, the
+/// decision before it declared a healthy rotor in 19 of 20).
+#[test]
+fn in_the_realistic_world_only_the_lost_rotor_is_declared() {
+    let sets: Vec<(String, String)> =
+        [("world", "realistic"), ("mismatch.factor", "1.0"), ("mismatch.inertia", "0.85"), ("wind.turbulence", "0")]
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+    let base = Scenario::load_with_overrides("paper-case1", &sets).unwrap();
+    let fault = [Fault { rotor: 0, alpha: 0.3, time: 10.0 }];
+    for seed in 9001..=9004 {
+        let mut s = base.clone();
+        s.seed = seed;
+        let (d, installed, _, _) = glr_run(&s, &fault, 12.0);
+        assert!(!d.is_empty() && d.iter().all(|d| d.rotor == 0), "seed {seed}: {d:?}");
+        assert!((installed[0] - 0.3).abs() <= 0.05, "seed {seed}: {installed:?}");
+    }
 }

@@ -95,10 +95,15 @@ pub struct IdentifyArgs {
     /// losses are never declared.
     #[arg(long, default_value_t = rotor_ftc::isolation::detector::MINIMUM_LOSS, allow_hyphen_values = true)]
     pub min_loss: f64,
-    /// glr: do not learn a motor-lag error on the healthy vehicle (it is learnt by default;
-    /// a steady torque reads as a lag: docs/src/decision.md, "The motor-lag error").
+    /// glr: learn a motor-lag error on the healthy vehicle (off by default: a steady
+    /// torque reads as a lag; docs/src/decision.md, "The motor-lag error").
     #[arg(long)]
-    pub no_motor_lag: bool,
+    pub learn_motor_lag: bool,
+    /// glr: learn a per-axis gain of the commanded angular acceleration on the healthy
+    /// vehicle (off by default: in wind it reads the disturbance the controller answers as
+    /// a gain error; docs/src/decision.md, "The per-axis gain").
+    #[arg(long)]
+    pub learn_gain: bool,
 }
 
 /// `--smooth`'s default, s.
@@ -225,7 +230,8 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         let mut config = DetectorConfig::default();
         config.gyro_noise = args.gyro_noise;
         config.minimum_loss = args.min_loss;
-        config.learn_motor_lag = !args.no_motor_lag;
+        config.learn_motor_lag = args.learn_motor_lag;
+        config.learn_gain = args.learn_gain;
         config.validate().map_err(|e| match e {
             DetectorError::InvalidConfig { name: "minimum_loss", .. } => {
                 CliError(format!("--min-loss: expected a number in [0, 1), got {}", args.min_loss))

@@ -759,9 +759,23 @@ impl FaultTolerantLoop {
         if !reinstall || self.installed == detector.factors() {
             return Ok(None);
         }
+        let dead_below = detector.config().minimum_loss;
         self.installed.copy_from_slice(detector.factors());
         self.installed_at = t;
-        Ok(self.hand_over(self.model_allocation.with_fault_factors(&self.installed)))
+        let mut allocation = self.model_allocation.with_fault_factors(&self.installed);
+        if self.mode != AttitudeMode::Reduced
+            && mode_rule(self.mode_rule.as_ref(), self.settings.reduced_attitude, &allocation) == AttitudeMode::Reduced
+        {
+            // The reduced law is final (`hand_over`): no later estimate reaches the
+            // allocation. A factor within the minimum loss of interest of 0 is installed
+            // as 0, so that the rotor given up on is commanded nothing (a complete loss
+            // declared at 0.05 would otherwise keep a twentieth of its column for good).
+            for f in self.installed.iter_mut().filter(|f| **f <= dead_below) {
+                *f = 0.0;
+            }
+            allocation = self.model_allocation.with_fault_factors(&self.installed);
+        }
+        Ok(self.hand_over(allocation))
     }
 
     /// The update handing `allocation` to the controller with the attitude law the rule

@@ -58,7 +58,12 @@
 //! [`DetectorConfig::nuisance_prior_sd`], soft-thresholded at [`NUISANCE_SIGNIFICANCE`]
 //! standard deviations) from samples [`NUISANCE_LAG_STEPS`] old, on the healthy vehicle
 //! only (frozen at the first declaration), and applied to the prediction and to every
-//! fault direction.
+//! fault direction. **Off by default** ([`DetectorConfig::learn_gain`]): the fit is of
+//! closed-loop data, where the command answers the disturbance torque, so a disturbance
+//! the command fights reads as `κ < 1` (RotorPy's flights in wind: `κ̂` 0.3–0.6 on every
+//! axis, the truth 1; this simulator's realistic world: 0.47–1.14 for a truth of 0.85, no
+//! better than 1). Without it a mismatch of the torque's scale is left in the residual as
+//! `(κ − 1) u`, which the minimum loss of interest and the thrust confirmation must absorb.
 
 //! ## One fault, one declaration
 //! At a declaration the rotor's factor becomes `f_i − β̂_i` (clamped to `[0, f_i]`) and
@@ -113,7 +118,13 @@
 //!   `z̃_i = (N_i − β_min D_i)/(σ̂ √V_i)` for the detection and `(N_i − β_min D_i)²/(σ̂² D_i)`
 //!   for the isolation; a loss `β ≤ β_min` exceeds the threshold no more often than no
 //!   loss. A declaration whose refined loss falls below `β_min` is **withdrawn**
-//!   ([`DetectorEvent::Withdrawn`]): the factor is restored.
+//!   ([`DetectorEvent::Withdrawn`]): the factor is restored. The minimum is of a
+//!   *typical rotor's effect*, not of the rotor's own: hypothesis `i` is tested against
+//!   `β_min,i = β_min · max(1, W̄ / Ŵ_i)`, `Ŵ_i` the rotor's mean effect over the window and
+//!   `W̄` the mean over the rotors (a rotor commanded near nothing, as the opposite rotor
+//!   after a loss, has little left to lose, and a fraction of it is no larger than its
+//!   motor model's error at low speed). It only ever raises the minimum, so the bound
+//!   holds as before (`proofs/detector_false_alarm_bound.md`, part 6).
 //! - **An online noise scale** `σ̂`: `√π/2` times the exponentially weighted mean of the
 //!   step residual's absolute value (a difference of two gyro samples: `E|d| = 2σ/√π`),
 //!   per axis, the largest axis used, window [`DetectorConfig::scale_window`], never below
@@ -125,13 +136,14 @@
 //!   the jump, not the level: a loss is a step, `b̂` follows only what was there before.
 //! - **A motor-lag error** `Δτ̂`: the model's motor response shifted by `Δτ`
 //!   (`W(t + Δτ) ≈ W + Δτ Ẇ`) leaves `Δτ Δu` in each step; one scalar, learnt on the
-//!   healthy vehicle, removed from every step ([`DetectorConfig::learn_motor_lag`], on
+//!   healthy vehicle, removed from every step ([`DetectorConfig::learn_motor_lag`], **off**
 //!   by default). It learns from the residual before `b̂` is removed, so a steady torque
 //!   reads as a lag (a ramp of the command under it) and drives `Δτ̂` to its limit: with
 //!   a centre of mass 3 mm off, a loss of 0.7 is refined to 1.10 (held at the
-//!   accelerometer's 0.70 + β_min); with the estimate off, to 0.703. On RotorPy's flights
-//!   in wind the estimate off declares more healthy rotors; the measurements and the
-//!   trade-off are in `docs/src/decision.md`.
+//!   accelerometer's 0.70 + β_min); with the estimate off, to 0.703. With the per-axis
+//!   gain learnt and the minimum of interest a fixed fraction, leaving it off declared more
+//!   healthy rotors on RotorPy's flights in wind; with neither it declares fewer there too
+//!   (the measurements: `docs/src/decision.md`).
 //!
 //! All these learn from samples lagged by a queue, not while a change is being isolated
 //! or refined, and their queues are emptied at a detection, so that a loss's first
@@ -263,11 +275,18 @@ pub struct DetectorConfig {
     /// Time constant of the motor-lag error estimate `Δτ̂`, s. `> 0`; default 2.
     pub lag_window: f64,
     /// Learn the motor-lag error `Δτ̂` on the healthy vehicle (module docs). Default
-    /// `true`: on flights of another simulator (RotorPy, whose motors are quicker than the
-    /// nominal model) it keeps healthy rotors from being declared. `false` leaves `Δτ̂` at 0,
-    /// which is better where a steady torque (a centre of mass 3 mm off, a 2 % rotor
-    /// spread) would read as a lag (`docs/src/decision.md`, "The motor-lag error").
+    /// `false`: a steady torque (a centre of mass 3 mm off, a 2 % rotor spread) reads as a
+    /// lag and biases every refined loss; with the scaled minimum of interest and no gain
+    /// learnt, leaving it at 0 is also better on RotorPy's flights, whose motors are
+    /// quicker than the nominal model (`docs/src/decision.md`, "The motor-lag error").
     pub learn_motor_lag: bool,
+    /// Learn the per-axis gain `κ̂` (module docs, "A non-uniform mismatch"). Off by
+    /// default: in closed loop the command answers the disturbance torque, so the
+    /// regression of the residual on the command reads a gust or an aerodynamic moment as
+    /// a gain below 1 (0.3–0.6 on every axis in RotorPy's flights in wind, where the true
+    /// gain is 1), and the fault directions shrink with it (`docs/src/decision.md`, "The
+    /// per-axis gain").
+    pub learn_gain: bool,
 }
 
 impl Default for DetectorConfig {
@@ -285,7 +304,8 @@ impl Default for DetectorConfig {
             bias_window: 0.3,
             scale_window: 1.0,
             lag_window: 2.0,
-            learn_motor_lag: true,
+            learn_motor_lag: false,
+            learn_gain: false,
         }
     }
 }
@@ -793,6 +813,13 @@ pub struct SequentialDetector {
     /// The minimum loss of interest of each hypothesis: `β_min`, or `β_min / (1 + t²)`
     /// for a pair's (module docs).
     minimum: Vec<f64>,
+    /// The exponentially weighted mean effect of each rotor (window
+    /// [`DetectorConfig::window`]), rad²/s², and the weights' sum: the scale of the
+    /// minimum loss of interest (module docs, "A minimum loss of interest").
+    effect_mean: Vec<f64>,
+    effect_weight: f64,
+    /// `W̄`: the mean of `effect_mean` over the rotors.
+    effect_typical: f64,
     shared: Shared,
     sums: Vec<Sums>,
     g: Vec<Vector3<f64>>,
@@ -854,6 +881,9 @@ impl SequentialDetector {
             partner,
             follower,
             minimum,
+            effect_mean: vec![0.0; n],
+            effect_weight: 0.0,
+            effect_typical: 0.0,
             shared: Shared::default(),
             sums: vec![Sums::default(); n],
             g: vec![Vector3::zeros(); n],
@@ -913,6 +943,12 @@ impl SequentialDetector {
         }
         let h = t - t0;
         let lambdas = self.forgetting.for_step(h, &self.config);
+        self.effect_weight = self.effect_weight * lambdas.window + 1.0;
+        let new_weight = 1.0 / self.effect_weight;
+        for (m, w) in self.effect_mean.iter_mut().zip(effect) {
+            *m += (w - *m) * new_weight;
+        }
+        self.effect_typical = self.effect_mean.iter().sum::<f64>() / n as f64;
         // The residual dy and the regressors g_j of the module docs.
         let mid = (omega + omega0) * 0.5;
         let drift = -(self.inertia_inverse * mid.cross(&(self.inertia * mid)));
@@ -957,7 +993,7 @@ impl SequentialDetector {
             if let Some(old) = self.nuisance_queue.push(sample) {
                 let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
                 let d_lag = Vector3::new(old[6], old[7], old[8]);
-                if self.declarations.is_empty() {
+                if self.declarations.is_empty() && self.config.learn_gain {
                     // The gain learns from the residual after the disturbance: a steady
                     // torque the controller answers with a steady command would otherwise
                     // read as a gain error of −100 % on its axis (a rotor 1 % weak from
@@ -1035,7 +1071,7 @@ impl SequentialDetector {
         let mut best: Option<usize> = None;
         for j in 0..n {
             let (num, d, v) = fit(&self.shared, &self.sums[j]);
-            let beta_min = self.minimum[j];
+            let beta_min = self.minimum_now(j);
             let live = !self.follower[j] && self.factors[j] > DEAD_FACTOR && d > 0.0 && v > 0.0;
             self.z[j] = if live { num / (sigma * v.sqrt()) } else { 0.0 };
             // The composite test of `β ≥ β_min` (module docs).
@@ -1097,7 +1133,7 @@ impl SequentialDetector {
             // Significant against `β ≤ β_min` (the composite hypothesis), and better than
             // every other loss hypothesis by the margin.
             let (num, d, _) = fit(&self.iso_shared, &self.iso_sums[b]);
-            let excess = num - self.minimum[b] * d;
+            let excess = num - self.minimum_now(b) * d;
             let composite = excess > 0.0 && excess * excess / (d * sigma2) >= significant;
             if composite && self.explained[b] - runner_up >= self.config.isolation_margin && self.thrust_agrees(b) {
                 self.isolating = None;
@@ -1110,6 +1146,23 @@ impl SequentialDetector {
             self.restart_detection();
         }
         DetectorEvent::None
+    }
+
+    /// The minimum loss of interest of hypothesis `i` now, as a fraction of its rotor's
+    /// effect (module docs, "A minimum loss of interest"): `β_min,i · max(1, W̄ / Ŵ_i)`,
+    /// `Ŵ_i` the rotor's mean effect over the window and `W̄` the mean of all rotors'
+    /// (a loss of interest removes at least `β_min` of a typical rotor's effect now).
+    /// Infinite for a rotor commanded to nothing (it has nothing to lose).
+    fn minimum_now(&self, i: usize) -> f64 {
+        let typical = self.effect_typical;
+        let own = self.effect_mean[i];
+        if own >= typical || self.minimum[i] == 0.0 {
+            self.minimum[i]
+        } else if own > 0.0 {
+            self.minimum[i] * (typical / own)
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The accelerometer agrees with a loss of hypothesis `i` (module docs, "Thrust

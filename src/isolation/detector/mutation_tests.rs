@@ -17,7 +17,8 @@ fn the_defaults_are_the_documented_ones() {
     assert_eq!(c.nuisance_prior_sd, 0.5);
     assert_eq!(c.refine_time, 0.2);
     assert_eq!(c.lag_window, 2.0);
-    assert!(c.learn_motor_lag, "the motor-lag error is learnt by default");
+    assert!(!c.learn_motor_lag, "the motor-lag error is not learnt by default");
+    assert!(!c.learn_gain, "the per-axis gain is not learnt by default");
     assert!(c.validate().is_ok());
     // Φ̄(7) = 1.28·10⁻¹²: 3.6·10⁷ steps × 8 rotors × Φ̄(7) = 3.68·10⁻⁴.
     let ten_hours = expected_false_alarms(c.threshold, 8, 0.001, 36_000.0);
