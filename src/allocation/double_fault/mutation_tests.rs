@@ -73,3 +73,105 @@ fn the_independence_volume_is_that_of_unit_columns() {
     assert!((volume(&[[-2.0, 0.0, 0.0, 0.0], [-5.0 * c, -5.0 * s, 0.0, 0.0]]) - 0.5).abs() < 1e-12);
     assert!(volume(&[[1.0, -2.0, 0.5, 3.0], [-2.0, 4.0, -1.0, -6.0]]) < INDEPENDENT_VOLUME);
 }
+
+/// The asymmetric frame has one linear relation among at most four of its columns,
+/// `a₀ + 2 a₁ − a₄ = 0` (the other columns are random: any four of `a₀, a₁, a₂, a₃, a₅`
+/// are independent, and so is any four-set holding `a₄` but not both of `a₀, a₁`). So a
+/// pair is ambiguous exactly when it holds two of the rotors `{0, 1, 4}` (0-based), and
+/// each such pair is ambiguous both ways:
+/// * `{0, 1}`: `c₀ a₀ + c₁ a₁ = c₄ a₄` with `c₀ = c₄`, `c₁ = 2 c₄` (all positive);
+/// * `{0, 4}`: `c₀ a₀ + c₄ a₄ = (c₀ + c₄) a₀ + 2 c₄ a₁`, the set `{0, 1}`; before it the
+///   single set `{1}` matches only with mixed signs (`c₀ = −c₄`, `c₁ = 2 c₄`): algebraic;
+/// * `{1, 4}`: `c₁ a₁ + c₄ a₄ = c₄ a₀ + (c₁ + 2 c₄) a₁`, the set `{0, 1}`; `{0}` before it
+///   with mixed signs.
+///
+/// No pair `{i, i}` is ever considered, and a mixed-sign match found first does not stop
+/// the search for a positive one.
+#[test]
+fn the_asymmetric_frames_ambiguous_pairs_are_those_of_its_one_relation() {
+    let d = double_faults(&asymmetric_frame()).unwrap();
+    let expected = vec![[0, 1], [0, 4], [1, 4]];
+    assert_eq!(d.physical, expected, "{d:?}");
+    assert_eq!(d.algebraic, expected, "{d:?}");
+    let sets: Vec<&Vec<usize>> = d.witnesses.iter().map(|w| &w.1).collect();
+    assert_eq!(sets, vec![&vec![4], &vec![0, 1], &vec![0, 1]]);
+}
+
+/// Two dead rotors (zero columns) beside the four unit axes. A dead rotor's loss changes
+/// nothing, so any pair holding one is ambiguous (`c_k a_k + c · 0 = c_k a_k`: the single
+/// set `{k}`), the two dead rotors together too (`{4}` alone: every matrix `M_S` is then
+/// zero, its null space everything); two live axes never are (a sum `c_i e_i + c_j e_j`
+/// needs both axes). Every witness coefficient is finite and positive.
+#[test]
+fn a_pair_with_a_dead_rotor_is_ambiguous_and_two_live_axes_are_not() {
+    let e = |k: usize| std::array::from_fn::<f64, 4, _>(|r| f64::from(r == k));
+    let a = AllocationMatrix::from_columns([e(0), e(1), e(2), e(3), [0.0; 4], [0.0; 4]]);
+    let d = double_faults(&a).unwrap();
+    let expected = vec![[0, 4], [0, 5], [1, 4], [1, 5], [2, 4], [2, 5], [3, 4], [3, 5], [4, 5]];
+    assert_eq!(d.physical, expected, "{d:?}");
+    assert_eq!(d.algebraic, d.physical);
+    // A dead rotor's coefficient is left as found (its column has no length to undo).
+    for (pair, set, c) in &d.witnesses {
+        assert!(c.iter().all(|x| x.is_finite() && *x > 0.0), "{pair:?} {set:?} {c:?}");
+    }
+    let (_, set, _) = d.witnesses.iter().find(|w| w.0 == [4, 5]).unwrap();
+    assert_eq!(set, &vec![4]);
+}
+
+/// The boundaries the module docs state: a null-space row of norm exactly
+/// `RANK_TOLERANCE` counts as a zero coordinate ("norm above"), and a vertex whose
+/// smallest entry is exactly `RANK_TOLERANCE` times its largest is not positive
+/// ("exceeds").
+#[test]
+fn the_tolerances_are_strict_at_their_boundaries() {
+    let t = RANK_TOLERANCE;
+    assert_eq!((t * t).sqrt(), t, "the row norm of (1, t) is exactly t");
+    assert!(!null_avoids_coordinate_planes(&[vec![1.0, t]], 2));
+    assert!(null_avoids_coordinate_planes(&[vec![1.0, 2.0 * t]], 2));
+    // span{(t, 1)}: the vertex from the first row is y = (t / t, 1 / t): smallest t · largest.
+    assert!(positive_point(&[vec![t, 1.0]], 2).is_none());
+    let y = positive_point(&[vec![2.0 * t, 1.0]], 2).expect("smallest twice the bound");
+    assert!((y[0] - 2.0 * t).abs() < 1e-23 && y[1] == 1.0, "{y:?}");
+}
+
+/// `solve` by elimination with partial pivoting (two row swaps here: the pivots 7, then
+/// 6/7 over 3/7): `[[1, 2, 3], [4, 5, 6], [7, 8, 10]] x = (6, 12, 21)` has the solution
+/// `x = (1, −2, 3)` (checked by hand: 1 − 4 + 9, 4 − 10 + 18, 7 − 16 + 30). A pivot at
+/// most `10⁻¹²` of the largest entry is no unique vertex, nor is a zero matrix.
+#[test]
+fn solve_pivots_eliminates_and_refuses_a_negligible_pivot() {
+    let a = vec![vec![1.0, 2.0, 3.0], vec![4.0, 5.0, 6.0], vec![7.0, 8.0, 10.0]];
+    let x = solve(a, vec![6.0, 12.0, 21.0]).expect("regular");
+    for (got, want) in x.iter().zip([1.0, -2.0, 3.0]) {
+        assert!((got - want).abs() < 1e-12, "{x:?}");
+    }
+    assert_eq!(solve(vec![vec![2.0]], vec![3.0]), Some(vec![1.5]));
+    assert_eq!(solve(vec![vec![0.0, 0.0], vec![0.0, 0.0]], vec![1.0, 1.0]), None);
+    assert_eq!(solve(vec![vec![1.0, 2.0], vec![2.0, 4.0]], vec![1.0, 1.0]), None);
+    // Largest entry 100: a pivot of 10⁻¹¹ is below 10⁻¹² · 100, one of 10⁻⁹ is not.
+    assert_eq!(solve(vec![vec![100.0, 0.0], vec![0.0, 1e-11]], vec![1.0, 1.0]), None);
+    let x = solve(vec![vec![100.0, 0.0], vec![0.0, 1e-9]], vec![1.0, 1.0]).expect("pivot above the bound");
+    assert!((x[0] - 0.01).abs() < 1e-18 && (x[1] - 1e9).abs() < 1e-3, "{x:?}");
+}
+
+/// `subsets` lists every `k`-subset of `0..m` once, increasing, in lexicographic order.
+#[test]
+fn subsets_are_the_increasing_k_subsets_in_order() {
+    assert_eq!(subsets(4, 2), vec![vec![0, 1], vec![0, 2], vec![0, 3], vec![1, 2], vec![1, 3], vec![2, 3]]);
+    assert_eq!(subsets(3, 3), vec![vec![0, 1, 2]]);
+    assert_eq!(subsets(3, 1), vec![vec![0], vec![1], vec![2]]);
+    assert_eq!(subsets(2, 0), vec![Vec::<usize>::new()]);
+}
+
+/// Three columns whose elimination swaps rows at the second step (the Schur complement's
+/// off-diagonal `−0.48` beats its diagonal `0.36`), scaled by 2, −3 and 5: the sine
+/// volume is `|det [(1, 0, 0), (0.8, 0.6, 0), (0, 0.8, 0.6)]| = 0.36` whatever the scales,
+/// and a fourth orthogonal column leaves it 0.36.
+#[test]
+fn the_volume_keeps_its_sign_through_row_swaps() {
+    let cols = [[2.0, 0.0, 0.0, 0.0], [-2.4, -1.8, 0.0, 0.0], [0.0, 4.0, 3.0, 0.0]];
+    assert!((volume(&cols) - 0.36).abs() < 1e-12, "{}", volume(&cols));
+    let four = [cols[0], cols[1], cols[2], [0.0, 0.0, 0.0, -7.0]];
+    assert!((volume(&four) - 0.36).abs() < 1e-12, "{}", volume(&four));
+    assert_eq!(volume(&[cols[0], [0.0; 4]]), 0.0);
+}

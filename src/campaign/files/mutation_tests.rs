@@ -110,3 +110,99 @@ fn a_header_without_its_newline_is_refused() {
     assert!(RunsFile::create(&path).is_err(), "create must not overwrite");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The row's text with field `k` (0-based, in [`COLUMNS`] order) replaced by `value`.
+fn line_with(row: &RunRow, k: usize, value: &str) -> String {
+    let mut fields = row_fields(row);
+    fields[k] = value.to_string();
+    fields.join(",") + "\n"
+}
+
+/// A parallel pair reads back as written (`6|8`: rotors 5 and 7, 0-based), in either
+/// order; a pair naming rotor 0 (no rotor) on either side is refused at its line and
+/// column.
+#[test]
+fn a_parallel_pair_reads_back_and_a_pair_with_rotor_0_is_refused() {
+    let d = temp("pair");
+    let path = d.join("runs.csv");
+    let mut pair = row(3, Some(GridFault { rotor: 5, alpha: 0.5, onset: 10.0 }));
+    pair.verdict.isolated_partner = Some(7);
+    write_file(&path, std::slice::from_ref(&pair), "");
+    assert!(std::fs::read_to_string(&path).unwrap().lines().nth(1).unwrap().starts_with("6,0.5,10,3,6|8,"));
+    assert_eq!(read_runs(&path).unwrap(), (vec![pair.clone()], false));
+    let header = format!("{}\n", COLUMNS.join(","));
+    std::fs::write(&path, header.clone() + &line_with(&pair, 4, "8|6")).unwrap();
+    let (rows, _) = read_runs(&path).unwrap();
+    assert_eq!((rows[0].verdict.isolated_rotor, rows[0].verdict.isolated_partner), (Some(7), Some(5)));
+    for bad in ["0|3", "3|0", "0|0"] {
+        std::fs::write(&path, header.clone() + &line_with(&pair, 4, bad)).unwrap();
+        match read_runs(&path) {
+            Err(FilesError::Row { line: 2, column, .. }) => assert_eq!(column, "isolated_rotor", "{bad}"),
+            other => panic!("{bad}: {other:?}"),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A complete header that is not [`COLUMNS`] is refused at line 1; a row that does not
+/// read is refused at its own line (the header is line 1, the first row line 2).
+#[test]
+fn a_wrong_header_is_refused_and_a_bad_row_is_named_by_its_line() {
+    let d = temp("lines");
+    let path = d.join("runs.csv");
+    std::fs::write(&path, "rotor,alpha\n").unwrap();
+    assert!(matches!(read_runs(&path), Err(FilesError::Row { line: 1, .. })), "{:?}", read_runs(&path));
+    let good = row(1, None);
+    let text = format!("{}\n{}{}", COLUMNS.join(","), row_line(&good), line_with(&good, 3, "x"));
+    std::fs::write(&path, text).unwrap();
+    match read_runs(&path) {
+        Err(FilesError::Row { line, column, got, .. }) => {
+            assert_eq!((line, column.as_str(), got.as_str()), (3, "seed", "x"))
+        }
+        other => panic!("{other:?}"),
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `holds_no_line`: an empty file and a header cut before its newline hold no line; a
+/// file with one newline holds one. `create_or_replace_empty` creates a missing file,
+/// replaces one that holds no line (the header written again), and refuses to touch one
+/// that holds a line.
+#[test]
+fn only_a_file_without_a_complete_line_is_replaced() {
+    let d = temp("replace");
+    let path = d.join("runs.csv");
+    let header = format!("{}\n", COLUMNS.join(","));
+    drop(RunsFile::create_or_replace_empty(&path).unwrap());
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), header);
+    assert!(!holds_no_line(&path).unwrap());
+    for lineless in ["", "rotor,alpha,ons"] {
+        std::fs::write(&path, lineless).unwrap();
+        assert!(holds_no_line(&path).unwrap(), "{lineless:?}");
+        drop(RunsFile::create_or_replace_empty(&path).unwrap());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), header, "{lineless:?}");
+    }
+    std::fs::write(&path, "x\n").unwrap();
+    assert!(!holds_no_line(&path).unwrap());
+    assert!(RunsFile::create_or_replace_empty(&path).is_err());
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "x\n");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The manifest is written as pretty JSON with a final newline and reads back equal;
+/// `write_atomically` leaves exactly the bytes given; a file that is not JSON is an error.
+#[test]
+fn the_manifest_reads_back_what_was_written() {
+    let d = temp("manifest");
+    let path = d.join("campaign.json");
+    let manifest = serde_json::json!({ "scenario": "paper-case2", "seeds": "1:3", "ftc": true, "jobs": [1, 2] });
+    write_manifest(&path, &manifest).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text, serde_json::to_string_pretty(&manifest).unwrap() + "\n");
+    assert_eq!(read_manifest(&path).unwrap(), manifest);
+    write_atomically(&path, b"{ not json").unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"{ not json");
+    let e = read_manifest(&path).unwrap_err();
+    assert!(e.to_string().contains("not valid JSON"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
