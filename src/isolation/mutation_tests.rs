@@ -149,3 +149,37 @@ fn the_projector_is_stored_exactly_symmetric() {
         }
     }
 }
+
+/// The accessors return what the isolator was built from and what it computed: the
+/// settings given, the matrix, `A⁺` (a right inverse of `A`: `A A⁺ = I₄`), the
+/// leverages (on the paper hexarotor all equal by its symmetry, so each is
+/// `trace P / n = rank / n = 4/6`), and each `try_` form equals the panicking one within
+/// range and names the rotor count beyond it.
+#[test]
+fn the_accessors_return_the_built_quantities() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let settings = IsolatorSettings { ambiguity_tolerance: 0.25, min_command_ratio: 0.125, healthy_tolerance: 0.5 };
+    let iso = Isolator::with_settings(&a, settings).unwrap();
+    assert_eq!(iso.settings(), &settings);
+    assert_eq!(iso.matrix(), &a);
+    assert_eq!(iso.rotor_count(), 6);
+    let pinv = iso.pseudo_inverse_rows();
+    assert_eq!(pinv.len(), 6);
+    for k in 0..4 {
+        for l in 0..4 {
+            let entry: f64 = (0..6).map(|i| a.get(k, i) * pinv[i][l]).sum();
+            assert!((entry - f64::from(k == l)).abs() < 1e-9, "(A A⁺)[{k}][{l}] = {entry}");
+        }
+    }
+    for i in 0..6 {
+        assert!((iso.leverage(i) - 4.0 / 6.0).abs() < 1e-12, "rotor {}: {}", i + 1, iso.leverage(i));
+        assert_eq!(iso.try_leverage(i), Ok(iso.leverage(i)));
+        assert_eq!(iso.try_separation(i), Ok(iso.separation(i)));
+        assert_eq!(iso.try_nearest(i), Ok(iso.nearest(i)));
+    }
+    let beyond = IsolationError::RotorOutOfRange { rotor: 6, rotors: 6 };
+    assert_eq!(iso.try_leverage(6), Err(beyond.clone()));
+    assert_eq!(iso.try_separation(6), Err(beyond.clone()));
+    assert_eq!(iso.try_nearest(6), Err(beyond));
+    assert!(iso.noise_margin(6).is_err());
+}
