@@ -183,3 +183,31 @@ fn the_accessors_return_the_built_quantities() {
     assert_eq!(iso.try_nearest(6), Err(beyond));
     assert!(iso.noise_margin(6).is_err());
 }
+
+/// The four unit axes and a fifth rotor: the noise margin of a live axis is `1/√2` by
+/// hand (a loss `c` along `e_i` flips to `e_j` once the error reaches `c (e_j − e_i)/2`,
+/// of length `c/√2`), the same for every rival, so the first live rival is named, and
+/// `δ*` has entries `±½` on the two axes only. A dead fifth rotor (zero column, or one
+/// so short that its leverage `4 · 10⁻¹⁴` is below `DEAD_LEVERAGE`) is never a rival and
+/// has margin 0 itself.
+#[test]
+fn a_dead_rotor_has_no_margin_and_is_no_rival() {
+    let e = |k: usize| std::array::from_fn::<f64, 4, _>(|r| f64::from(r == k));
+    for dead in [[0.0; 4], [1e-7; 4]] {
+        let a = AllocationMatrix::from_columns([dead, e(0), e(1), e(2), e(3)]);
+        let iso = Isolator::new(&a).unwrap();
+        assert!(iso.leverage(0) <= DEAD_LEVERAGE, "{dead:?}: {}", iso.leverage(0));
+        let m = iso.noise_margin(0).unwrap();
+        assert_eq!((m.relative, m.wrench_per_lost_effect), (0.0, [0.0; 4]), "{dead:?}");
+        for i in 1..5 {
+            let m = iso.noise_margin(i).unwrap();
+            assert!((m.relative - 0.5f64.sqrt()).abs() < 1e-12, "{dead:?}: rotor {}: {m:?}", i + 1);
+            let first_rival = if i == 1 { 2 } else { 1 };
+            assert_eq!(m.rival, first_rival, "{dead:?}: rotor {}", i + 1);
+            for (k, x) in m.wrench_per_lost_effect.iter().enumerate() {
+                let on_axis = k + 1 == i || k + 1 == first_rival;
+                assert!((x.abs() - if on_axis { 0.5 } else { 0.0 }).abs() < 1e-12, "{dead:?}: rotor {}: {m:?}", i + 1);
+            }
+        }
+    }
+}

@@ -175,3 +175,17 @@ fn the_volume_keeps_its_sign_through_row_swaps() {
     assert!((volume(&four) - 0.36).abs() < 1e-12, "{}", volume(&four));
     assert_eq!(volume(&[cols[0], [0.0; 4]]), 0.0);
 }
+
+/// The rank is decided relative to the largest singular value: the unit columns `e₁` and
+/// `(1, δ, 0, 0)` have `σ₁ ≈ √2` and `σ₂ ≈ δ / √2`. At `δ = √2 · 10⁻⁹` (`σ₂ ≈ 10⁻⁹`, below
+/// `RANK_TOLERANCE · σ₁ ≈ 1.41 · 10⁻⁹`) they are dependent, with the null vector
+/// `±(1, −1)/√2`; at `δ = 4 · 10⁻⁹` (`σ₂ ≈ 2.8 · 10⁻⁹`) independent.
+#[test]
+fn the_null_space_rank_is_relative_to_the_largest_singular_value() {
+    let pair = |d: f64| [[1.0, 0.0, 0.0, 0.0], [1.0, d, 0.0, 0.0]];
+    let null = null_space(&pair(2f64.sqrt() * 1e-9)).unwrap();
+    assert_eq!(null.len(), 1, "{null:?}");
+    let s = 0.5f64.sqrt();
+    assert!((null[0][0].abs() - s).abs() < 1e-6 && (null[0][0] + null[0][1]).abs() < 1e-6, "{null:?}");
+    assert!(null_space(&pair(4e-9)).unwrap().is_empty());
+}
