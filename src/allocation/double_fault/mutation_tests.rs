@@ -189,3 +189,27 @@ fn the_null_space_rank_is_relative_to_the_largest_singular_value() {
     assert!((null[0][0].abs() - s).abs() < 1e-6 && (null[0][0] + null[0][1]).abs() < 1e-6, "{null:?}");
     assert!(null_space(&pair(4e-9)).unwrap().is_empty());
 }
+
+/// Three columns nearly dependent, `a₂ = a₀ + a₁ + 3.37 · 10⁻⁷ w`, beside a fourth: no
+/// four of them and no three are dependent (in exact arithmetic `a₂ − a₀ − a₁ ≠ 0`, and
+/// at the tolerance: their sine volume is above `INDEPENDENT_VOLUME`, so by its bound
+/// `σ_min > 2 · RANK_TOLERANCE · σ_max`), so no pair is ambiguous either way. The
+/// volume shortcut is what keeps it so: computed through the SVD, the null space of a
+/// set sharing a rotor (`[a₀ a₁ −a₀ −a₂]`: the two copies of `a₀`) has its zero
+/// coordinates only to rounding, about `ε σ₁ / σ_min ≈ 4 · 10⁻⁹`, above the `10⁻⁹` of the
+/// coordinate and orthant tests, and this frame's pair of rotors 1 and 2 (0-based
+/// {0, 1}) then came out ambiguous (found by a search over random frames).
+#[test]
+fn a_nearly_dependent_triple_above_the_volume_bound_is_no_ambiguity() {
+    let a0 = [-0.77, 0.32, -0.19, -0.85];
+    let a1 = [0.98, 0.73, 0.91, 0.16];
+    let w = [-0.45, -0.35, -0.22, -0.94];
+    let a2: [f64; 4] = std::array::from_fn(|r| a0[r] + a1[r] + 3.37e-7 * w[r]);
+    let a = AllocationMatrix::from_columns([a0, a1, a2, [0.23, 0.77, -0.8, -0.53]]);
+    let da = a.equilibrated();
+    let col = |c: usize| [da[(0, c)], da[(1, c)], da[(2, c)], da[(3, c)]];
+    let v = volume(&[col(0), col(1), col(2)]);
+    assert!(v > INDEPENDENT_VOLUME && v < 2.0 * INDEPENDENT_VOLUME, "{v}");
+    let d = double_faults(&a).unwrap();
+    assert_eq!(d, DoubleFaults::default());
+}
