@@ -211,3 +211,65 @@ fn a_dead_rotor_has_no_margin_and_is_no_rival() {
         }
     }
 }
+
+/// A random 12-rotor matrix (found by a search over random frames) on which faer's SVD of
+/// `[N Γ_6]` (0-based rotor 5, `W̄_5 ≈ 9 · 10⁴` beside an orthonormal `N`) does not
+/// converge: the reference isolator then solves the same least squares with the column
+/// `e_5` and divides the unknown `(1 − α) W̄_5` by `W̄_5`. With an exact fault of that
+/// rotor (α = 0.4) it still finds it and its factor, as the closed form does.
+#[test]
+fn the_reference_isolator_survives_an_svd_that_does_not_converge() {
+    const COLS: [[f64; 4]; 12] = [
+        [4.51956993318585e-6, 3.3674325691404207e-6, 2.819148661344706e-7, 4.302465944254789e-5],
+        [-1.944464900711667e-6, 2.432711714661473e-6, 8.364388950354453e-7, 3.4341217299867155e-5],
+        [3.550862771687729e-6, -2.7906339237919787e-6, 3.8621096676831243e-7, 6.563563797923679e-5],
+        [4.421978030012506e-6, 5.92477296157499e-6, -3.5199460824432815e-8, 8.413398522911735e-5],
+        [-7.476876443062763e-7, 7.020120845905072e-6, 6.968058185329058e-7, 8.945798838020149e-5],
+        [-5.10946638248534e-6, 5.333101387793673e-6, 9.102492994210998e-7, 4.5254826221674035e-5],
+        [8.21786859790018e-6, 4.121731961931024e-6, 5.28433044271362e-7, 8.36908947992804e-5],
+        [-7.868422750804376e-6, 5.028824945714677e-6, 8.485095866156755e-7, 7.041445709510133e-5],
+        [3.402335886601351e-6, 2.4384921547887297e-6, -1.8916609401846385e-7, 7.902993130318348e-5],
+        [-2.6712634185843822e-6, 9.197481388004688e-6, 1.5405973035555242e-7, 6.930150306427042e-5],
+        [8.055885872872034e-6, 6.1257461345586635e-6, 3.991290944996817e-8, 7.952223734885382e-5],
+        [-2.987864427805056e-6, 8.12301491845712e-6, -9.090452638270867e-7, 3.755639213006535e-5],
+    ];
+    const W: [f64; 12] = [
+        55639.72362878976,
+        50467.66121350607,
+        96925.71004063531,
+        110720.126350681,
+        122289.32054195432,
+        90197.47718054337,
+        80032.90444014699,
+        53473.48136193323,
+        110392.89191831012,
+        128397.13962872693,
+        109846.7062127342,
+        120058.81552240145,
+    ];
+    let a = AllocationMatrix::from_columns(COLS);
+    let f = a.factorize().unwrap();
+    let (null, m) = (f.null_basis(), f.null_basis().ncols());
+    let system = Mat::from_fn(12, m + 1, |r, c| {
+        if c < m {
+            null[(r, c)]
+        } else if r == 5 {
+            W[5]
+        } else {
+            0.0
+        }
+    });
+    assert!(system.svd().is_err(), "the case no longer makes faer's SVD fail: find another");
+    let mut actual = W;
+    actual[5] *= 0.4;
+    let chi = a.wrench(&actual);
+    let r = isolate_reference(&a, &W, &chi).unwrap();
+    assert_eq!(r.rotor, 5);
+    assert!((r.alphas[5] - 0.4).abs() < 1e-6, "{}", r.alphas[5]);
+    assert!(r.residuals[5] < 1e-6 * r.residuals.iter().fold(0.0f64, |m, x| m.max(*x)), "{:?}", r.residuals);
+    let iso = Isolator::new(&a).unwrap();
+    let mut out = iso.new_result();
+    iso.isolate(&W, &chi, &mut out).unwrap();
+    assert_eq!(out.best, 5);
+    assert!((out.alphas[5] - r.alphas[5]).abs() < 1e-6, "{} {}", out.alphas[5], r.alphas[5]);
+}
