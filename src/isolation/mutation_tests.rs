@@ -273,3 +273,45 @@ fn the_reference_isolator_survives_an_svd_that_does_not_converge() {
     assert_eq!(out.best, 5);
     assert!((out.alphas[5] - r.alphas[5]).abs() < 1e-6, "{} {}", out.alphas[5], r.alphas[5]);
 }
+
+/// `isolate_vector` is `isolate` with the wrench as a nalgebra vector `(τx, τy, τz, T)`:
+/// the same outcome, to the bit, for a 40 % loss of rotor 3 on the paper hexarotor.
+#[test]
+fn isolate_vector_is_isolate_with_a_vector() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let w = [1.5e5, 1.4e5, 1.6e5, 1.45e5, 1.55e5, 1.5e5];
+    let mut actual = w;
+    actual[2] *= 0.4;
+    let chi = a.wrench(&actual);
+    let (mut by_array, mut by_vector) = (iso.new_result(), iso.new_result());
+    iso.isolate(&w, &chi, &mut by_array).unwrap();
+    iso.isolate_vector(&w, &nalgebra::Vector4::new(chi[0], chi[1], chi[2], chi[3]), &mut by_vector).unwrap();
+    assert_eq!(by_vector, by_array);
+    assert_eq!(by_vector.best, 2);
+}
+
+/// The healthy test `‖d⊥‖ ≤ healthy_tolerance · ‖W̄‖`: on the paper hexarotor at
+/// `W̄ = 1.5 · 10⁵` on every rotor (`‖W̄‖ = 1.5 · 10⁵ √6`), a lost effect `δ` of rotor 1
+/// leaves `‖d⊥‖ = δ √p = δ √(2/3)`; with a tolerance of `10⁻⁶` the boundary is at
+/// `δ = 10⁻⁶ · 1.5 · 10⁵ √6 / √(2/3) = 0.45`. At 0.9 of it the outcome is healthy, at
+/// 1.1 of it the loss is isolated.
+#[test]
+fn the_healthy_boundary_is_the_deficit_relative_to_the_commanded_norm() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let settings = IsolatorSettings { healthy_tolerance: 1e-6, ..Default::default() };
+    let iso = Isolator::with_settings(&a, settings).unwrap();
+    let w = [1.5e5; 6];
+    let mut out = iso.new_result();
+    for (fraction, healthy) in [(0.9, true), (1.1, false)] {
+        let mut actual = w;
+        actual[0] -= fraction * 0.45;
+        iso.isolate(&w, &a.wrench(&actual), &mut out).unwrap();
+        let expected = fraction * 0.45 * (2.0f64 / 3.0).sqrt();
+        assert!((out.deficit_norm - expected).abs() < 1e-6 * expected, "{} vs {expected}", out.deficit_norm);
+        assert_eq!(out.outcome == Outcome::Healthy, healthy, "{fraction}: {:?}", out.outcome);
+        if !healthy {
+            assert_eq!(out.isolated().map(|(r, _)| r), Some(0), "{:?}", out.outcome);
+        }
+    }
+}
