@@ -315,3 +315,21 @@ fn the_healthy_boundary_is_the_deficit_relative_to_the_commanded_norm() {
         }
     }
 }
+
+/// Buffers of another size (here those of a 4-rotor isolator) are resized by `isolate`
+/// (its documentation): the result is the one into buffers from `new_result`.
+#[test]
+fn buffers_of_another_size_are_resized() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let w = [1.5e5; 6];
+    let mut actual = w;
+    actual[4] *= 0.7;
+    let chi = a.wrench(&actual);
+    let mut sized = iso.new_result();
+    iso.isolate(&w, &chi, &mut sized).unwrap();
+    let mut other = Isolation::empty(4);
+    iso.isolate(&w, &chi, &mut other).unwrap();
+    assert_eq!(other, sized);
+    assert_eq!(other.isolated().map(|(r, _)| r), Some(4));
+}
