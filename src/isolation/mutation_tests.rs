@@ -333,3 +333,29 @@ fn buffers_of_another_size_are_resized() {
     assert_eq!(other, sized);
     assert_eq!(other.isolated().map(|(r, _)| r), Some(4));
 }
+
+/// A hypothesis that explains nearly all of the deficit (here the right one, with a small
+/// wrench error: its squared residual is about `10⁻⁶` of `‖d⊥‖²`, below the `10⁻⁴` where
+/// the residual vector is summed) still has its true residual, not zero and not the
+/// cancelled short form: every residual equals the literal algorithm's
+/// ([`isolate_reference`], faer pseudo-inverses) to `10⁻⁶` relative.
+#[test]
+fn a_nearly_exact_hypothesis_keeps_its_true_residual() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let w = [1.5e5; 6];
+    let mut actual = w;
+    actual[0] *= 0.5;
+    let exact = a.wrench(&actual);
+    let error = [1e-3, -2e-3, 5e-4, 3e-3];
+    let chi: [f64; 4] = std::array::from_fn(|k| exact[k] + error[k]);
+    let mut out = iso.new_result();
+    iso.isolate(&w, &chi, &mut out).unwrap();
+    assert_eq!(out.best, 0);
+    let fraction = (out.residuals[0] / out.deficit_norm).powi(2);
+    assert!(fraction > 1e-9 && fraction < 1e-4, "{fraction}");
+    let reference = isolate_reference(&a, &w, &chi).unwrap();
+    for (k, (fast, slow)) in out.residuals.iter().zip(&reference.residuals).enumerate() {
+        assert!((fast - slow).abs() <= 1e-6 * slow, "rotor {}: {fast} vs {slow}", k + 1);
+    }
+}
