@@ -332,6 +332,12 @@ fn buffers_of_another_size_are_resized() {
     iso.isolate(&w, &chi, &mut other).unwrap();
     assert_eq!(other, sized);
     assert_eq!(other.isolated().map(|(r, _)| r), Some(4));
+    // Theorem 1: the isolated effect is Λ_4 W̄ (rotor 5 at 70 %), the factors Λ_4.
+    for k in 0..6 {
+        assert!((other.effect[k] - actual[k]).abs() < 1e-9 * 1.5e5, "effect {k}: {:?}", other.effect);
+        let factor = if k == 4 { 0.7 } else { 1.0 };
+        assert!((other.factors[k] - factor).abs() < 1e-9, "factor {k}: {:?}", other.factors);
+    }
 }
 
 /// A hypothesis that explains nearly all of the deficit (here the right one, with a small
@@ -358,4 +364,58 @@ fn a_nearly_exact_hypothesis_keeps_its_true_residual() {
     for (k, (fast, slow)) in out.residuals.iter().zip(&reference.residuals).enumerate() {
         assert!((fast - slow).abs() <= 1e-6 * slow, "rotor {}: {fast} vs {slow}", k + 1);
     }
+}
+
+/// Ties go to the lowest index, for the best hypothesis and for the runner-up. With no
+/// rotor commanded every hypothesis explains nothing (each squared residual is `‖d⊥‖²`
+/// exactly): best rotor 1, runner-up rotor 2, an ambiguous outcome of the two, and the
+/// confidence 0. With rotor 1 alone commanded and at half its effect, it is isolated and
+/// the other five tie: the runner-up is rotor 2. With no deficit at all the outcome is
+/// healthy and the confidence 0 (not `0 / 0`).
+#[test]
+fn ties_go_to_the_lowest_index_and_no_deficit_has_confidence_zero() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let mut out = iso.new_result();
+    let hover = a.wrench(&[1.5e5; 6]);
+    iso.isolate(&[0.0; 6], &hover, &mut out).unwrap();
+    assert_eq!((out.best, out.runner_up, out.confidence), (0, 1, 0.0));
+    assert_eq!(out.outcome, Outcome::Ambiguous { rotors: [0, 1], alphas: [1.0, 1.0] });
+    let mut w = [0.0; 6];
+    w[0] = 1.5e5;
+    let mut actual = w;
+    actual[0] *= 0.5;
+    iso.isolate(&w, &a.wrench(&actual), &mut out).unwrap();
+    assert_eq!((out.best, out.runner_up), (0, 1));
+    assert!(matches!(out.outcome, Outcome::Isolated { rotor: 0, .. }), "{:?}", out.outcome);
+    iso.isolate(&[0.0; 6], &[0.0; 4], &mut out).unwrap();
+    assert_eq!((out.outcome, out.confidence, out.deficit_norm), (Outcome::Healthy, 0.0, 0.0));
+}
+
+/// The confidence is the gap of the two best squared residuals over `‖d⊥‖²`: with a
+/// wrench error of a few per cent of the fault's (the best residual far from zero), it
+/// equals `(r₂² − r₁²) / ‖d⊥‖²` from the literal algorithm's residuals and
+/// `d⊥ = A⁺(A W̄ − χ̂)` by faer's pseudo-inverse.
+#[test]
+fn the_confidence_is_the_residual_gap_over_the_deficit() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    let w = [1.5e5; 6];
+    let mut actual = w;
+    actual[3] *= 0.5;
+    let exact = a.wrench(&actual);
+    let chi: [f64; 4] = std::array::from_fn(|k| exact[k] + [0.05, -0.08, 0.01, 0.2][k]);
+    let mut out = iso.new_result();
+    iso.isolate(&w, &chi, &mut out).unwrap();
+    let reference = isolate_reference(&a, &w, &chi).unwrap();
+    let mut r: Vec<f64> = reference.residuals.clone();
+    r.sort_by(f64::total_cmp);
+    let commanded_wrench = a.wrench(&w);
+    let f = a.factorize().unwrap();
+    let pinv = f.pseudo_inverse();
+    let d2: f64 =
+        (0..6).map(|i| (0..4).map(|k| pinv[(i, k)] * (commanded_wrench[k] - chi[k])).sum::<f64>().powi(2)).sum();
+    assert!(r[0] * r[0] > 1e-3 * d2, "the best residual is not negligible: {} of {d2}", r[0] * r[0]);
+    let expected = (r[1] * r[1] - r[0] * r[0]) / d2;
+    assert!((out.confidence - expected).abs() < 1e-9, "{} vs {expected}", out.confidence);
 }
