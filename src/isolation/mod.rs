@@ -252,7 +252,7 @@ pub struct Isolation {
     pub outcome: Outcome,
     /// Eq. (31)'s argmin (the lowest index on a tie), whatever the outcome.
     pub best: usize,
-    /// The hypothesis with the second smallest residual.
+    /// The hypothesis with the second smallest residual (the lowest index on a tie).
     pub runner_up: usize,
     /// `‖[N Γ_i][ν*; 1 − α_i*] − (W̄ − Ŵ)‖` for every hypothesis `i` (eq. 31).
     pub residuals: Vec<f64>,

@@ -266,6 +266,9 @@ fn the_reference_isolator_survives_an_svd_that_does_not_converge() {
     let r = isolate_reference(&a, &W, &chi).unwrap();
     assert_eq!(r.rotor, 5);
     assert!((r.alphas[5] - 0.4).abs() < 1e-6, "{}", r.alphas[5]);
+    for (k, f) in r.factors.iter().enumerate() {
+        assert!((f - if k == 5 { 0.4 } else { 1.0 }).abs() < 1e-6, "factor {k}: {:?}", r.factors);
+    }
     assert!(r.residuals[5] < 1e-6 * r.residuals.iter().fold(0.0f64, |m, x| m.max(*x)), "{:?}", r.residuals);
     let iso = Isolator::new(&a).unwrap();
     let mut out = iso.new_result();
@@ -418,4 +421,15 @@ fn the_confidence_is_the_residual_gap_over_the_deficit() {
     assert!(r[0] * r[0] > 1e-3 * d2, "the best residual is not negligible: {} of {d2}", r[0] * r[0]);
     let expected = (r[1] * r[1] - r[0] * r[0]) / d2;
     assert!((out.confidence - expected).abs() < 1e-9, "{} vs {expected}", out.confidence);
+    // The isolated effect and the factors `Ŵ*_k / W̄_k` are the literal algorithm's.
+    assert_eq!(out.best, reference.rotor);
+    for k in 0..6 {
+        assert!((out.effect[k] - reference.effect[k]).abs() < 1e-6 * w[k], "effect {k}");
+        assert!(
+            (out.factors[k] - reference.factors[k]).abs() < 1e-9,
+            "factor {k}: {:?} {:?}",
+            out.factors,
+            reference.factors
+        );
+    }
 }
