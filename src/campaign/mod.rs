@@ -25,7 +25,7 @@ pub mod stats;
 
 use thiserror::Error;
 
-use crate::simulation::scenario::{Scenario, ScenarioError};
+use crate::simulation::scenario::{override_value, Scenario, ScenarioError};
 use grid::{Grid, GridError, RunSpec};
 use run::{RunError, RunRow};
 
@@ -118,10 +118,13 @@ pub fn check_sweeps(sweeps: &[(String, Vec<String>)]) -> Result<(), CampaignErro
     Ok(())
 }
 
-/// A `--set` value as TOML reads it (its text, trimmed, when it does not read).
+/// A `--set` value as the override reads it ([`override_value`]: a TOML value, else the
+/// text as a string), written out as TOML: `12` and ` 12` are one value, `x8` and `"x8"`
+/// are one, `1` and `"1"` are two. A value the override refuses (a number out of range)
+/// is its trimmed text; the scenario's load reports it.
 fn normalised_value(v: &str) -> String {
-    match format!("x = {v}").parse::<toml::Table>() {
-        Ok(t) => t.get("x").map_or_else(|| v.trim().to_string(), |x| x.to_string()),
+    match override_value(v) {
+        Ok(x) => x.to_string(),
         Err(_) => v.trim().to_string(),
     }
 }
@@ -240,3 +243,6 @@ impl Campaign {
         placeholder.key()
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

@@ -70,3 +70,6 @@ fn drive(
         .map_err(|e| ParallelError::Pool { jobs, message: e.to_string() })?;
     pool.install(|| pending.par_iter().with_max_len(1).try_for_each(each))
 }
+
+#[cfg(test)]
+mod mutation_tests;

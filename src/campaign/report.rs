@@ -76,6 +76,15 @@ fn heat_map_title(g: &GroupStats) -> String {
 /// Width of the colour scale beside the heat map (bar, ticks, labels), px.
 const SCALE_WIDTH: u32 = 110;
 
+/// The heat map's size in px for `na` fault factors and `nr` rotors: 160 px and 110 px a
+/// factor wide, or wider for the title (about 9 px a character at 16 px, and 40 px),
+/// plus the colour scale's [`SCALE_WIDTH`]; 150 px and 60 px a rotor high.
+fn heat_map_size(na: usize, nr: usize, title: &str) -> (u32, u32) {
+    let cells = 160 + 110 * na as u32;
+    let width = cells.max(9 * title.chars().count() as u32 + 40) + SCALE_WIDTH;
+    (width, 150 + 60 * nr as u32)
+}
+
 /// The heat map of isolation accuracy: one cell per rotor × α, coloured by the share of
 /// correct isolations and labelled `correct/runs`, a colour scale (0–100 %) beside it,
 /// the worst cell's figure in the title.
@@ -87,9 +96,8 @@ pub fn accuracy_heat_map(path: &Path, g: &GroupStats) -> Result<(), FilesError> 
     alphas.dedup();
     let (na, nr) = (alphas.len().max(1), rotors.len().max(1));
     let title = heat_map_title(g);
-    // Wide enough for the title (about 9 px a character at 16 px).
-    let width = (160 + 110 * na as u32).max(9 * title.chars().count() as u32 + 40) + SCALE_WIDTH;
-    svg(path, (width, 150 + 60 * nr as u32), |root| {
+    let (width, height) = heat_map_size(na, nr, &title);
+    svg(path, (width, height), |root| {
         let (cells, scale) = root.split_horizontally(width - SCALE_WIDTH);
         let mut chart = ChartBuilder::on(&cells)
             .caption(&title, ("sans-serif", 16))
@@ -173,23 +181,24 @@ fn colour_scale(area: &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Resul
     Ok(())
 }
 
-/// A histogram of `values` (finite ones) in `bins` equal bins.
-pub fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64], bins: usize) -> Result<(), FilesError> {
-    histograms(path, title, x_label, &[(String::new(), values.to_vec())], bins)
+/// The common bins of [`histograms`]: on a `log10` axis when `log`, from `lo` to `hi` in
+/// bins of `width` (in the axis' units), the count of each set in each bin, and the
+/// axis' top (1.1 times the largest count, at least 1.1).
+#[derive(Debug, Clone, PartialEq)]
+struct Bins {
+    log: bool,
+    lo: f64,
+    hi: f64,
+    width: f64,
+    counts: Vec<Vec<usize>>,
+    top: f64,
 }
 
-/// Histograms of several labelled sets of values (finite ones) on common bins, the sets'
-/// bars side by side in each bin in the palette's colours, with a legend when there is
-/// more than one set. When every value is positive and they span more than a factor of
-/// 20 (latencies of detectors tens of times apart), the bins are equal in `log10` and
-/// the axis is logarithmic.
-pub fn histograms(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    sets: &[(String, Vec<f64>)],
-    bins: usize,
-) -> Result<(), FilesError> {
+/// Bin the finite values of `sets` in `bins` equal bins (at least one) spanning them:
+/// equal in `log10` when every value is positive and they span more than a factor of 20;
+/// half a unit either side of a single value; `0..1` without any. The largest value
+/// falls in the last bin.
+fn bin(sets: &[(String, Vec<f64>)], bins: usize) -> Bins {
     let all = || sets.iter().flat_map(|(_, v)| v.iter().copied()).filter(|x| x.is_finite());
     let (lo, hi) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
     let log = lo > 0.0 && hi > 20.0 * lo;
@@ -214,6 +223,27 @@ pub fn histograms(
         })
         .collect();
     let top = counts.iter().flatten().copied().max().unwrap_or(0).max(1) as f64 * 1.1;
+    Bins { log, lo, hi, width, counts, top }
+}
+
+/// A histogram of `values` (finite ones) in `bins` equal bins.
+pub fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64], bins: usize) -> Result<(), FilesError> {
+    histograms(path, title, x_label, &[(String::new(), values.to_vec())], bins)
+}
+
+/// Histograms of several labelled sets of values (finite ones) on common bins, the sets'
+/// bars side by side in each bin in the palette's colours, with a legend when there is
+/// more than one set. When every value is positive and they span more than a factor of
+/// 20 (latencies of detectors tens of times apart), the bins are equal in `log10` and
+/// the axis is logarithmic.
+pub fn histograms(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    sets: &[(String, Vec<f64>)],
+    bins: usize,
+) -> Result<(), FilesError> {
+    let Bins { log, lo, hi, width, counts, top } = bin(sets, bins);
     let x_label = if log { format!("{x_label}, log scale") } else { x_label.to_string() };
     svg(path, (800, 450), |root| {
         let mut chart = ChartBuilder::on(root)
@@ -413,6 +443,45 @@ pub fn markdown(stats: &CampaignStats, figures: &[Vec<String>], sources: &[Strin
     md
 }
 
+/// What the histograms of an FTC group show.
+#[derive(Debug, Clone, PartialEq)]
+struct FigureData {
+    /// "…: detection latency", "… by decision" when there is more than one set.
+    latency_title: String,
+    /// The latencies of the group and of every FTC group with faulty runs that differs
+    /// from it only in the decision (same scenario, settings but for `ftc.detector`), the
+    /// group first, each labelled with its decision ([`decision_name`]).
+    latency: Vec<(String, Vec<f64>)>,
+    /// `α̂ − α` of the group's correct isolations ([`stats::correct`]).
+    alpha_errors: Vec<f64>,
+}
+
+/// The data of `g`'s histograms from the `rows` of `stats`.
+fn figure_data(stats: &CampaignStats, rows: &[RunRow], g: &GroupStats) -> FigureData {
+    let of = |r: &&RunRow, f: &GroupStats| r.ftc == f.ftc && r.scenario == f.scenario && r.settings == f.settings;
+    let family = std::iter::once(g).chain(stats.groups.iter().filter(|o| {
+        !std::ptr::eq(*o, g)
+            && o.ftc
+            && o.scenario == g.scenario
+            && without_detector(&o.settings) == without_detector(&g.settings)
+            && o.faulty_runs > 0
+    }));
+    let latency: Vec<(String, Vec<f64>)> = family
+        .map(|f| (decision_name(f), rows.iter().filter(|r| of(r, f)).filter_map(|r| r.verdict.latency_s).collect()))
+        .collect();
+    let latency_title = if latency.len() > 1 {
+        format!("{}: detection latency by decision", g.scenario)
+    } else {
+        format!("{}: detection latency", g.scenario)
+    };
+    let alpha_errors = rows
+        .iter()
+        .filter(|r| of(r, g) && stats::correct(r))
+        .filter_map(|r| Some(r.verdict.alpha_hat? - r.fault?.alpha))
+        .collect();
+    FigureData { latency_title, latency, alpha_errors }
+}
+
 /// Compute the statistics of `rows` and write `summary.json`, `report.md` and the
 /// figures into `out`; returns the statistics and the files written. `sources` names
 /// where the rows came from (for the report).
@@ -438,50 +507,18 @@ pub fn write_report(
             figures.push(names);
             continue;
         }
-        let group_rows: Vec<&RunRow> =
-            rows.iter().filter(|r| r.scenario == g.scenario && r.settings == g.settings && r.ftc == g.ftc).collect();
         let n = k + 1;
         if g.ftc {
+            let data = figure_data(&stats, rows, g);
             let name = format!("accuracy_{n}.svg");
             accuracy_heat_map(&claim(&name)?, g)?;
             names.push(name);
-            // The latency of every group that differs from this one only in the decision,
-            // this one first: one histogram compares the detectors.
-            let family: Vec<&GroupStats> = std::iter::once(g)
-                .chain(stats.groups.iter().filter(|o| {
-                    !std::ptr::eq(*o, g)
-                        && o.ftc
-                        && o.scenario == g.scenario
-                        && without_detector(&o.settings) == without_detector(&g.settings)
-                        && o.faulty_runs > 0
-                }))
-                .collect();
-            let sets: Vec<(String, Vec<f64>)> = family
-                .iter()
-                .map(|f| {
-                    let latency = rows
-                        .iter()
-                        .filter(|r| r.ftc && r.scenario == f.scenario && r.settings == f.settings)
-                        .filter_map(|r| r.verdict.latency_s)
-                        .collect();
-                    (decision_name(f), latency)
-                })
-                .collect();
-            let title = if sets.len() > 1 {
-                format!("{}: detection latency by decision", g.scenario)
-            } else {
-                format!("{}: detection latency", g.scenario)
-            };
             let name = format!("latency_{n}.svg");
-            histograms(&claim(&name)?, &title, "latency (s)", &sets, 20)?;
+            histograms(&claim(&name)?, &data.latency_title, "latency (s)", &data.latency, 20)?;
             names.push(name);
-            let errors: Vec<f64> = group_rows
-                .iter()
-                .filter(|r| stats::correct(r))
-                .filter_map(|r| Some(r.verdict.alpha_hat? - r.fault?.alpha))
-                .collect();
             let name = format!("alpha_error_{n}.svg");
-            histogram(&claim(&name)?, &format!("{}: installed factor error", g.scenario), "α̂ − α", &errors, 20)?;
+            let title = format!("{}: installed factor error", g.scenario);
+            histogram(&claim(&name)?, &title, "α̂ − α", &data.alpha_errors, 20)?;
             names.push(name);
         }
         written.extend(names.iter().map(|n| out.join(n)));
@@ -496,3 +533,6 @@ pub fn write_report(
     written.push(p);
     Ok((stats, written))
 }
+
+#[cfg(test)]
+mod mutation_tests;

@@ -335,3 +335,6 @@ mod tests {
         assert_eq!((other_pair.wrong_declarations, other_pair.latency_s), (1, None));
     }
 }
+
+#[cfg(test)]
+mod mutation_tests;

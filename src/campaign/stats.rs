@@ -385,4 +385,4 @@ pub fn statistics(rows: &[RunRow]) -> CampaignStats {
 }
 
 #[cfg(test)]
-mod mutation_tests;
+pub(super) mod mutation_tests;

@@ -433,3 +433,18 @@ fn the_confidence_is_the_residual_gap_over_the_deficit() {
         );
     }
 }
+
+/// The literal algorithm's argmin (eq. 31) keeps the lowest index on an exact tie, as the
+/// fast path does: with nothing commanded and nothing identified every hypothesis fits
+/// exactly (`W̄ − Ŵ = 0`, every residual exactly 0), and rotor 0 is chosen.
+#[test]
+fn the_reference_isolator_keeps_the_lowest_index_on_an_exact_tie() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let r = isolate_reference(&a, &[0.0; 6], &[0.0; 4]).unwrap();
+    assert_eq!(r.residuals, vec![0.0; 6]);
+    assert_eq!(r.rotor, 0);
+    let iso = Isolator::new(&a).unwrap();
+    let mut out = iso.new_result();
+    iso.isolate(&[0.0; 6], &a.wrench(&[0.0; 6]), &mut out).unwrap();
+    assert_eq!(out.best, r.rotor);
+}

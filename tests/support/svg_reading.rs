@@ -7,16 +7,7 @@
 /// The contents of every `<text …>…</text>` element, trimmed, in document order, with
 /// the entities plotters writes decoded.
 pub fn texts(svg: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut rest = svg;
-    while let Some(start) = rest.find("<text") {
-        let after = &rest[start..];
-        let Some(open_end) = after.find('>') else { break };
-        let Some(close) = after.find("</text>") else { break };
-        out.push(decode(after[open_end + 1..close].trim()));
-        rest = &after[close + "</text>".len()..];
-    }
-    out
+    placed_texts(svg).into_iter().map(|t| t.text).collect()
 }
 
 fn decode(text: &str) -> String {
@@ -99,4 +90,71 @@ pub fn rect_fills(svg: &str) -> Vec<String> {
         .skip(1)
         .filter_map(|rest| attribute(&rest[..rest.find('>')?], "fill").map(str::to_string))
         .collect()
+}
+
+/// One `<rect …/>`: its top-left corner and size, px, and its fill as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rect {
+    /// Left edge, px.
+    pub x: f64,
+    /// Top edge, px (y grows downwards).
+    pub y: f64,
+    /// Width, px.
+    pub width: f64,
+    /// Height, px.
+    pub height: f64,
+    /// The `fill` attribute (`#RRGGBB`).
+    pub fill: String,
+}
+
+/// Every `<rect …/>` of the file with its geometry, in document order.
+pub fn rects(svg: &str) -> Vec<Rect> {
+    svg.split("<rect")
+        .skip(1)
+        .filter_map(|rest| {
+            let tag = &rest[..rest.find('>')?];
+            let number = |name| attribute(tag, name)?.parse::<f64>().ok();
+            Some(Rect {
+                x: number("x")?,
+                y: number("y")?,
+                width: number("width")?,
+                height: number("height")?,
+                fill: attribute(tag, "fill")?.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// One `<text>` element: its anchor point, px, and its contents as [`texts`] reads them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacedText {
+    /// The `x` attribute, px.
+    pub x: f64,
+    /// The `y` attribute, px.
+    pub y: f64,
+    /// The contents, trimmed and decoded.
+    pub text: String,
+}
+
+/// Every `<text>` element with its anchor point, in document order.
+pub fn placed_texts(svg: &str) -> Vec<PlacedText> {
+    let mut out = Vec::new();
+    let mut rest = svg;
+    while let Some(start) = rest.find("<text") {
+        let after = &rest[start..];
+        let Some(open_end) = after.find('>') else { break };
+        let Some(close) = after.find("</text>") else { break };
+        let tag = &after[..open_end];
+        let number = |name| attribute(tag, name).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        out.push(PlacedText { x: number("x"), y: number("y"), text: decode(after[open_end + 1..close].trim()) });
+        rest = &after[close + "</text>".len()..];
+    }
+    out
+}
+
+/// The `width` and `height` of the `<svg>` element, px.
+pub fn size(svg: &str) -> Option<(u32, u32)> {
+    let tag = &svg[svg.find("<svg")?..];
+    let tag = &tag[..tag.find('>')?];
+    Some((attribute(tag, "width")?.parse().ok()?, attribute(tag, "height")?.parse().ok()?))
 }

@@ -8,7 +8,7 @@ use super::super::run::{RunRow, Verdict};
 use super::*;
 
 /// A row of scenario `s` with FTC on, 40 s of flight of which 35 s monitored.
-fn row(fault: Option<(usize, f64)>, declarations: usize, diverged: bool) -> RunRow {
+pub(in crate::campaign) fn row(fault: Option<(usize, f64)>, declarations: usize, diverged: bool) -> RunRow {
     let fault = fault.map(|(rotor, alpha)| GridFault { rotor, alpha, onset: 10.0 });
     RunRow {
         fault,

@@ -494,7 +494,7 @@ fn override_error(key: &str, value: &str, source: ScenarioError) -> ScenarioErro
 /// `{ x = 1 }`), otherwise the text as a string; `Err` for a number written out that does
 /// not fit in f64 (`1e400`: TOML refuses it, and as a string it would be reported as the
 /// wrong type).
-fn override_value(text: &str) -> Result<toml::Value, String> {
+pub(crate) fn override_value(text: &str) -> Result<toml::Value, String> {
     match toml::from_str::<toml::Table>(&format!("v = {text}")) {
         Ok(mut t) if t.len() == 1 => Ok(t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string()))),
         _ => match text.trim().parse::<f64>() {
