@@ -47,11 +47,12 @@ fn a_value_is_normalised_as_toml_reads_it_and_otherwise_trimmed() {
     assert_ne!(normalised_value("1"), normalised_value("\"1\""));
 }
 
-/// `paper-case1`, rotor 2 (1-based, as `--rotors` reads it), α 0.3, seed 7; `sweeps` (cut it short with `duration`) and
-/// `onsets` as given. Also the campaign of the parallel driver's tests.
-pub(super) fn spec(sweeps: Vec<(String, Vec<String>)>, onsets: &str, ftc: bool) -> CampaignSpec {
+/// The hover of [`run::mutation_tests::HOVER`] (a file named after `name`), rotor 2
+/// (1-based, as `--rotors` reads it), α 0.3, seed 7; `sweeps` and `onsets` as given. Also
+/// the campaign of the parallel driver's tests.
+pub(super) fn spec(name: &str, sweeps: Vec<(String, Vec<String>)>, onsets: &str, ftc: bool) -> CampaignSpec {
     CampaignSpec {
-        scenario: "paper-case1".into(),
+        scenario: run::mutation_tests::hover_file(name).display().to_string(),
         sweeps,
         rotors: "2".into(),
         alphas: "0.3".into(),
@@ -64,9 +65,9 @@ pub(super) fn spec(sweeps: Vec<(String, Vec<String>)>, onsets: &str, ftc: bool) 
 #[test]
 fn the_onset_must_come_before_the_end_of_the_shortest_flight() {
     let short = || sweeps(&[("duration", &["1.0"])]);
-    assert!(Campaign::plan(&spec(short(), "0.5", true)).is_ok());
+    assert!(Campaign::plan(&spec("onset", short(), "0.5", true)).is_ok());
     for onset in ["1", "1.5"] {
-        match Campaign::plan(&spec(short(), onset, true)) {
+        match Campaign::plan(&spec("onset", short(), onset, true)) {
             Err(CampaignError::Argument { argument: "--onset", message }) => {
                 assert!(message.contains("not before the end of the flight (1 s)"), "{message}")
             }
@@ -78,14 +79,14 @@ fn the_onset_must_come_before_the_end_of_the_shortest_flight() {
 #[test]
 fn every_combination_must_have_the_same_rotor_count() {
     let mixed = sweeps(&[("duration", &["1.0"]), ("airframe", &["paper-hexarotor", "paper-octorotor"])]);
-    match Campaign::plan(&spec(mixed, "0.5", true)) {
+    match Campaign::plan(&spec("mixed", mixed, "0.5", true)) {
         Err(CampaignError::Argument { argument: "--set", message }) => {
             assert!(message.contains("same rotor count") && message.contains("has 8, the first 6"), "{message}")
         }
         other => panic!("expected the mixed rotor counts refused, got {other:?}"),
     }
     let same = sweeps(&[("duration", &["1.0"]), ("airframe", &["paper-octorotor", "x8-octorotor"])]);
-    assert_eq!(Campaign::plan(&spec(same, "0.5", true)).map(|c| c.scenarios.len()).ok(), Some(2));
+    assert_eq!(Campaign::plan(&spec("same", same, "0.5", true)).map(|c| c.scenarios.len()).ok(), Some(2));
 }
 
 /// The key names scenario, settings label, whether the loop runs (the campaign's switch
@@ -94,11 +95,11 @@ fn every_combination_must_have_the_same_rotor_count() {
 #[test]
 fn the_run_key_is_written_out_and_is_the_flown_rows_key() {
     for (ftc, shown) in [(true, "true"), (false, "false")] {
-        let campaign = Campaign::plan(&spec(sweeps(&[("duration", &["1.0"])]), "0.5", ftc)).expect("plans");
+        let campaign = Campaign::plan(&spec("key", sweeps(&[("duration", &["1.0"])]), "0.5", ftc)).expect("plans");
         let runs = campaign.grid.runs();
         assert_eq!(runs.len(), 2);
-        assert_eq!(campaign.key(&runs[0]), format!("paper-case1|duration=1.0|{shown}|0|||7"));
-        assert_eq!(campaign.key(&runs[1]), format!("paper-case1|duration=1.0|{shown}|2|0.3|0.5|7"));
+        assert_eq!(campaign.key(&runs[0]), format!("hover|duration=1.0|{shown}|0|||7"));
+        assert_eq!(campaign.key(&runs[1]), format!("hover|duration=1.0|{shown}|2|0.3|0.5|7"));
         let row = campaign.run(&runs[1]).expect("flies");
         assert_eq!(row.key(), campaign.key(&runs[1]));
     }

@@ -337,4 +337,4 @@ mod tests {
 }
 
 #[cfg(test)]
-mod mutation_tests;
+pub(super) mod mutation_tests;

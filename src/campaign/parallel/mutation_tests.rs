@@ -7,9 +7,9 @@ use std::sync::Mutex;
 use super::*;
 use crate::campaign::mutation_tests::spec;
 
-/// `paper-case1` cut to 0.5 s: seeds 7 and 8, each a fault-free run and rotor 2 at 0.3 s.
+/// The hover cut to 0.5 s: seeds 7 and 8, each a fault-free run and rotor 2 at 0.3 s.
 fn campaign() -> Campaign {
-    let mut s = spec(vec![("duration".into(), vec!["0.5".into()])], "0.3", true);
+    let mut s = spec("parallel", vec![("duration".into(), vec!["0.5".into()])], "0.3", true);
     s.seeds = "7:8".into();
     Campaign::plan(&s).expect("plans")
 }

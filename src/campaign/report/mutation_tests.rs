@@ -291,9 +291,10 @@ fn the_decision_is_read_from_the_settings_label() {
     assert_eq!(without_detector("flag;;ftc.detector=glr"), "flag");
     let mut g = statistics(&[faulty(0, 0.3, true)]).groups.remove(0);
     assert_eq!(decision_name(&g), "the scenario's own");
-    g.scenario = "paper-case1".into();
-    let built_in = crate::simulation::scenario::Scenario::load("paper-case1").expect("built in");
-    assert_eq!(decision_name(&g), format!("{} (the scenario's)", built_in.ftc.detector.name()));
+    let file = super::super::run::mutation_tests::hover_file("decision");
+    g.scenario = file.display().to_string();
+    let loaded = crate::simulation::scenario::Scenario::load(&g.scenario).expect("a scenario file");
+    assert_eq!(decision_name(&g), format!("{} (the scenario's)", loaded.ftc.detector.name()));
     g.settings = "x=1;ftc.detector=paper".into();
     assert_eq!(decision_name(&g), "paper");
 }

@@ -1,18 +1,33 @@
 //! Tests that a plausible bug in one run fails: the FTC switch (the campaign's and the
 //! scenario's, both needed), the monitored time, the two-sample record of a run that is
 //! not kept, the check that the loop can be built, a declaration exactly at the onset.
-//! Each flies a short built-in scenario (0.4–2 s) rather than a whole campaign.
+//! Each flies a short hover (0.4–2 s) rather than a whole campaign.
 
 use super::*;
 
-/// `paper-case1` (the paper hexarotor, told the paper's values), cut to `duration` s,
-/// the FTC from 0.1 s, no fault of its own.
+/// A hover of the paper hexarotor, 1 m up, told the truth, with the fault-tolerant loop
+/// from 0.1 s, written at 100 Hz: cheap to load (no minimum-snap search) and to fly, even
+/// at the mutation profile's `opt-level = 0`.
+pub(in crate::campaign) const HOVER: &str = "name = \"hover\"\nairframe = \"paper-hexarotor\"\nduration = 1.0\n\
+    output_rate = 100.0\n[trajectory]\nkind = \"hover\"\nposition = [0.0, 0.0, -1.0]\n\
+    [ftc]\nenabled = true\nstart_time = 0.1\n";
+
+/// [`HOVER`] written to a file of its own (for the campaign's planning, which loads a
+/// scenario by name or path).
+pub(in crate::campaign) fn hover_file(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rotor-ftc-campaign-mutation-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    let path = dir.join("hover.toml");
+    std::fs::write(&path, HOVER).expect("written");
+    path
+}
+
+/// [`HOVER`] cut to `duration` s, its loop on or off.
 fn short(duration: f64, ftc_enabled: bool) -> Scenario {
-    let mut s = Scenario::load("paper-case1").expect("a built-in scenario");
+    let dir = std::env::temp_dir();
+    let mut s = Scenario::from_toml_str(HOVER, "hover", "hover", &dir).expect("a valid scenario");
     s.duration = duration;
     s.ftc.enabled = ftc_enabled;
-    s.ftc.start_time = 0.1;
-    s.faults.clear();
     s
 }
 
