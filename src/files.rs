@@ -381,6 +381,8 @@ impl OutputDir {
         }
         let lock_existed = path.join(LOCK_FILE).exists();
         let was_ours = dir.is_ours();
+        #[cfg(test)]
+        mutation_tests::before_lock(path);
         dir._lock = Some(Self::create_and_lock(path)?);
         // Again under the lock (another run may have written in between).
         if let Err(e) = dir.check_contents(kind, force) {

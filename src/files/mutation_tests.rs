@@ -253,3 +253,52 @@ fn subfolders_are_reused_refused_over_a_file_and_ours_once_recorded() {
     drop(dir);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+thread_local! {
+    /// What another process does between `prepare`'s first check of a folder and its
+    /// lock (a race injected by the test below, on this thread only; never in a build).
+    static BEFORE_LOCK: std::cell::RefCell<Option<Box<dyn Fn(&Path)>>> = std::cell::RefCell::new(None);
+}
+
+/// Run the injected race, if a test set one.
+pub(super) fn before_lock(path: &Path) {
+    BEFORE_LOCK.with(|hook| {
+        if let Some(f) = hook.borrow().as_ref() {
+            f(path)
+        }
+    });
+}
+
+/// Another process writes its own file into the folder after the first check and before
+/// the lock: the second check, under the lock, refuses the folder, and the lock file
+/// this run created is removed again, so the folder holds just what the other process
+/// wrote. A lock file that was there before is left in place.
+#[test]
+fn a_folder_written_between_the_check_and_the_lock_is_refused_and_left_as_it_was() {
+    let d = temp("race");
+    let race = |path: &Path| {
+        std::fs::create_dir_all(path).unwrap();
+        std::fs::write(path.join("theirs.txt"), "another process").unwrap();
+    };
+    BEFORE_LOCK.with(|hook| *hook.borrow_mut() = Some(Box::new(race)));
+    let refused = OutputDir::prepare(&d, Inputs::default(), false);
+    let names = |d: &Path| {
+        let mut v: Vec<String> =
+            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    let fresh = names(&d);
+    // A lock file of an earlier run, then the same race.
+    std::fs::remove_file(d.join("theirs.txt")).unwrap();
+    std::fs::write(d.join(LOCK_FILE), "").unwrap();
+    let again = OutputDir::prepare(&d, Inputs::default(), false);
+    BEFORE_LOCK.with(|hook| *hook.borrow_mut() = None);
+    match refused {
+        Err(FilesError::Foreign { .. }) => {}
+        other => panic!("expected the folder refused under the lock, got {other:?}"),
+    }
+    assert_eq!(fresh, vec!["theirs.txt".to_string()], "the lock this run created is gone");
+    assert!(again.is_err());
+    assert_eq!(names(&d), vec![LOCK_FILE.to_string(), "theirs.txt".to_string()]);
+}

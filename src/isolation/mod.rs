@@ -699,7 +699,10 @@ pub fn isolate_reference(
                 0.0
             }
         });
-        let x = match system.svd() {
+        let svd = system.svd();
+        #[cfg(test)]
+        let svd = if mutation_tests::svd_fails_for(i) { Err(faer::linalg::svd::SvdError::NoConvergence) } else { svd };
+        let x = match svd {
             Ok(svd) => svd.pseudoinverse() * &rhs, // eq. (30)
             Err(_) if commanded[i] != 0.0 => {
                 // faer's SVD does not always converge on the graded [N Γ_i] (seen on a random

@@ -448,3 +448,58 @@ fn the_reference_isolator_keeps_the_lowest_index_on_an_exact_tie() {
     iso.isolate(&[0.0; 6], &a.wrench(&[0.0; 6]), &mut out).unwrap();
     assert_eq!(out.best, r.rotor);
 }
+
+thread_local! {
+    /// The hypothesis whose SVD [`isolate_reference`] is to take as not converged (a
+    /// fault injected by the tests below, on this thread only; never in a build).
+    static FAILING_SVD: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+/// Whether the tests asked hypothesis `i`'s SVD to fail.
+pub(super) fn svd_fails_for(i: usize) -> bool {
+    FAILING_SVD.get() == Some(i)
+}
+
+/// The literal algorithm with hypothesis `i`'s SVD taken as not converged.
+fn reference_with_failing_svd(
+    a: &AllocationMatrix,
+    i: usize,
+    commanded: &[f64],
+    wrench: &[f64; 4],
+) -> Result<ReferenceIsolation, IsolationError> {
+    FAILING_SVD.set(Some(i));
+    let r = isolate_reference(a, commanded, wrench);
+    FAILING_SVD.set(None);
+    r
+}
+
+/// When a hypothesis' SVD does not converge, the same least squares is solved with the
+/// unit column `e_i` and the unknown divided by `W̄_i` afterwards: on an ordinary case
+/// it gives what the SVD of `[N Γ_i]` gives. With `W̄_i = 0` there is nothing to divide
+/// by, and the failure is reported for that rotor (not a NaN factor).
+#[test]
+fn the_reference_isolators_fallback_matches_its_svd_and_refuses_a_zero_command() {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let commanded = [1.4e5, 1.5e5, 1.6e5, 1.5e5, 1.45e5, 1.55e5];
+    let mut actual = commanded;
+    actual[2] *= 0.4;
+    let wrench = a.wrench(&actual);
+    let plain = isolate_reference(&a, &commanded, &wrench).unwrap();
+    // Residuals are in the effect's units: equal to rounding, relative to ‖W̄‖.
+    let scale = commanded.iter().map(|w| w * w).sum::<f64>().sqrt();
+    for i in 0..6 {
+        let fallback = reference_with_failing_svd(&a, i, &commanded, &wrench).unwrap();
+        assert_eq!(fallback.rotor, 2);
+        assert!((fallback.alphas[i] - plain.alphas[i]).abs() < 1e-9, "rotor {i}: {fallback:?} vs {plain:?}");
+        let gap = (fallback.residuals[i] - plain.residuals[i]).abs();
+        assert!(gap < 1e-12 * scale, "rotor {i}: residuals {} and {}", fallback.residuals[i], plain.residuals[i]);
+    }
+    assert!((plain.alpha - 0.4).abs() < 1e-9);
+    let mut idle = commanded;
+    idle[4] = 0.0;
+    match reference_with_failing_svd(&a, 4, &idle, &a.wrench(&idle)) {
+        Err(IsolationError::SvdFailed { rotor: 4 }) => {}
+        other => panic!("expected the SVD failure of rotor 5 reported, got {other:?}"),
+    }
+    assert!(isolate_reference(&a, &idle, &a.wrench(&idle)).is_ok());
+}
