@@ -35,7 +35,7 @@ fn sweeps_of_grid_keys_repeated_keys_and_repeated_values_are_refused_and_others_
 }
 
 #[test]
-fn a_value_is_normalised_as_toml_reads_it_and_otherwise_trimmed() {
+fn a_value_is_normalised_as_the_override_reads_it() {
     assert_eq!(normalised_value(" 12 "), "12");
     assert_eq!(normalised_value("1.0"), normalised_value("1.00"));
     assert_ne!(normalised_value("1"), normalised_value("1.5"));

@@ -407,3 +407,28 @@ fn each_ftc_group_with_faulty_runs_gets_its_figures_with_its_own_data() {
     let latency = texts(&read(&path.join(format!("latency_{n}.svg"))));
     assert!(latency.contains(&"s: detection latency by decision".into()), "{latency:?}");
 }
+
+/// A larger map (9 factors × 4 rotors: the tick count `2n + 1` asks for every half
+/// step, which plotters gives only if asked for enough): each factor and rotor labelled
+/// once, in order, evenly spaced.
+#[test]
+fn every_factor_and_rotor_of_a_larger_map_is_labelled_once_in_order() {
+    let alphas: Vec<f64> = (1..=9).map(|k| f64::from(k) / 10.0).collect();
+    let cells: Vec<(usize, f64, usize, usize)> =
+        (0..4).flat_map(|r| alphas.iter().map(move |&a| (r, a, 1, 1))).collect();
+    let g = statistics(&rows_of(&cells)).groups.remove(0);
+    let dir = temp("larger-map");
+    let path = dir.join("accuracy.svg");
+    accuracy_heat_map(&path, &g).expect("drawn");
+    let texts = placed_texts(&read(&path));
+    let xs: Vec<f64> = alphas.iter().map(|a| one(&texts, &format!("α = {a}")).x).collect();
+    let ys: Vec<f64> = (1..=4).map(|r| one(&texts, &format!("rotor {r}")).y).collect();
+    let even = |v: &[f64], increasing: bool| {
+        let step = v[1] - v[0];
+        (step > 0.0) == increasing && v.windows(2).all(|w| near(w[1] - w[0], step))
+    };
+    assert!(even(&xs, true), "{xs:?}");
+    assert!(even(&ys, false), "{ys:?}");
+    let labels = texts.iter().filter(|t| t.text.starts_with("α = ") || t.text.starts_with("rotor ")).count();
+    assert_eq!(labels, 13, "{texts:?}");
+}
