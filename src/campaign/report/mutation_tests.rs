@@ -277,6 +277,14 @@ fn histogram_bars_stand_side_by_side_in_each_bin_with_heights_in_proportion() {
     let text = texts(&read(&path));
     assert!(text.iter().any(|t| t == "x, log scale"), "{text:?}");
     assert!(rects(&read(&path)).iter().filter(|r| r.fill == colour(0)).count() == 2);
+    // Four decades (0.001 … 10): only whole decades are labelled, as plain numbers (on a
+    // short axis every tick would be, to two digits: `0.0010`, `0.0032`, …).
+    histogram(&path, "t", "x", &[0.001, 0.02, 10.0], 4).expect("drawn");
+    let text = texts(&read(&path));
+    for decade in ["0.001", "0.01", "0.1", "1", "10"] {
+        assert!(text.iter().any(|t| t == decade), "{decade}: {text:?}");
+    }
+    assert!(!text.iter().any(|t| t.starts_with("0.00") && t.len() > 5), "{text:?}");
 }
 
 #[test]
