@@ -245,16 +245,24 @@ fn histogram_bars_stand_side_by_side_in_each_bin_with_heights_in_proportion() {
     histograms(&path, "t", "x", &sets, 2).expect("drawn");
     let svg = read(&path);
     let colour = |s: usize| Rgb::hex(PALETTE[s]);
-    // A set's bars stand on the axis (its legend's swatch, in the same colour, does not).
+    // A set's bars stand on the axis; its legend's swatch, in the same colour, is a
+    // 16 × 10 px box above them.
+    let mut swatches = Vec::new();
     let bars: Vec<Vec<Rect>> = (0..2)
         .map(|s| {
             let mut v: Vec<Rect> = rects(&svg).into_iter().filter(|r| r.fill == colour(s)).collect();
             let axis = v.iter().map(|r| r.y + r.height).fold(0.0, f64::max);
+            swatches.extend(v.iter().filter(|r| !near(r.y + r.height, axis)).cloned());
             v.retain(|r| near(r.y + r.height, axis));
             v.sort_by(|a, b| a.x.total_cmp(&b.x));
             v
         })
         .collect();
+    assert_eq!(swatches.len(), 2, "one swatch a set: {swatches:?}");
+    for r in &swatches {
+        assert!(near(r.width, 16.0) && near(r.height, 10.0), "{r:?}");
+    }
+    assert!(near(swatches[0].x, swatches[1].x) && swatches[1].y > swatches[0].y, "{swatches:?}");
     assert_eq!((bars[0].len(), bars[1].len()), (2, 2), "{bars:?}");
     // Bin k holds set 0 then set 1, each half the bin wide, without gaps.
     let w = bars[0][0].width;
@@ -272,7 +280,12 @@ fn histogram_bars_stand_side_by_side_in_each_bin_with_heights_in_proportion() {
     let text = texts(&svg);
     assert!(text.contains(&"first".into()) && text.contains(&"second".into()), "a legend: {text:?}");
     assert!(!text.iter().any(|t| t.contains("log scale")));
-    // One set: no legend; logarithmic bins say so on the axis.
+    // One set, even a labelled one: no legend.
+    histograms(&path, "t", "x", &[set("only", &[0.1, 0.2])], 2).expect("drawn");
+    let one_set = read(&path);
+    assert!(!texts(&one_set).contains(&"only".to_string()), "{:?}", texts(&one_set));
+    assert_eq!(rects(&one_set).iter().filter(|r| r.fill == colour(0)).count(), 2);
+    // Logarithmic bins say so on the axis.
     histogram(&path, "t", "x", &[0.01, 1.0], 2).expect("drawn");
     let text = texts(&read(&path));
     assert!(text.iter().any(|t| t == "x, log scale"), "{text:?}");
