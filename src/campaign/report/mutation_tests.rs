@@ -453,3 +453,17 @@ fn every_factor_and_rotor_of_a_larger_map_is_labelled_once_in_order() {
     let labels = texts.iter().filter(|t| t.text.starts_with("α = ") || t.text.starts_with("rotor ")).count();
     assert_eq!(labels, 13, "{texts:?}");
 }
+
+/// A group without cells (none of its runs faulty) still gets a map: the general title,
+/// one empty cell's axes, no factor or rotor label (and no index past the empty lists).
+#[test]
+fn a_group_without_cells_draws_an_empty_map() {
+    let mut g = statistics(&rows_of(&CELLS)).groups.remove(0);
+    g.accuracy.clear();
+    let dir = temp("empty-map");
+    let path = dir.join("accuracy.svg");
+    accuracy_heat_map(&path, &g).expect("drawn");
+    let texts = texts(&read(&path));
+    assert!(texts.contains(&"s: isolation accuracy per rotor and fault factor".to_string()), "{texts:?}");
+    assert!(!texts.iter().any(|t| t.starts_with("α = ") || t.starts_with("rotor ")), "{texts:?}");
+}
