@@ -686,3 +686,29 @@ fn in_the_realistic_world_only_the_lost_rotor_is_declared() {
         assert!((installed[0] - 0.3).abs() <= 0.05, "seed {seed}: {installed:?}");
     }
 }
+
+/// The isolation's composite test of `β ≥ β_min` is over the whole isolation window, not
+/// only the change that started it: a large loss of rotor 1 for 5–20 ms that then settles
+/// at 2–3 % (below the minimum of interest, 5 %) makes the detection statistic leap far past
+/// its threshold, and is still not declared (nor declared and withdrawn).
+#[test]
+fn a_brief_large_loss_that_settles_below_the_minimum_is_not_declared() {
+    for (pulse, steps, after) in [(0.5, 10, 0.03), (0.3, 20, 0.02), (0.9, 5, 0.03)] {
+        let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
+        let mut largest = 0.0f64;
+        for k in 0..3000 {
+            if k == 1000 {
+                stream.factors[0] = 1.0 - pulse;
+            }
+            if k == 1000 + steps {
+                stream.factors[0] = 1.0 - after;
+            }
+            let (t, w, e) = stream.next(1e-3);
+            det.update(t, &w, &e).unwrap();
+            largest = largest.max(det.statistics().iter().copied().fold(0.0, f64::max));
+        }
+        let what = format!("a loss of {pulse} for {steps} ms, then {after}");
+        assert!(largest > 10.0 * det.config().threshold, "{what}: detected (largest statistic {largest})");
+        assert!(det.declarations().is_empty() && det.withdrawn().is_empty(), "{what}: {:?}", det.declarations());
+    }
+}
