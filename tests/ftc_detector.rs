@@ -687,9 +687,8 @@ fn in_the_realistic_world_only_the_lost_rotor_is_declared() {
     }
 }
 
-/// The isolation's composite test of `β ≥ β_min` is over the whole isolation window, not
-/// only the change that started it: a large loss of rotor 1 for 5–20 ms that then settles
-/// at 2–3 % (below the minimum of interest, 5 %) makes the detection statistic leap far past
+/// A transient is not a loss: a large loss of rotor 1 for 5–20 ms that then settles at
+/// 2–3 % (below the minimum of interest, 5 %) makes the detection statistic leap far past
 /// its threshold, and is still not declared (nor declared and withdrawn).
 #[test]
 fn a_brief_large_loss_that_settles_below_the_minimum_is_not_declared() {

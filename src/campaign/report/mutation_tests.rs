@@ -263,6 +263,19 @@ fn histogram_bars_stand_side_by_side_in_each_bin_with_heights_in_proportion() {
         assert!(near(r.width, 16.0) && near(r.height, 10.0), "{r:?}");
     }
     assert!(near(swatches[0].x, swatches[1].x) && swatches[1].y > swatches[0].y, "{swatches:?}");
+    // The legend's box (white, not the background at the origin) holds both swatches, each
+    // left of its label.
+    let boxes: Vec<Rect> = rects(&svg).into_iter().filter(|r| r.fill == "#FFFFFF" && r.x > 0.0).collect();
+    assert_eq!(boxes.len(), 1, "one legend box: {boxes:?}");
+    let b = &boxes[0];
+    let labels = placed_texts(&svg);
+    for (r, name) in swatches.iter().zip(["first", "second"]) {
+        assert!(
+            r.x >= b.x && r.x + r.width <= b.x + b.width && r.y >= b.y && r.y + r.height <= b.y + b.height,
+            "{r:?} in {b:?}"
+        );
+        assert!(r.x + r.width < one(&labels, name).x, "{r:?} left of `{name}`");
+    }
     assert_eq!((bars[0].len(), bars[1].len()), (2, 2), "{bars:?}");
     // Bin k holds set 0 then set 1, each half the bin wide, without gaps.
     let w = bars[0][0].width;
@@ -285,6 +298,7 @@ fn histogram_bars_stand_side_by_side_in_each_bin_with_heights_in_proportion() {
     let one_set = read(&path);
     assert!(!texts(&one_set).contains(&"only".to_string()), "{:?}", texts(&one_set));
     assert_eq!(rects(&one_set).iter().filter(|r| r.fill == colour(0)).count(), 2);
+    assert!(!rects(&one_set).iter().any(|r| r.fill == "#FFFFFF" && r.x > 0.0), "no legend box");
     // Logarithmic bins say so on the axis.
     histogram(&path, "t", "x", &[0.01, 1.0], 2).expect("drawn");
     let text = texts(&read(&path));
