@@ -254,10 +254,13 @@ fn subfolders_are_reused_refused_over_a_file_and_ours_once_recorded() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// What another process does to a folder (the injected race).
+type Race = Box<dyn Fn(&Path)>;
+
 thread_local! {
     /// What another process does between `prepare`'s first check of a folder and its
     /// lock (a race injected by the test below, on this thread only; never in a build).
-    static BEFORE_LOCK: std::cell::RefCell<Option<Box<dyn Fn(&Path)>>> = std::cell::RefCell::new(None);
+    static BEFORE_LOCK: std::cell::RefCell<Option<Race>> = std::cell::RefCell::new(None);
 }
 
 /// Run the injected race, if a test set one.
