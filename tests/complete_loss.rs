@@ -121,3 +121,23 @@ fn the_design_review_says_which_losses_need_yaw_given_up() {
     assert_eq!(f.needs_yaw_given_up, Some(vec![false; 8]));
     assert_eq!(f.spin_rate_at_hover_rad_s, Some(vec![None; 8]));
 }
+
+/// The snap to 0 belongs only to the switch to the reduced law: without rotor drag the
+/// reduced law is never chosen (nothing damps the spin), so a near-complete loss is
+/// installed as refined. Rotor 1 of the paper octorotor at α = 0.03, hover: the installed
+/// factor is within 0.01 of 0.03, not 0.
+#[test]
+fn a_near_complete_loss_under_the_full_law_is_installed_as_refined() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/complete-loss-hover.toml");
+    let overrides = [
+        ("airframe".to_string(), "paper-octorotor".to_string()),
+        ("aero.enabled".into(), "false".into()),
+        ("duration".into(), "14.0".into()),
+    ];
+    let s = Scenario::load_with_overrides(p.to_str().unwrap(), &overrides).unwrap();
+    let row = run_one(&s, "", &spec(0, 0.03, 10.0, 7), true).unwrap();
+    assert!(!row.diverged, "{row:?}");
+    assert_eq!((row.verdict.isolated_rotor, row.verdict.declarations), (Some(0), 1), "{row:?}");
+    let installed = row.verdict.alpha_hat.unwrap();
+    assert!((installed - 0.03).abs() < 0.01, "installed {installed}");
+}
