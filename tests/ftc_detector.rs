@@ -688,11 +688,20 @@ fn in_the_realistic_world_only_the_lost_rotor_is_declared() {
 }
 
 /// A transient is not a loss: a large loss of rotor 1 for 5–20 ms that then settles at
-/// 2–4.5 % (below the minimum of interest, 5 %) makes the detection statistic leap far
-/// past its threshold, and is still not declared (nor declared and withdrawn).
+/// 2–9 % (below the minimum of interest, `MINIMUM_LOSS` = 10 %) makes the detection
+/// statistic leap far past its threshold, and is still not declared (nor declared and
+/// withdrawn).
 #[test]
 fn a_brief_large_loss_that_settles_below_the_minimum_is_not_declared() {
-    for (pulse, steps, after) in [(0.5, 10, 0.03), (0.3, 20, 0.02), (0.9, 5, 0.03), (0.5, 10, 0.045), (0.3, 20, 0.04)] {
+    for (pulse, steps, after) in [
+        (0.5, 10, 0.03),
+        (0.3, 20, 0.02),
+        (0.9, 5, 0.03),
+        (0.5, 10, 0.045),
+        (0.3, 20, 0.04),
+        (0.5, 10, 0.09),
+        (0.3, 20, 0.08),
+    ] {
         let (mut det, mut stream) = hexarotor_detector(DetectorConfig::default());
         let mut largest = 0.0f64;
         for k in 0..3000 {

@@ -4,6 +4,13 @@
 
 use super::*;
 
+/// The paper hexarotor's allocation matrix and its isolator.
+fn hexarotor() -> (AllocationMatrix, Isolator) {
+    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+    let iso = Isolator::new(&a).unwrap();
+    (a, iso)
+}
+
 /// A dead rotor 1 (zero column) beside the four unit axes: its cosines with every rival
 /// are exactly 0, so all four tie; the live rotors' cosines are exactly 0 too. Each
 /// `nearest` is another rotor, the highest-numbered of the tie; the dead rotor's
@@ -58,8 +65,7 @@ fn an_exact_tie_goes_to_the_highest_numbered_rival() {
 /// not at 0.999 δ*.
 #[test]
 fn the_minimising_error_flips_the_decision_exactly_at_the_noise_margin() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let w = [1.5e5; 6];
     let mut out = iso.new_result();
     for i in 0..6 {
@@ -87,8 +93,7 @@ fn the_minimising_error_flips_the_decision_exactly_at_the_noise_margin() {
 /// `NotIdentifiable`, at 10⁻² it is isolated with its factor.
 #[test]
 fn a_rotor_commanded_below_the_minimum_ratio_is_not_identifiable() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let mut out = iso.new_result();
     for (ratio, identifiable) in [(1e-4, false), (1e-2, true)] {
         let mut w = [1.5e5; 6];
@@ -281,8 +286,7 @@ fn the_reference_isolator_survives_an_svd_that_does_not_converge() {
 /// the same outcome, to the bit, for a 40 % loss of rotor 3 on the paper hexarotor.
 #[test]
 fn isolate_vector_is_isolate_with_a_vector() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let w = [1.5e5, 1.4e5, 1.6e5, 1.45e5, 1.55e5, 1.5e5];
     let mut actual = w;
     actual[2] *= 0.4;
@@ -323,8 +327,7 @@ fn the_healthy_boundary_is_the_deficit_relative_to_the_commanded_norm() {
 /// (its documentation): the result is the one into buffers from `new_result`.
 #[test]
 fn buffers_of_another_size_are_resized() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let w = [1.5e5; 6];
     let mut actual = w;
     actual[4] *= 0.7;
@@ -350,8 +353,7 @@ fn buffers_of_another_size_are_resized() {
 /// ([`isolate_reference`], faer pseudo-inverses) to `10⁻⁶` relative.
 #[test]
 fn a_nearly_exact_hypothesis_keeps_its_true_residual() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let w = [1.5e5; 6];
     let mut actual = w;
     actual[0] *= 0.5;
@@ -377,8 +379,7 @@ fn a_nearly_exact_hypothesis_keeps_its_true_residual() {
 /// healthy and the confidence 0 (not `0 / 0`).
 #[test]
 fn ties_go_to_the_lowest_index_and_no_deficit_has_confidence_zero() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let mut out = iso.new_result();
     let hover = a.wrench(&[1.5e5; 6]);
     iso.isolate(&[0.0; 6], &hover, &mut out).unwrap();
@@ -401,8 +402,7 @@ fn ties_go_to_the_lowest_index_and_no_deficit_has_confidence_zero() {
 /// `d⊥ = A⁺(A W̄ − χ̂)` by faer's pseudo-inverse.
 #[test]
 fn the_confidence_is_the_residual_gap_over_the_deficit() {
-    let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
-    let iso = Isolator::new(&a).unwrap();
+    let (a, iso) = hexarotor();
     let w = [1.5e5; 6];
     let mut actual = w;
     actual[3] *= 0.5;
