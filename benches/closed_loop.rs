@@ -10,11 +10,11 @@ mod steps;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
 use rotor_ftc::identification::RigidBodyModel;
-use rotor_ftc::simulation::plant::{rkmk4_step, Disturbance, Wrench, GRAVITY};
+use rotor_ftc::simulation::flight::trajectory::ReferencePoint;
 use rotor_ftc::simulation::runner::{NoFaultTolerance, Reference};
 use rotor_ftc::simulation::scenario::{Scenario, BUILT_IN};
-use rotor_ftc::simulation::sensors::{Delays, NoiseLevels, Sensors};
-use rotor_ftc::simulation::trajectory::ReferencePoint;
+use rotor_ftc::simulation::world::plant::{rkmk4_step, Disturbance, Wrench, GRAVITY};
+use rotor_ftc::simulation::world::sensors::{Delays, NoiseLevels, Sensors};
 use steps::timed_steps;
 
 /// Case 1 (hexarotor, minimum snap, noise, delays, mismatch) without the fault, so the

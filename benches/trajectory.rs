@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rotor_ftc::simulation::trajectory::{paper_case1, paper_case1_waypoints, paper_case2, MinimumSnap};
+use rotor_ftc::simulation::flight::trajectory::{paper_case1, paper_case1_waypoints, paper_case2, MinimumSnap};
 
 fn sampling(c: &mut Criterion) {
     let case1 = paper_case1();

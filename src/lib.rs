@@ -12,9 +12,10 @@
 //! | [`allocation`] | the allocation matrix `A`, its null space and pseudo-inverse, the assumption checker | eqs. (3), (13)–(18) |
 //! | [`isolation`] | Algorithm 1: which rotor lost effectiveness and by how much | eqs. (19)–(34) |
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
-//! | [`simulation`] | plant (1), motors, sensors, controller, trajectories, scenarios | eq. (1), §4 |
+//! | [`simulation`] | the world (plant (1), motors, aero, wind, sensors: the truth), the flight computer (controller, reduced attitude, trajectories: built from the belief), the loop, scenarios, outputs | eq. (1), §4 |
 //! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
 //! | [`files`] | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
+//! | [`text`] | how numbers are written in messages and tables | — |
 //! | `campaign` (feature `campaign`) | fault campaigns: every rotor × α × onset × seed, the rows and their statistics | §4 generalised |
 //!
 //! Conventions: world frame z down (gravity `+z`), body frame front-right-down,
@@ -87,7 +88,7 @@
 //! | (none) | — | the math core: airframe (in code, presets, PX4 parameters), allocation, isolation, identification, the simulator and the FTC loop | faer, nalgebra, thiserror; rand, rand_distr (seeded sensor noise) |
 //! | `serde` | yes | `Serialize`/`Deserialize` on the result types | serde |
 //! | `formats` | yes | TOML airframes (`airframe::file`) and scenarios (`simulation::scenario::Scenario::load`), CSV flight logs (`identification::log`), JSON summaries; implies `serde` | toml, csv, serde_json |
-//! | `plots` | yes | SVG plots (`simulation::plots`; with `formats`, `simulation::output`) | plotters (SVG backend only) |
+//! | `plots` | yes | SVG plots (`simulation::output::plots`; with `formats`, `simulation::output`) | plotters (SVG backend only) |
 //! | `parallel` | yes | the paper's cases in parallel (`ftc::paper`, with `formats` and `plots`) | rayon |
 //! | `campaign` | yes | fault campaigns (`campaign`): the run grid, its statistics, `runs.csv` and the report with its figures, flown in parallel; implies `formats`, `plots`, `parallel` | — |
 //! | `cli` | yes | the `rotor-ftc` binary; implies the five above | clap, indicatif |
@@ -105,7 +106,7 @@
 //!
 //! | paper | what | item |
 //! |---|---|---|
-//! | eq. (1) | rigid-body model: $\dot p = v$, $\dot v = g e_3 - R e_3 T/m$, $\dot R = R\hat\omega$, $M\dot\omega = \tau - \omega\times M\omega$ | [`simulation::plant`], [`GRAVITY`] |
+//! | eq. (1) | rigid-body model: $\dot p = v$, $\dot v = g e_3 - R e_3 T/m$, $\dot R = R\hat\omega$, $M\dot\omega = \tau - \omega\times M\omega$ | [`simulation::world::plant`], [`GRAVITY`] |
 //! | eq. (2) | the hat map $\hat w u = w \times u$ | [`geometry::hat`], [`geometry::vee`] |
 //! | eq. (3) | allocation matrix $A$, column $i$: $[k_t r_i\times a_i - s_i k_d a_i;\ -k_t a_{iz}]$ | [`airframe::Airframe::allocation_matrix`], [`allocation::AllocationMatrix`] |
 //! | eq. (5) | the faulty wrench $[\tau; T] = A\Lambda_i\bar W$ | [`allocation::AllocationMatrix::with_fault_factors`] |
@@ -117,7 +118,7 @@
 //! | eq. (34), Remarks 4–5 | reconstruction $\hat A = A\hat\Lambda$, sequential faults | [`isolation::reconstruction::FaultModel`] |
 //! | §4, the decision | threshold and hold time (the paper gives none) | [`isolation::monitor::FaultMonitor`]; the sequential detector [`isolation::detector::SequentialDetector`] |
 //! | Figure 1 | the fault-tolerant loop | [`ftc::FaultTolerantLoop`] |
-//! | §4, the simulations | motors, sensors, controller, trajectories, scenarios | [`simulation::motors`], [`simulation::sensors`], [`simulation::controller`], [`simulation::trajectory`], [`simulation::scenario`] |
+//! | §4, the simulations | motors, sensors, controller, trajectories, scenarios | [`simulation::world::motors`], [`simulation::world::sensors`], [`simulation::flight::controller`], [`simulation::flight::trajectory`], [`simulation::scenario`] |
 //! | eqs. (35)–(36) | the paper's hexarotor and octorotor | [`airframe::presets`] |
 //!
 //! The proofs of every claim the code relies on are in `proofs/` (index `proofs/README.md`).
@@ -156,6 +157,7 @@ pub mod isolation;
 #[cfg_attr(docsrs, doc(cfg(feature = "proptest")))]
 pub mod proptest;
 pub mod simulation;
+pub mod text;
 
 /// The linear algebra crates of the public API, re-exported so that a dependent uses
 /// the same versions: `rotor_ftc::nalgebra::Vector3`, `rotor_ftc::faer::Mat`.

@@ -3,8 +3,8 @@
 
 use rotor_ftc::campaign::grid::{GridFault, RunSpec};
 use rotor_ftc::campaign::run::run_scenario;
-use rotor_ftc::simulation::motors::Fault;
 use rotor_ftc::simulation::scenario::{Scenario, ScenarioError};
+use rotor_ftc::simulation::world::motors::Fault;
 
 fn set(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
     pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()

@@ -9,8 +9,8 @@ use rotor_ftc::allocation::acai::hover_wrench;
 use rotor_ftc::allocation::reduced::spin_rate_at_hover;
 use rotor_ftc::campaign::grid::{GridFault, RunSpec};
 use rotor_ftc::campaign::run::{run_one, run_one_recorded};
-use rotor_ftc::simulation::aero::AeroCoefficients;
 use rotor_ftc::simulation::scenario::Scenario;
+use rotor_ftc::simulation::world::aero::AeroCoefficients;
 
 fn hover_scenario() -> Scenario {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/complete-loss-hover.toml");

@@ -14,8 +14,8 @@ use rotor_ftc::campaign::run::{RunRow, Verdict};
 use rotor_ftc::files::{Inputs, OutputDir};
 use rotor_ftc::ftc::fault_loop::DetectorKind;
 use rotor_ftc::ftc::paper::{decisions_figure, run_scenario, run_scenario_with, CaseRun, DecisionFlights};
+use rotor_ftc::simulation::output::plots::{fault_factor_lines, Dash, HEALTHY_GREY, PALETTE};
 use rotor_ftc::simulation::output::write_plots;
-use rotor_ftc::simulation::plots::{fault_factor_lines, Dash, HEALTHY_GREY, PALETTE};
 use rotor_ftc::simulation::scenario::Scenario;
 use svg_reading::{in_colour, polylines, rect_fills, texts};
 
@@ -54,7 +54,7 @@ fn run_figures() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let f = flights();
-        let path = out_dir("case1-ftc");
+        let path = out_dir("case1-paper");
         let mut dir = OutputDir::prepare(&path, Inputs::default(), false).unwrap();
         write_plots(&mut dir, &f.paper.record, &f.scenario).unwrap();
         path

@@ -14,9 +14,9 @@ use rotor_ftc::isolation::detector::{
     expected_false_alarms, normal_tail, threshold_for, DetectorConfig, DetectorEvent, SequentialDetector,
 };
 use rotor_ftc::isolation::monitor::Declaration;
-use rotor_ftc::simulation::motors::Fault;
-use rotor_ftc::simulation::plant::Disturbance;
 use rotor_ftc::simulation::scenario::{Mismatch, Scenario};
+use rotor_ftc::simulation::world::motors::Fault;
+use rotor_ftc::simulation::world::plant::Disturbance;
 
 #[test]
 fn the_normal_tail_and_the_bound_match_known_values() {

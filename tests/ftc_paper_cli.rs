@@ -8,7 +8,7 @@ fn paper_writes_the_report_with_every_figure() {
     let dir = std::env::temp_dir().join(format!("rotor-ftc-paper-{}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc")).args(["paper", "--out"]).arg(&dir).output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("paper: case1 ftc"), "progress line on stderr");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("paper: case1 paper"), "progress line on stderr");
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     let mut links = 0;
     for part in md.split("](").skip(1) {
@@ -16,8 +16,12 @@ fn paper_writes_the_report_with_every_figure() {
         assert!(dir.join(target).is_file(), "report.md links {target}, which is missing");
         links += 1;
     }
-    assert_eq!(links, 2 * (1 + 2 * 4), "two cases, each a comparison figure and 4 figures per run");
-    for run in ["case1-ftc", "case1-no-ftc", "case2-ftc", "case2-no-ftc"] {
+    assert_eq!(
+        links,
+        2 * (1 + 3 * 4),
+        "two cases, each a comparison figure and 4 figures per run of its three decisions"
+    );
+    for run in ["case1-paper", "case1-glr", "case1-no-ftc", "case2-paper", "case2-glr", "case2-no-ftc"] {
         for f in ["timeseries.csv", "summary.json"] {
             assert!(dir.join(run).join(f).is_file(), "{run}/{f}");
         }

@@ -4,9 +4,9 @@
 
 use rotor_ftc::ftc::accuracy::{identification_accuracy, IdentificationAccuracy};
 use rotor_ftc::ftc::FaultTolerantLoop;
-use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
+use rotor_ftc::simulation::output::record::{self, RecordOptions, RunLabels};
 use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::sensors::NoiseLevels;
+use rotor_ftc::simulation::world::sensors::NoiseLevels;
 
 /// The true-wrench columns are `A_true (α_i ω_i²)` rebuilt from the same row's `speed_i`
 /// and `alpha_i` columns and the true airframe — with a fault in the window, so the

@@ -29,7 +29,7 @@ use rotor_ftc::allocation::AllocationMatrix;
 use rotor_ftc::isolation::monitor::{FaultMonitor, MonitorConfig};
 use rotor_ftc::isolation::reconstruction::FaultModel;
 use rotor_ftc::isolation::{Isolator, Outcome};
-use rotor_ftc::simulation::record::{flight_log_columns, timeseries_columns};
+use rotor_ftc::simulation::output::record::{flight_log_columns, timeseries_columns};
 use rotor_ftc::simulation::scenario::Scenario;
 
 const W: [f64; 6] = [1.5e5; 6];

@@ -15,8 +15,8 @@
 //!   test pretends otherwise.
 
 use rotor_ftc::ftc::paper::{metrics, run_scenario, RunMetrics};
-use rotor_ftc::simulation::motors::Fault;
 use rotor_ftc::simulation::scenario::Scenario;
+use rotor_ftc::simulation::world::motors::Fault;
 
 fn run(name: &str, seed: u64, ftc: bool, edit: impl FnOnce(&mut Scenario)) -> RunMetrics {
     let mut s = Scenario::load(name).unwrap();
@@ -108,7 +108,7 @@ fn hexarotor_rotor_4_torque_column_is_minus_rotor_1s() {
 #[test]
 fn an_exact_reconstruction_at_the_fault_keeps_case_1_within_a_metre() {
     use rotor_ftc::ftc::paper::OracleReconstruction;
-    use rotor_ftc::simulation::record::{self, RecordOptions};
+    use rotor_ftc::simulation::output::record::{self, RecordOptions};
     let s = Scenario::load("paper-case1").unwrap();
     let mut sim = s.build(OracleReconstruction::for_scenario(&s)).unwrap();
     let options = RecordOptions { duration: s.duration, output_rate: 100.0, flight_log: false, alpha_window: 5.0 };

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use rotor_ftc::simulation::plots::{line_chart, path_3d, stacked_line_charts, Panel, PlotError, Series, ZAxis};
-use rotor_ftc::simulation::trajectory::{paper_case1, paper_case2};
+use rotor_ftc::simulation::flight::trajectory::{paper_case1, paper_case2};
+use rotor_ftc::simulation::output::plots::{line_chart, path_3d, stacked_line_charts, Panel, PlotError, Series, ZAxis};
 
 fn out(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("plots_svg");
@@ -139,7 +139,7 @@ fn mismatched_lengths_and_unwritable_paths_are_errors_naming_the_file() {
 #[path = "support/svg_reading.rs"]
 mod svg_reading;
 
-use rotor_ftc::simulation::plots::{
+use rotor_ftc::simulation::output::plots::{
     chart, fault_factor_lines, path_3d_marked, point_marks, rotor_style, Chart, Dash, Line, Mark, Marker, PointMark,
     Rgb, YScale, DISTINCT_STYLES, HEALTHY_GREY, PALETTE,
 };

@@ -9,11 +9,11 @@ use std::process::Command;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use rotor_ftc::airframe::presets;
-use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
+use rotor_ftc::simulation::flight::trajectory::Trajectory;
+use rotor_ftc::simulation::output::record::{self, RecordOptions, RunLabels};
 use rotor_ftc::simulation::runner::NoFaultTolerance;
 use rotor_ftc::simulation::scenario::{limits, Scenario};
-use rotor_ftc::simulation::sensors::Delays;
-use rotor_ftc::simulation::trajectory::Trajectory;
+use rotor_ftc::simulation::world::sensors::Delays;
 
 const GOOD: &str =
     "airframe = \"paper-hexarotor\"\nduration = 0.2\n[trajectory]\nkind = \"hover\"\nposition = [0.0, 0.0, -1.0]\n";

@@ -4,7 +4,7 @@
 
 use rotor_ftc::airframe::presets;
 use rotor_ftc::allocation::assumptions::{check, AssumptionReport};
-use rotor_ftc::simulation::record::Summary;
+use rotor_ftc::simulation::output::record::Summary;
 
 #[test]
 fn the_checkers_report_reads_back_what_it_writes() {

@@ -5,10 +5,10 @@ use std::path::Path;
 
 use rotor_ftc::allocation::AllocationMatrix;
 use rotor_ftc::geometry::rotation_angle;
-use rotor_ftc::simulation::record::{self, Record, RecordOptions};
+use rotor_ftc::simulation::output::record::{self, Record, RecordOptions};
 use rotor_ftc::simulation::runner::{AllocationUpdate, FaultTolerance, NoFaultTolerance};
 use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::sensors::Measurement;
+use rotor_ftc::simulation::world::sensors::Measurement;
 
 const NO_NOISE: &str = "[noise]\nangular_velocity = 0.0\nattitude = 0.0\nvelocity = 0.0\nposition = 0.0\n";
 

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 use rotor_ftc::geometry::{exp_so3, hat};
 use rotor_ftc::identification::RigidBodyModel;
-use rotor_ftc::simulation::plant::{derivative, rkmk4_step, Disturbance, State, Wrench, GRAVITY};
+use rotor_ftc::simulation::world::plant::{derivative, rkmk4_step, Disturbance, State, Wrench, GRAVITY};
 
 fn s900() -> RigidBodyModel {
     RigidBodyModel::new(6.05, Matrix3::from_diagonal(&Vector3::new(0.226249, 0.224466, 0.354769))).unwrap()

@@ -1,7 +1,7 @@
 //! Hover, circle (case 2) and input validation of every trajectory.
 
 use nalgebra::Vector3;
-use rotor_ftc::simulation::trajectory::{
+use rotor_ftc::simulation::flight::trajectory::{
     paper_case2, Circle, MinimumSnap, ReferencePoint, TimeAllocation, Trajectory, TrajectoryError,
 };
 

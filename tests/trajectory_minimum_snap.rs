@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, Vector3};
 use proptest::prelude::*;
-use rotor_ftc::simulation::trajectory::{
+use rotor_ftc::simulation::flight::trajectory::{
     paper_case1, paper_case1_waypoints, MinimumSnap, TimeAllocation, Trajectory, PAPER_CASE1_DURATION_S,
 };
 

@@ -4,10 +4,10 @@
 //! removes thrust; a torque disturbance would not).
 
 use nalgebra::Vector3;
-use rotor_ftc::simulation::motors::Fault;
 use rotor_ftc::simulation::runner::{AllocationUpdate, FaultTolerance};
 use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::sensors::{InertialErrors, Measurement};
+use rotor_ftc::simulation::world::motors::Fault;
+use rotor_ftc::simulation::world::sensors::{InertialErrors, Measurement};
 
 /// Records what the hook is handed.
 #[derive(Default)]

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use rotor_ftc::airframe::presets;
-use rotor_ftc::simulation::aero::{aero_wrench, AeroCoefficients};
+use rotor_ftc::simulation::world::aero::{aero_wrench, AeroCoefficients};
 
 #[test]
 fn the_aerodynamic_wrench_is_rotorpys() {

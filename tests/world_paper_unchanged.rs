@@ -16,9 +16,9 @@
 
 use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::isolation::detector::DetectorKind;
+use rotor_ftc::simulation::flight::trajectory::Trajectory;
 use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance, Simulation};
 use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::trajectory::Trajectory;
 
 const FIXTURE: &str = "tests/data/paper_world_states.csv";
 

@@ -2,11 +2,11 @@
 //! and `[aero]`; every key still set by the file or `--set`; and the wind acting on the
 //! plant through the aerodynamics, logged as `wind_x, wind_y, wind_z`.
 
-use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
+use rotor_ftc::simulation::output::record::{self, RecordOptions, RunLabels};
 use rotor_ftc::simulation::runner::NoFaultTolerance;
 use rotor_ftc::simulation::scenario::{Mismatch, Scenario};
-use rotor_ftc::simulation::sensors::InertialErrors;
-use rotor_ftc::simulation::wind::WindSettings;
+use rotor_ftc::simulation::world::sensors::InertialErrors;
+use rotor_ftc::simulation::world::wind::WindSettings;
 
 fn with(sets: &[(&str, &str)]) -> Scenario {
     let o: Vec<(String, String)> = sets.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
@@ -132,7 +132,7 @@ fn the_aero_coefficients_come_from_the_airframe_file_and_a_scenario_key_wins() {
 /// The preset turns it on at 8 % over 20 min; `--set` reaches both keys.
 #[test]
 fn with_battery_sag_the_hover_commands_rise_as_the_voltage_falls() {
-    use rotor_ftc::simulation::battery::BatterySag;
+    use rotor_ftc::simulation::world::battery::BatterySag;
     assert_eq!(Scenario::load("paper-case1").unwrap().battery.sag, 0.0);
     assert_eq!(with(&[("world", "realistic")]).battery, BatterySag { sag: 0.08, over: 1200.0 });
     assert_eq!(with(&[("world", "realistic"), ("battery.sag", "0.04")]).battery.sag, 0.04);

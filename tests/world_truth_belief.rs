@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use rotor_ftc::ftc::FaultTolerantLoop;
 use rotor_ftc::simulation::runner::NoFaultTolerance;
 use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::sensors::InertialErrors;
+use rotor_ftc::simulation::world::sensors::InertialErrors;
 
 fn case1() -> Scenario {
     Scenario::load("paper-case1").unwrap()
@@ -41,7 +41,7 @@ fn truth_only_changes_move_the_plant_and_never_the_belief() {
     s.disturbance.torque = Vector3::new(0.005, 0.0, 0.0);
     changes.push(("disturbance", s));
     let mut s = base.clone();
-    s.battery = rotor_ftc::simulation::battery::BatterySag { sag: 0.08, over: 20.0 };
+    s.battery = rotor_ftc::simulation::world::battery::BatterySag { sag: 0.08, over: 20.0 };
     changes.push(("battery", s));
     let p0 = flown(&base, 2.0);
     for (what, s) in &changes {

@@ -3,8 +3,8 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+use rotor_ftc::simulation::flight::trajectory::Trajectory;
 use rotor_ftc::simulation::runner::{FaultTolerance, Simulation};
-use rotor_ftc::simulation::trajectory::Trajectory;
 
 /// Time `iters` calls of `Simulation::step`, in flights of at most 40 s (40 000 steps),
 /// each from a fresh copy of `fresh`; only the steps are timed.

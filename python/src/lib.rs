@@ -31,7 +31,7 @@ use rotor_ftc::isolation::monitor::Declaration;
 use rotor_ftc::isolation::review::DesignReview;
 use rotor_ftc::isolation::{Isolation, Isolator, Outcome};
 use rotor_ftc::nalgebra::Vector3;
-use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels};
+use rotor_ftc::simulation::output::record::{self, RecordOptions, RunLabels};
 use rotor_ftc::simulation::runner::NoFaultTolerance;
 use rotor_ftc::simulation::scenario::Scenario;
 

@@ -1,5 +1,5 @@
 //! The airframe's aerodynamic coefficients (the `[aero]` table of an airframe file), used
-//! by the simulator's rotor and body aerodynamics (`crate::simulation::aero`, the model of
+//! by the simulator's rotor and body aerodynamics (`crate::simulation::world::aero`, the model of
 //! RotorPy 3.0's `Multirotor.compute_body_wrench`) and by anything that predicts a flight
 //! (a hover spin rate in wind, a drag-limited speed).
 //!
@@ -34,7 +34,7 @@ pub const MAX_AERO: f64 = 1e3;
 pub const MAX_HUB_HEIGHT_M: f64 = 1.0;
 
 /// The aerodynamic coefficients of an airframe (module docs; the wrench they give is in
-/// `crate::simulation::aero`: `D = −|v_b| C v_b`, `H_i = −Ω_i K v_i` with
+/// `crate::simulation::world::aero`: `D = −|v_b| C v_b`, `H_i = −Ω_i K v_i` with
 /// `K = diag(k_d, k_d, k_z)`, `L_i = k_h |v_{i,⊥}|² u`, `M_i = −k_flap Ω_i (v_i × u)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]

@@ -13,6 +13,8 @@
 
 use thiserror::Error;
 
+use crate::text::number;
+
 /// Why a grid argument was refused. Messages name the argument and what was expected.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
@@ -219,8 +221,11 @@ pub fn parse_rotors(text: &str, rotor_count: usize) -> Result<Vec<usize>, GridEr
 /// before anything is allocated, so a tiny `STEP` is refused, not wrapped to zero).
 /// `-0` reads as `0`. Time and memory are `O(n log n)` in the number of values.
 pub fn parse_values(argument: &'static str, text: &str, lo: f64, hi: f64) -> Result<Vec<f64>, GridError> {
-    let expected =
-        format!("numbers in [{}, {}] separated by commas, or A:B:STEP with A <= B and STEP > 0", shown(lo), shown(hi));
+    let expected = format!(
+        "numbers in [{}, {}] separated by commas, or A:B:STEP with A <= B and STEP > 0",
+        number(lo),
+        number(hi)
+    );
     let number = |s: &str| -> Result<f64, GridError> {
         let v: f64 = s.trim().parse().map_err(|_| bad(argument, expected.clone(), text))?;
         if v.is_finite() && (lo..=hi).contains(&v) {
@@ -286,15 +291,9 @@ pub fn check_size(
     }
 }
 
-/// A number for a message: plain for ordinary magnitudes, `1.7976931348623157e308` style
-/// otherwise (never 309 digits).
-pub fn shown(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
+/// The earlier path of [`crate::text::number`], kept for one release.
+#[deprecated(since = "0.2.0", note = "moved to `rotor_ftc::text::number`")]
+pub use crate::text::number as shown;
 
 fn round12(x: f64) -> f64 {
     (x * 1e12).round() / 1e12

@@ -186,8 +186,8 @@ impl Campaign {
                 argument: "--onset",
                 message: format!(
                     "{} s is not before the end of the flight ({} s)",
-                    grid::shown(t),
-                    grid::shown(shortest)
+                    crate::text::number(t),
+                    crate::text::number(shortest)
                 ),
             });
         }
@@ -204,7 +204,10 @@ impl Campaign {
     }
 
     /// Fly one run of the grid and keep its full record (time series, flight log).
-    pub fn run_recorded(&self, spec: &RunSpec) -> Result<(RunRow, crate::simulation::record::Record), RunError> {
+    pub fn run_recorded(
+        &self,
+        spec: &RunSpec,
+    ) -> Result<(RunRow, crate::simulation::output::record::Record), RunError> {
         let (row, record) = run::run_one_recorded(
             &self.scenarios[spec.settings],
             &self.grid.settings[spec.settings].label,

@@ -8,7 +8,7 @@ use thiserror::Error;
 use super::grid::RunSpec;
 use super::run::{RunError, RunRow};
 use super::Campaign;
-use crate::simulation::record::Record;
+use crate::simulation::output::record::Record;
 
 /// Why the parallel driver stopped.
 #[derive(Debug, Error)]

@@ -12,7 +12,7 @@ use plotters::prelude::*;
 use super::files::{write_atomically, FilesError};
 use super::run::RunRow;
 use super::stats::{self, CampaignStats, Distribution, GroupStats, Rate};
-use crate::simulation::plots::{log_tick_label, PALETTE};
+use crate::simulation::output::plots::{log_tick_label, PALETTE};
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> FilesError {
     FilesError::Io { path: path.display().to_string(), message: format!("cannot draw: {e}") }

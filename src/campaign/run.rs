@@ -12,10 +12,10 @@
 //! declarations: time and rotor; the factors it installed), through [`classify`].
 
 use crate::ftc::FaultTolerantLoop;
-use crate::simulation::motors::Fault;
-use crate::simulation::record::{self, Record, RecordOptions, RunLabels};
+use crate::simulation::output::record::{self, Record, RecordOptions, RunLabels};
 use crate::simulation::runner::{FaultTolerance, NoFaultTolerance};
 use crate::simulation::scenario::{Scenario, ScenarioError};
+use crate::simulation::world::motors::Fault;
 
 use super::grid::{GridFault, RunSpec};
 

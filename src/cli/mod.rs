@@ -72,5 +72,5 @@ pub fn end_progress() {
 
 /// A number for a message: plain for ordinary magnitudes, `1e308` style otherwise.
 pub fn number(v: f64) -> String {
-    rotor_ftc::campaign::grid::shown(v)
+    rotor_ftc::text::number(v)
 }

@@ -12,6 +12,7 @@ use clap::Args;
 use super::CliResult;
 use rotor_ftc::files::{Inputs, OutputDir};
 use rotor_ftc::ftc::paper::{self, Progress, CASES};
+use rotor_ftc::isolation::detector::DetectorKind;
 
 /// Arguments of `rotor-ftc paper`.
 #[derive(Debug, Args)]
@@ -32,7 +33,7 @@ pub fn run(args: &PaperArgs) -> CliResult {
     let done = std::sync::atomic::AtomicBool::new(false);
     let result = std::thread::scope(|scope| {
         scope.spawn(|| {
-            let labels = ["case1 ftc", "case1 no-ftc", "case2 ftc", "case2 no-ftc"];
+            let labels = ["case1 paper", "case1 no-ftc", "case2 paper", "case2 no-ftc"];
             while !done.load(Ordering::Relaxed) {
                 std::thread::sleep(Duration::from_millis(200));
                 let parts: Vec<String> = labels
@@ -64,9 +65,10 @@ pub fn run(args: &PaperArgs) -> CliResult {
             o.stable,
         );
     }
-    for c in CASES {
-        for ftc in [true, false] {
-            say!("wrote {}", args.out.join(paper::run_folder(&c, ftc)).display());
+    for (c, r) in CASES.iter().zip(&report.cases) {
+        let default = r.default_decision.as_deref().and_then(DetectorKind::from_name).unwrap_or(DetectorKind::Paper);
+        for decision in paper::run_decisions(default) {
+            say!("wrote {}", args.out.join(paper::run_folder(c, decision)).display());
         }
     }
     for p in written {

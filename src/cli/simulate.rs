@@ -24,8 +24,8 @@ use super::{scenario_args, CliError, CliResult};
 use rotor_ftc::files::{Inputs, OutputDir};
 use rotor_ftc::ftc::fault_loop::DetectorKind;
 use rotor_ftc::ftc::FaultTolerantLoop;
+use rotor_ftc::simulation::output::record::{self, RecordOptions, RunLabels, Summary};
 use rotor_ftc::simulation::output::{self, StreamedFiles};
-use rotor_ftc::simulation::record::{self, RecordOptions, RunLabels, Summary};
 use rotor_ftc::simulation::runner::{FaultTolerance, NoFaultTolerance};
 use rotor_ftc::simulation::scenario::Scenario;
 

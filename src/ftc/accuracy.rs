@@ -25,7 +25,7 @@ use thiserror::Error;
 
 use super::fault_loop::{FaultTolerantLoop, FtcError, LoopSettings};
 use crate::simulation::scenario::{Scenario, ScenarioError};
-use crate::simulation::sensors::delay_steps;
+use crate::simulation::world::sensors::delay_steps;
 
 /// Why the accuracy could not be measured.
 #[derive(Debug, Error)]

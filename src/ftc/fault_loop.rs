@@ -61,11 +61,11 @@ use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, S
 pub use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
 use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig, MonitorError, SampleClass};
 use crate::isolation::Outcome;
-use crate::simulation::motors::{MotorError, Motors};
+use crate::simulation::flight::{Belief, Timing};
 use crate::simulation::runner::{AllocationUpdate, FaultTolerance};
 use crate::simulation::scenario::Scenario;
-use crate::simulation::sensors::{delay_steps, Measurement};
-use crate::simulation::world::{Belief, Timing};
+use crate::simulation::world::motors::{MotorError, Motors};
+use crate::simulation::world::sensors::{delay_steps, Measurement};
 
 /// How the identified wrench and the commanded effect are lined up in time before the
 /// monitor compares them (module docs).
@@ -851,8 +851,8 @@ impl FaultTolerance for FaultTolerantLoop {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::simulation::sensors::Delays;
-    use crate::simulation::world::ToldSensors;
+    use crate::simulation::flight::ToldSensors;
+    use crate::simulation::world::sensors::Delays;
 
     #[test]
     fn the_delay_line_returns_what_was_pushed_delay_steps_ago() {

@@ -14,9 +14,9 @@ use super::fault_loop::{FtcError, GyroChannel};
 use crate::airframe::Airframe;
 use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, SequentialDetector};
 use crate::isolation::monitor::Declaration;
-use crate::simulation::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use crate::simulation::sensors::Delays;
-use crate::simulation::world::Timing;
+use crate::simulation::flight::Timing;
+use crate::simulation::world::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
+use crate::simulation::world::sensors::Delays;
 
 /// Why a [`LogDetector`] could not be built or could not take a row.
 #[derive(Debug, Error, Clone, PartialEq)]

@@ -13,5 +13,5 @@ pub mod log_detector;
 #[cfg_attr(docsrs, doc(cfg(all(feature = "formats", feature = "plots", feature = "parallel"))))]
 pub mod paper;
 
-pub use crate::simulation::world::Timing;
+pub use crate::simulation::flight::Timing;
 pub use fault_loop::{tuned_monitor_config, Alignment, FaultTolerantLoop, FtcError, LoopFailure, LoopSettings};

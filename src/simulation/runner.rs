@@ -17,13 +17,13 @@
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use super::aero::{aero_wrench, AeroCoefficients};
-use super::controller::Controller;
-use super::motors::Motors;
-use super::plant::{rkmk4_step, Disturbance, State, Wrench};
-use super::sensors::{Measurement, Sensors};
-use super::trajectory::ReferencePoint;
-use super::wind::Wind;
+use super::flight::controller::Controller;
+use super::flight::trajectory::ReferencePoint;
+use super::world::aero::{aero_wrench, AeroCoefficients};
+use super::world::motors::Motors;
+use super::world::plant::{rkmk4_step, Disturbance, State, Wrench};
+use super::world::sensors::{Measurement, Sensors};
+use super::world::wind::Wind;
 use crate::allocation::reduced::{AttitudeMode, ReducedError};
 use crate::allocation::{AllocationError, AllocationMatrix};
 use crate::identification::RigidBodyModel;
@@ -177,7 +177,7 @@ pub struct SimulationParts<R: Reference, F: FaultTolerance> {
     pub aero: Option<Aerodynamics>,
 }
 
-/// The aerodynamic model of a run ([`super::aero`]): its coefficients and the true rotor
+/// The aerodynamic model of a run ([`super::world::aero`]): its coefficients and the true rotor
 /// positions (body, about the true centre of mass).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Aerodynamics {

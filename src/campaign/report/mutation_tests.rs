@@ -11,7 +11,7 @@ use super::super::stats::mutation_tests::row;
 use super::super::stats::statistics;
 use super::*;
 use crate::files::{Inputs, OutputDir};
-use crate::simulation::plots::Rgb;
+use crate::simulation::output::plots::Rgb;
 
 #[path = "../../../tests/support/svg_reading.rs"]
 mod svg_reading;

@@ -25,12 +25,12 @@ use thiserror::Error;
 use crate::allocation::AllocationMatrix;
 use crate::ftc::fault_loop::{DetectorKind, FaultTolerantLoop, FtcError};
 use crate::isolation::monitor::Declaration;
+use crate::simulation::output::plots::PlotError;
+use crate::simulation::output::record::{self, Record, RecordOptions, RunLabels};
 use crate::simulation::output::OutputError;
-use crate::simulation::plots::PlotError;
-use crate::simulation::record::{self, Record, RecordOptions, RunLabels};
 use crate::simulation::runner::{AllocationUpdate, FaultTolerance, NoFaultTolerance, SimulationError};
 use crate::simulation::scenario::{Scenario, ScenarioError};
-use crate::simulation::sensors::Measurement;
+use crate::simulation::world::sensors::Measurement;
 
 /// Window at the end of a run for the `α̂` statistics and the final error, s.
 pub const FINAL_WINDOW_S: f64 = 5.0;

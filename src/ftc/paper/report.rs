@@ -13,9 +13,9 @@ use super::cases::{
 };
 use crate::files::{FilesError, Inputs, OutputDir};
 use crate::ftc::fault_loop::DetectorKind;
+use crate::simulation::output::plots;
+use crate::simulation::output::record::{self, RecordOptions, RunLabels};
 use crate::simulation::output::{self, OutputError};
-use crate::simulation::plots;
-use crate::simulation::record::{self, RecordOptions, RunLabels};
 use crate::simulation::scenario::Scenario;
 
 /// A row of a case's claims table.
@@ -291,15 +291,27 @@ pub struct PaperReport {
     pub cases: Vec<CaseReport>,
 }
 
-/// The folder of one run under the report directory (`case1-ftc`, `case1-no-ftc`).
-pub fn run_folder(case: &PaperCase, ftc: bool) -> String {
-    format!("{}-{}", case.key, if ftc { "ftc" } else { "no-ftc" })
+/// The folder of one run under the report directory, named by the decision that flew it:
+/// `case1-paper` (the paper's decision), `case1-glr` (the default decision), `case1-no-ftc`
+/// (the baseline alone, `None`).
+pub fn run_folder(case: &PaperCase, decision: Option<DetectorKind>) -> String {
+    format!("{}-{}", case.key, decision.map_or("no-ftc", DetectorKind::name))
+}
+
+/// The decisions whose flights of a case get a folder: the paper's, the baseline alone,
+/// and the default decision `default` when it is not the paper's.
+pub fn run_decisions(default: DetectorKind) -> Vec<Option<DetectorKind>> {
+    let mut d = vec![Some(DetectorKind::Paper), None];
+    if default != DetectorKind::Paper {
+        d.push(Some(default));
+    }
+    d
 }
 
 /// Live progress of the four runs (simulated milliseconds per run), for a progress line.
 #[derive(Debug, Default)]
 pub struct Progress {
-    /// Simulated time reached per run, ms, in the order case1-ftc, case1-no-ftc, case2-ftc, case2-no-ftc.
+    /// Simulated time reached per run, ms, in the order case1-paper, case1-no-ftc, case2-paper, case2-no-ftc.
     pub millis: [AtomicU64; 4],
 }
 
@@ -310,7 +322,9 @@ pub fn run_all(out: &Path, threads: usize, progress: &Progress) -> Result<(Paper
 }
 
 /// Run the four simulations on `threads` threads (rayon), write each run's outputs
-/// (`timeseries.csv`, `summary.json`, SVG plots) into `<case>-<ftc|no-ftc>/` of `dir`,
+/// (`timeseries.csv`, `summary.json`, SVG plots) into a folder per case and decision of
+/// `dir` ([`run_folder`]: `case1-paper/`, `case1-no-ftc/`, and `case1-glr/` for the
+/// default decision's flight),
 /// the comparison figures, `report.md` and `report.json`, every file atomically
 /// ([`crate::files`]; `force` lets the run folders hold foreign files). `progress` is
 /// updated as they go.
@@ -324,17 +338,24 @@ pub fn run_all_into(
     let out = dir.path().to_path_buf();
     let out = out.as_path();
     let files = |e: FilesError| PaperError::Output(OutputError::from(e));
-    let mut run_dirs = Vec::new();
-    for case in &CASES {
-        for ftc in [true, false] {
-            run_dirs.push(dir.subdir(&run_folder(case, ftc), force).map_err(files)?);
-        }
-    }
-    dir.check_names(&["report.md", "report.json"]).map_err(files)?;
     let mut scenarios = Vec::new();
     for case in &CASES {
         scenarios.push(Scenario::load(case.scenario)?);
     }
+    // Per case: the paper's decision and no FTC (flown below as `jobs`), and the default
+    // decision's flight where the default is not the paper's.
+    let mut run_dirs = Vec::new();
+    let mut default_dirs = Vec::new();
+    for (case, scenario) in CASES.iter().zip(&scenarios) {
+        run_dirs.push(dir.subdir(&run_folder(case, Some(DetectorKind::Paper)), force).map_err(files)?);
+        run_dirs.push(dir.subdir(&run_folder(case, None), force).map_err(files)?);
+        let default = scenario.ftc.detector;
+        default_dirs.push(match default {
+            DetectorKind::Paper => None,
+            _ => Some(dir.subdir(&run_folder(case, Some(default)), force).map_err(files)?),
+        });
+    }
+    dir.check_names(&["report.md", "report.json"]).map_err(files)?;
     let jobs: Vec<(usize, usize, bool)> =
         (0..CASES.len()).flat_map(|c| [(c, 2 * c, true), (c, 2 * c + 1, false)]).collect();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -406,6 +427,13 @@ pub fn run_all_into(
         let run_dir = &mut run_dirs[slot];
         output::write_record(run_dir, &run.record)?;
         output::write_plots(run_dir, &run.record, &scenarios[c])?;
+    }
+    for (c, default_dir) in default_dirs.iter_mut().enumerate() {
+        if let Some(d) = default_dir {
+            let run = &default_runs[2 * c];
+            output::write_record(d, &run.record)?;
+            output::write_plots(d, &run.record, &scenarios[c])?;
+        }
     }
     let mut cases = Vec::new();
     let mut written = Vec::new();
@@ -629,9 +657,14 @@ pub fn markdown(report: &PaperReport) -> String {
             "![position error: no FTC, the paper's decision, the default decision]({}_position_error.svg)\n\n",
             c.case
         ));
-        for ftc in [true, false] {
-            let folder = format!("{}-{}", c.case, if ftc { "ftc" } else { "no-ftc" });
-            let label = if ftc { "with FTC" } else { "without FTC" };
+        let default = c.default_decision.as_deref().and_then(DetectorKind::from_name).unwrap_or(DetectorKind::Paper);
+        for decision in run_decisions(default) {
+            let folder = format!("{}-{}", c.case, decision.map_or("no-ftc", DetectorKind::name));
+            let label = match decision {
+                None => "without FTC".to_string(),
+                Some(DetectorKind::Paper) => "with FTC, the paper's decision".to_string(),
+                Some(k) => format!("with FTC, the default decision ({})", k.name()),
+            };
             s.push_str(&format!("### {label} (`{folder}/`)\n\n"));
             for (f, what) in [
                 ("path_3d.svg", "3-D path"),

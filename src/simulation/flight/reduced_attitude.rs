@@ -10,7 +10,7 @@
 //!    `e = e₃ × n_d` (the rotation vector, `|e| = sin θ`, that takes `e₃` to `n_d`; its
 //!    z entry is 0, so no yaw is asked for);
 //! 2. the desired roll and pitch rates from the reference's thrust direction
-//!    `b₃r = R_r e₃` ([`super::controller::feedforward_rates`]): `ḃ₃r = R_r (Ω_r × e₃)`,
+//!    `b₃r = R_r e₃` ([`super::reference_attitude::feedforward_rates`]): `ḃ₃r = R_r (Ω_r × e₃)`,
 //!    `ω_d = e₃ × (R̃ᵀ ḃ₃r)` (the rate normal to `e₃` that moves `e₃` at that speed);
 //! 3. `τ̄_{x,y} = [M̂ (k_R e − k_Ω (ω̃ − ω_d)_{x,y}) + ω̃ × M̂ω̃]_{x,y}` with `(ω̃ − ω_d)_{x,y}`
 //!    the error with its z entry set to 0 (the spin is not damped by the rotors), and
@@ -24,10 +24,10 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::controller::{attitude_from_thrust_direction, feedforward_rates};
-use super::plant::GRAVITY;
-use super::sensors::Measurement;
+use super::reference_attitude::{attitude_from_thrust_direction, feedforward_rates};
 use super::trajectory::ReferencePoint;
+use crate::geometry::GRAVITY;
+use crate::simulation::signals::Measurement;
 
 /// The torque `(τ̄x, τ̄y)` of steps 1–3 of the module docs (`τ̄z = 0`, not asked for), for
 /// the measurement `m`, the outer loop's desired force `force` (world), the reference

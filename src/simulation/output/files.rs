@@ -13,7 +13,7 @@ use crate::files::{AtomicFile, FilesError, OutputDir};
 
 use super::plots::{self, Panel, PlotError, Series, ZAxis};
 use super::record::{Record, RecordSink};
-use super::scenario::Scenario;
+use crate::simulation::scenario::Scenario;
 
 /// Why an output file could not be written.
 #[derive(Debug, Error)]

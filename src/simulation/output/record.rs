@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use thiserror::Error;
 
-use super::runner::{FaultTolerance, Reference, RunOutcome, Simulation, SimulationError};
+use crate::simulation::runner::{FaultTolerance, Reference, RunOutcome, Simulation, SimulationError};
 
 /// Most rows of the decimated time series [`stream`] keeps for the plots.
 pub const MAX_PLOT_ROWS: usize = 10_000;

@@ -4,14 +4,15 @@
 use super::{Scenario, ScenarioError};
 use crate::airframe::Airframe;
 use crate::identification::RigidBodyModel;
-use crate::simulation::controller::Controller;
-use crate::simulation::motors::{MotorError, Motors};
+use crate::simulation::flight::controller::Controller;
+use crate::simulation::flight::trajectory::Trajectory;
+use crate::simulation::flight::Timing;
+use crate::simulation::flight::{Belief, ToldSensors};
 use crate::simulation::runner::{Aerodynamics, FaultTolerance, Simulation, SimulationParts};
-use crate::simulation::sensors::{Delays, Sensors};
-use crate::simulation::trajectory::Trajectory;
-use crate::simulation::wind::Wind;
-use crate::simulation::world::Timing;
-use crate::simulation::world::{Belief, MotorModel, ToldSensors, Truth, VehicleDraws};
+use crate::simulation::world::motors::{MotorError, Motors};
+use crate::simulation::world::sensors::{Delays, Sensors};
+use crate::simulation::world::wind::Wind;
+use crate::simulation::world::{MotorModel, Truth, VehicleDraws};
 
 impl Scenario {
     /// The airframe as the controller (and the identifier) believe it: each parameter

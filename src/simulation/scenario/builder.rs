@@ -6,14 +6,14 @@ use super::validate::Checker;
 use super::{FtcSettings, Mismatch, Scenario, ScenarioError};
 use crate::airframe::Airframe;
 use crate::isolation::detector::DetectorKind;
-use crate::simulation::aero::AeroCoefficients;
-use crate::simulation::battery::BatterySag;
-use crate::simulation::controller::Gains;
-use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use crate::simulation::plant::{Disturbance, State};
-use crate::simulation::sensors::{Delays, InertialErrors, NoiseLevels};
-use crate::simulation::trajectory::Trajectory;
-use crate::simulation::wind::WindSettings;
+use crate::simulation::flight::controller::Gains;
+use crate::simulation::flight::trajectory::Trajectory;
+use crate::simulation::world::aero::AeroCoefficients;
+use crate::simulation::world::battery::BatterySag;
+use crate::simulation::world::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
+use crate::simulation::world::plant::{Disturbance, State};
+use crate::simulation::world::sensors::{Delays, InertialErrors, NoiseLevels};
+use crate::simulation::world::wind::WindSettings;
 
 /// Builds a [`Scenario`] in code with the same validation as a file
 /// ([`Scenario::validate`]): a value a file may not hold is refused with the same
@@ -24,7 +24,7 @@ use crate::simulation::wind::WindSettings;
 /// use nalgebra::Vector3;
 /// use rotor_ftc::airframe::presets;
 /// use rotor_ftc::simulation::scenario::Scenario;
-/// use rotor_ftc::simulation::trajectory::Trajectory;
+/// use rotor_ftc::simulation::flight::trajectory::Trajectory;
 /// let hover = Trajectory::hover(Vector3::new(0.0, 0.0, -5.0), 0.0).unwrap();
 /// let s = Scenario::builder("hover")
 ///     .airframe(presets::paper_hexarotor())

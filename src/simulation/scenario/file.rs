@@ -8,18 +8,18 @@ use serde::Deserialize;
 
 use super::limits::*;
 use super::validate::Checker;
+use super::WorldPreset;
 use super::{is_rotation, num, v3, FtcSettings, Mismatch, Scenario, ScenarioError, BUILT_IN, V3};
 use crate::airframe::{Airframe, AirframeError};
 use crate::isolation::detector::{DetectorKind, DETECTOR_NAMES};
-use crate::simulation::aero::AeroCoefficients;
-use crate::simulation::battery::BatterySag;
-use crate::simulation::controller::Gains;
-use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use crate::simulation::plant::{Disturbance, State};
-use crate::simulation::sensors::{Delays, InertialErrors, NoiseLevels};
-use crate::simulation::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
-use crate::simulation::wind::WindSettings;
-use crate::simulation::world::WorldPreset;
+use crate::simulation::flight::controller::Gains;
+use crate::simulation::flight::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
+use crate::simulation::world::aero::AeroCoefficients;
+use crate::simulation::world::battery::BatterySag;
+use crate::simulation::world::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
+use crate::simulation::world::plant::{Disturbance, State};
+use crate::simulation::world::sensors::{Delays, InertialErrors, NoiseLevels};
+use crate::simulation::world::wind::WindSettings;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -9,7 +9,7 @@
 //! seed = 1                     # sensor-noise seed (default 1)
 //! output_rate = 100.0          # rows of timeseries.csv per second (default 100)
 //! world = "paper"              # or "realistic": the defaults of [mismatch], [sensors], [wind],
-//!                              # [aero], [battery], gains.yaw_last (simulation::world::WorldPreset);
+//!                              # [aero], [battery], gains.yaw_last (simulation::scenario::WorldPreset);
 //!                              # every key still wins
 //!
 //! [trajectory]                 # kind = hover | circle | minimum-snap | paper-case1 | paper-case2
@@ -32,12 +32,12 @@
 //!                  # rotor_spread, com_offset (per-seed truth), motor_bandwidth,
 //!                  # gyro_delay, gyro_noise (told ≠ true), see crate::simulation::world
 //! [sensors]        # gyro_bias, gyro_bias_walk, vibration, accelerometer_noise,
-//!                  # accelerometer_bias, accelerometer_delay (crate::simulation::sensors)
+//!                  # accelerometer_bias, accelerometer_delay (crate::simulation::world::sensors)
 //! [wind]           # mean, direction_deg, turbulence, altitude, gust_amplitude,
-//!                  # gust_duration, gust_interval (crate::simulation::wind)
+//!                  # gust_duration, gust_interval (crate::simulation::world::wind)
 //! [aero]           # enabled; body_drag, rotor_drag, rotor_drag_axial, translational_lift,
 //!                  # flapping, hub_height replace the airframe's (crate::airframe::aero)
-//! [battery]        # sag, over: thrust fraction lost over seconds (crate::simulation::battery)
+//! [battery]        # sag, over: thrust fraction lost over seconds (crate::simulation::world::battery)
 //! [motor]          # two_zeta = 1.414, natural_frequency = 30.0 (defaults)
 //! [gains]          # position = 4, velocity = 3, attitude = 36, rate = 9.6, max_acceleration_g = 0.5,
 //!                  # max_error_speed = 5.0, min_thrust_fraction = 0.25, yaw_last = false
@@ -55,7 +55,7 @@
 //! `radius`, `angular_rate` rad/s, `phase_deg`, `yaw_deg`); `minimum-snap`
 //! (`waypoints`, and either `segment_times` or `total_time` with
 //! `allocation = "minimum-snap-cost" | "distance"`, `yaw_deg`); `paper-case1` and
-//! `paper-case2` (no fields: the paper's paths, see [`super::trajectory`]).
+//! `paper-case2` (no fields: the paper's paths, see [`super::flight::trajectory`]).
 //! The built-in scenarios (`BUILT_IN`, feature `formats`) ship under `scenarios/` and are selectable by name.
 
 // Without `formats`, only the validated `Scenario` and its `build` remain (no TOML).
@@ -64,15 +64,15 @@
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
-use super::aero::AeroCoefficients;
-use super::battery::BatterySag;
-use super::controller::Gains;
-use super::motors::Fault;
-use super::plant::{Disturbance, State};
+use super::flight::controller::Gains;
+use super::flight::trajectory::{ReferencePoint, Trajectory};
 use super::runner::Reference;
-use super::sensors::{Delays, InertialErrors, NoiseLevels};
-use super::trajectory::{ReferencePoint, Trajectory};
-use super::wind::WindSettings;
+use super::world::aero::AeroCoefficients;
+use super::world::battery::BatterySag;
+use super::world::motors::Fault;
+use super::world::plant::{Disturbance, State};
+use super::world::sensors::{Delays, InertialErrors, NoiseLevels};
+use super::world::wind::WindSettings;
 use crate::airframe::{Airframe, AirframeError};
 use crate::allocation::AllocationError;
 use crate::isolation::detector::DetectorKind;
@@ -81,13 +81,14 @@ mod build;
 mod builder;
 #[cfg(feature = "formats")]
 mod file;
+pub mod presets;
 mod validate;
 
-pub use crate::simulation::world::WorldPreset;
 pub use builder::ScenarioBuilder;
 /// How a `--set` override's text is read (campaigns compare sweep values this way).
 #[cfg(feature = "formats")]
 pub(crate) use file::override_value;
+pub use presets::WorldPreset;
 pub use validate::limits;
 
 #[cfg(feature = "formats")]

@@ -32,7 +32,7 @@ use rand::rngs::StdRng;
 use rand::Rng;
 use rand_distr::StandardNormal;
 
-use super::world::{world_rng, Stream};
+use super::draws::{world_rng, Stream};
 
 /// Feet per metre.
 const FT_PER_M: f64 = 1.0 / 0.3048;
