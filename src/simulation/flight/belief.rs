@@ -29,7 +29,7 @@ pub struct Belief {
 impl Belief {
     /// A belief from its parts: the model airframe, the told timing (step, delays, motor
     /// model) and the told sensors. A scenario makes its own with
-    /// [`Scenario::belief`](super::scenario::Scenario::belief); this is for a flight
+    /// [`Scenario::belief`](crate::simulation::scenario::Scenario::belief); this is for a flight
     /// computer without a simulated truth (a flight log, a test of the loop alone).
     pub fn new(model: Airframe, timing: Timing, sensors: ToldSensors) -> Self {
         Belief { model, timing, sensors }

@@ -1,9 +1,9 @@
 //! What a run writes: [`record`] keeps the time series and the summary of a run (in
-//! memory or streamed to a sink), [`files`] writes a run's folder (time series, flight
-//! log, summary and plots; features `formats` and `plots`), [`plots`] draws the SVG
+//! memory or streamed to a sink), `files` writes a run's folder (time series, flight
+//! log, summary and plots; features `formats` and `plots`), `plots` draws the SVG
 //! figures (feature `plots`).
 //!
-//! The items of [`files`] are re-exported here, where they stood before this folder.
+//! The items of `files` are re-exported here, where they stood before this folder.
 
 #[cfg(all(feature = "formats", feature = "plots"))]
 #[cfg_attr(docsrs, doc(cfg(all(feature = "formats", feature = "plots"))))]

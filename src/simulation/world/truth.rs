@@ -2,17 +2,17 @@
 //!
 //! - [`Truth`]: what the plant *is* — the true airframe (each rotor's own `k_t`, `k_d`,
 //!   the rotors' positions about the true centre of mass), the true motor model, the
-//!   true sensor noise and delays. Only [`Scenario::build`](super::scenario::Scenario::build)
+//!   true sensor noise and delays. Only [`Scenario::build`](crate::simulation::scenario::Scenario::build)
 //!   reads it, to make the plant, motors and sensors.
-//! - [`Belief`]: what the flight computer is *told* — the model airframe
+//! - [`Belief`](crate::simulation::flight::Belief): what the flight computer is *told* — the model airframe
 //!   (`factor × nominal`), the told delays, motor model and sensor noise. The controller,
 //!   the allocation, the identifier and the fault decision are built from it only
 //!   ([`FaultTolerantLoop::new`](crate::ftc::FaultTolerantLoop::new) takes a `&Belief`).
 //!
 //! Neither converts into the other, and a `Truth` cannot be made outside this crate: a
 //! scenario makes both from its nominal values and its `[mismatch]` table
-//! ([`Scenario::truth`](super::scenario::Scenario::truth),
-//! [`Scenario::belief`](super::scenario::Scenario::belief)). A `Truth` handed to the
+//! ([`Scenario::truth`](crate::simulation::scenario::Scenario::truth),
+//! [`Scenario::belief`](crate::simulation::scenario::Scenario::belief)). A `Truth` handed to the
 //! loop does not compile:
 //!
 //! ```compile_fail
@@ -38,7 +38,7 @@
 //!
 //! `ε_i, η_i ~ N(0, 1)` clipped to `[−3, 3]` (so a factor stays ≥ `1 − 3 σ_max` = 0.1
 //! with the limit `rotor_spread ≤ 0.3`), and `c`, are drawn from their own seeded stream
-//! ([`world_rng`] of the scenario's seed): the same seed gives the same vehicle, and the
+//! ([`world_rng`](super::draws::world_rng) of the scenario's seed): the same seed gives the same vehicle, and the
 //! sensor-noise stream of §4 is not touched, so a scenario without spread flies as before
 //! to the bit. The inertia about the displaced centre of mass is kept (a 3 mm offset on
 //! the 6 kg hexarotor changes it by `m |c|² ≈ 5·10⁻⁵` kg·m², 0.02 %).
