@@ -17,6 +17,10 @@
 //! | [`commanded_effect`] | `W̄ ∈ Rⁿ` in a range (rad²/s²) |
 //! | [`wrench_noise`] | additive noise on `χ̂ = [τx, τy, τz, T]`, per component |
 //!
+//! [`config`] is the crate's own test configuration: a case count, and the same cases on
+//! every run in CI (the environment variable `CI` set: a fixed seed, [`CI_SEED`]), new
+//! random ones on every local run.
+//!
 //! Every airframe is built through [`Airframe::new`], so it satisfies the same
 //! validation as a file; every one has a mass and an inertia. Rotor counts are any
 //! range with `n ≥ 4` (fewer cannot span the four wrench rows, Theorem 1 needs
@@ -63,6 +67,29 @@ use crate::allocation::{assumptions, AllocationMatrix};
 /// [`isolable_airframe`] keeps: far above the checker's tolerance, so that the
 /// isolator's decisions are not dominated by rounding.
 pub const ISOLABLE_MARGIN: f64 = 1e-3;
+
+/// The seed of every property test's generator in CI ([`config`]).
+pub const CI_SEED: u64 = 0x726f_746f_725f_6674;
+
+/// `ProptestConfig::with_cases(cases)`, reproducible in CI: when the environment
+/// variable `CI` is set (to anything but empty, `0` or `false`, as CI services set it)
+/// the generator is seeded with [`CI_SEED`], so every CI run draws the same cases and a
+/// red run is the change's, not the draw's; locally (no `CI`) the seed is random, as
+/// proptest's default, so local runs keep exploring. `PROPTEST_RNG_SEED`, when set, is
+/// proptest's own choice of seed and wins over both. Saved failures
+/// (`*.proptest-regressions`) are replayed first either way.
+pub fn config(cases: u32) -> ProptestConfig {
+    config_in(cases, std::env::var_os("CI").as_deref(), std::env::var_os("PROPTEST_RNG_SEED").is_some())
+}
+
+/// [`config`] for the value of `CI` (`None`: unset) and whether `PROPTEST_RNG_SEED` is set.
+fn config_in(cases: u32, ci: Option<&std::ffi::OsStr>, seed_given: bool) -> ProptestConfig {
+    let mut c = ProptestConfig::with_cases(cases);
+    if !seed_given && ci.is_some_and(|v| !v.is_empty() && v != "0" && v != "false") {
+        c.rng_seed = ::proptest::test_runner::RngSeed::Fixed(CI_SEED);
+    }
+    c
+}
 
 /// One rotor's fault: the 0-based `rotor` keeps the fraction `alpha` of its effect
 /// (`Λ_i` of eq. 5).
@@ -337,6 +364,24 @@ mod tests {
         let mut runner = TestRunner::deterministic();
         for _ in 0..cases {
             check(s.new_tree(&mut runner).unwrap().current());
+        }
+    }
+
+    #[test]
+    fn ci_fixes_the_seed_and_a_local_run_or_an_explicit_seed_does_not() {
+        use ::proptest::test_runner::RngSeed;
+        use std::ffi::OsStr;
+        let fixed = RngSeed::Fixed(CI_SEED);
+        for ci in ["true", "1", "yes"] {
+            let c = config_in(48, Some(OsStr::new(ci)), false);
+            assert_eq!((c.cases, c.rng_seed), (48, fixed), "CI={ci}");
+            // proptest's own variable, when given, is left to proptest.
+            assert_eq!(config_in(48, Some(OsStr::new(ci)), true).rng_seed, ProptestConfig::default().rng_seed);
+        }
+        for ci in [None, Some(""), Some("0"), Some("false")] {
+            let c = config_in(7, ci.map(OsStr::new), false);
+            assert_eq!(c.cases, 7);
+            assert_ne!(c.rng_seed, fixed, "CI={ci:?}");
         }
     }
 

@@ -378,7 +378,7 @@ fn factorization_invariants(a: &DMatrix<f64>) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(rotor_ftc::proptest::config(64))]
 
     #[test]
     fn generic_matrices_agree_with_the_reference(a in generic()) {
@@ -456,7 +456,7 @@ fn dense(a: &AllocationMatrix) -> DMatrix<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(rotor_ftc::proptest::config(48))]
 
     /// n ≥ 5: the reference above leaves eq. (18)'s margin at 0 for n = 4 (nothing to
     /// delete), where the checker reports the vacuous 1.

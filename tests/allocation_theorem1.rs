@@ -255,7 +255,7 @@ mod random {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(32))]
+        #![proptest_config(rotor_ftc::proptest::config(32))]
 
         /// Theorem, (b) ⇒ (a): on random matrices the checker calls isolable, a random
         /// single fault is consistent with its own hypothesis only.

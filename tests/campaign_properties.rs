@@ -68,7 +68,7 @@ fn run_at(grid: &Grid, i: usize) -> RunSpec {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(rotor_ftc::proptest::config(64))]
 
     #[test]
     fn run_order_is_the_documented_one(grid in grids()) {

@@ -141,7 +141,7 @@ fn initial_wrench_error_alone() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(rotor_ftc::proptest::config(24))]
 
     #[test]
     fn paper_weight_bound_holds_for_bounded_disturbances(case in case_strategy()) {

@@ -67,7 +67,7 @@ fn case() -> impl Strategy<Value = (bool, Vec<f64>, Vec<bool>, Vec<f64>, f64, us
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(160))]
+    #![proptest_config(rotor_ftc::proptest::config(160))]
 
     /// Theorem 1: with the exact wrench `χ = A Λ_i W̄` both isolators name rotor `i` and
     /// return `α` to 1e-9, and `Ŵ* = Λ_i W̄`.
@@ -380,7 +380,7 @@ mod public_strategies {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(48))]
+        #![proptest_config(rotor_ftc::proptest::config(48))]
 
         /// Every isolable airframe (flat, tilted, coaxial; n = 4..10): an exact single
         /// fault is isolated with its rotor and α, and the reconstructed allocation

@@ -11,7 +11,7 @@ use rotor_ftc::campaign::{check_sweeps, CampaignError};
 use rotor_ftc::files::{Inputs, OutputDir, KIND_FILE, LOCK_FILE, MANIFEST_FILE};
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(rotor_ftc::proptest::config(256))]
 
     /// Ranges of any step, down to subnormal: refused when the count exceeds the bound,
     /// otherwise exactly the count computed here, distinct, inside `[a, b]`.
@@ -122,7 +122,7 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(rotor_ftc::proptest::config(96))]
 
     /// Any folder state: a refusal changes nothing; an acceptance keeps every user file
     /// (a temporary-looking file included unless the folder was already rotor-ftc's)

@@ -98,7 +98,7 @@ fn isolate_refuses_overflow_underflow_and_negative_effects() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(rotor_ftc::proptest::config(48))]
 
     /// Any arguments: exit 0 with a finite answer, or exit 2 naming the option.
     #[test]

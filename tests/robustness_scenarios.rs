@@ -171,7 +171,7 @@ fn with_value(section: &str, key: &str, v: f64) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(160))]
+    #![proptest_config(rotor_ftc::proptest::config(160))]
 
     /// Library: any value in any field is either refused naming that field, or within
     /// the limits, and then the loop builds and a few steps stay finite or are reported

@@ -17,36 +17,179 @@ fn assert_close(a: Vector3<f64>, b: Vector3<f64>, tol: f64, what: &str) {
     assert!((a - b).norm() <= tol, "{what}: {a:?} vs {b:?} (diff {:e}, tol {tol:e})", (a - b).norm());
 }
 
+/// The tolerance of the interpolation, continuity and rest checks, for the derivative
+/// of order `r` (`r = 0`: the position):
+///
+/// `tol_r = (1 + S_r) · max(10⁻⁹, C ε ρ^r)`, `C = 10⁴`,
+///
+/// with `S_r` the path's own scale of that derivative ([`derivative_scale`]), `ε` the
+/// machine epsilon and `ρ ≥ 1` the largest ratio of two adjacent segment times. Why: the
+/// coefficients are solved in normalised time, so their rounding is relative to the
+/// coefficients; in physical units a derivative of order `r` carries `T^{-r}` (a 20 m
+/// step in 0.3 s has a jerk ~10⁵ m/s³, where the exact zero of the rest condition comes
+/// out as 1.5·10⁻⁹ m/s³: the fixed absolute 10⁻⁹ of before failed such well-solved
+/// paths, 4 runs in 200), and the continuity rows of two segments whose times differ by
+/// `ρ` carry `ρ^{r/2}` each way. Measured over 40 000 paths of the property's strategy
+/// (2–7 waypoints in ±20 m, segment times 0.3–8 s, so `ρ ≤ 27`), the worst residual of
+/// order `r` divided by `(1 + S_r) ε ρ^r` was 109, 260, 479, 542, 42, 5.0, 2.7 for
+/// `r` = 0…6: `C` is 18 times the largest, and the limit is held by
+/// `rounding_is_far_below_the_tolerance_over_the_strategys_range` (at most a tenth of
+/// the tolerance). A dropped or wrong condition is off by order 1 of `S_r`.
+fn tolerance(p: &Pieces, order: usize) -> f64 {
+    let t = p.times;
+    let rho = t.windows(2).map(|w| (w[0] / w[1]).max(w[1] / w[0])).fold(1.0, f64::max);
+    (1.0 + derivative_scale(p, order)) * f64::max(1e-9, 1e4 * f64::EPSILON * rho.powi(order as i32))
+}
+
+/// A piecewise path as the checks see it: its waypoints, and the derivative of order
+/// `r` of segment `j` at normalised time `τ` in physical units (`d(j, τ, r)`).
+struct Pieces<'a> {
+    waypoints: &'a [Vector3<f64>],
+    times: &'a [f64],
+    derivative: &'a dyn Fn(usize, f64, usize) -> Vector3<f64>,
+}
+
+impl Pieces<'_> {
+    fn segments(&self) -> usize {
+        self.waypoints.len() - 1
+    }
+}
+
+fn pieces_of<R>(path: &MinimumSnap, check: impl FnOnce(&Pieces) -> R) -> R {
+    let d = |j, tau, r| path.segment_derivative(j, tau, r).unwrap();
+    check(&Pieces { waypoints: path.waypoints(), times: path.segment_times(), derivative: &d })
+}
+
+/// The path's scale for the derivative of order `order`: its largest norm over every
+/// segment, sampled at 21 points of each (m/s^order).
+fn derivative_scale(p: &Pieces, order: usize) -> f64 {
+    (0..p.segments())
+        .flat_map(|j| (0..=20).map(move |i| (j, i as f64 / 20.0)))
+        .map(|(j, tau)| (p.derivative)(j, tau, order).norm())
+        .fold(0.0, f64::max)
+}
+
+/// The largest residual of the interpolation, rest and continuity conditions, each as a
+/// fraction of its [`tolerance`].
+fn worst_fraction_of_tolerance(path: &MinimumSnap) -> f64 {
+    pieces_of(path, |p| {
+        let (w, m, d) = (p.waypoints, p.segments(), p.derivative);
+        let mut worst: f64 = 0.0;
+        for order in 0..=6 {
+            let tol = tolerance(p, order);
+            for j in 0..m.saturating_sub(1) {
+                worst = worst.max((d(j, 1.0, order) - d(j + 1, 0.0, order)).norm() / tol);
+            }
+            let ends = match order {
+                0 => (d(0, 0.0, 0) - w[0]).norm().max((d(m - 1, 1.0, 0) - w[m]).norm()),
+                1..=3 => d(0, 0.0, order).norm().max(d(m - 1, 1.0, order).norm()),
+                _ => 0.0,
+            };
+            worst = worst.max(ends / tol);
+        }
+        worst
+    })
+}
+
 /// Checks interpolation, interior continuity of orders 1..6 and rest at both ends
-/// by comparing left and right limits, with tolerances relative to the magnitudes.
+/// by comparing left and right limits, to the [`tolerance`] of each order.
 fn check_structure(path: &MinimumSnap) -> Result<(), String> {
-    let w = path.waypoints();
-    let m = path.segment_times().len();
+    pieces_of(path, check_pieces)
+}
+
+/// [`check_structure`] of any piecewise path.
+fn check_pieces(p: &Pieces) -> Result<(), String> {
+    let (w, m, d) = (p.waypoints, p.segments(), p.derivative);
     for j in 0..m {
-        let start = path.segment_derivative(j, 0.0, 0).unwrap();
-        let end = path.segment_derivative(j, 1.0, 0).unwrap();
-        if (start - w[j]).norm() > 1e-9 || (end - w[j + 1]).norm() > 1e-9 {
+        let start = d(j, 0.0, 0);
+        let end = d(j, 1.0, 0);
+        let tol = tolerance(p, 0);
+        if (start - w[j]).norm() > tol || (end - w[j + 1]).norm() > tol {
             return Err(format!("segment {j} misses its waypoints: {start:?} {end:?}"));
         }
     }
-    for j in 0..m.saturating_sub(1) {
-        for order in 1..=6 {
-            let left = path.segment_derivative(j, 1.0, order).unwrap();
-            let right = path.segment_derivative(j + 1, 0.0, order).unwrap();
-            let scale = 1.0 + left.norm().max(right.norm());
-            if (left - right).norm() > 1e-9 * scale {
+    for order in 1..=6 {
+        let tol = tolerance(p, order);
+        for j in 0..m.saturating_sub(1) {
+            let left = d(j, 1.0, order);
+            let right = d(j + 1, 0.0, order);
+            if (left - right).norm() > tol {
                 return Err(format!("derivative {order} jumps at waypoint {}: {left:?} vs {right:?}", j + 1));
             }
         }
-    }
-    for order in 1..=3 {
-        let first = path.segment_derivative(0, 0.0, order).unwrap();
-        let last = path.segment_derivative(m - 1, 1.0, order).unwrap();
-        if first.norm() > 1e-9 || last.norm() > 1e-9 {
-            return Err(format!("not at rest: derivative {order} is {first:?} at start, {last:?} at end"));
+        if order <= 3 {
+            let first = d(0, 0.0, order);
+            let last = d(m - 1, 1.0, order);
+            if first.norm() > tol || last.norm() > tol {
+                return Err(format!(
+                    "not at rest: derivative {order} is {first:?} at start, {last:?} at end (tolerance {tol:e})"
+                ));
+            }
         }
     }
     Ok(())
+}
+
+/// The case that made the property flaky (its seed is in
+/// `trajectory_minimum_snap.proptest-regressions`): two waypoints 20.3 m apart in 0.3 s.
+/// The jerk at the end, an exact zero, comes out as ~10⁻⁹ m/s³, which the old absolute
+/// 10⁻⁹ refused; the same path scaled by 10⁶ in space has a residual 10⁶ times larger
+/// and the same fraction of its [`tolerance`]: the residual follows the path's scale, and
+/// so does the tolerance. A path whose end jerks by a millionth of its jerk scale (built
+/// by hand) is still refused.
+#[test]
+fn the_rest_check_scales_with_the_path_and_still_refuses_a_path_not_at_rest() {
+    let a = Vector3::new(0.0, -2.7235922896593383, 0.0);
+    let b = Vector3::new(0.0, 17.550563538459457, 0.0);
+    let jerk_end = |p: &MinimumSnap| p.segment_derivative(0, 1.0, 3).unwrap().norm();
+    let path = MinimumSnap::new(&[a, b], &[0.3]).unwrap();
+    check_structure(&path).unwrap();
+    let big = MinimumSnap::new(&[a * 1e6, b * 1e6], &[0.3]).unwrap();
+    check_structure(&big).unwrap();
+    for p in [&path, &big] {
+        assert!(worst_fraction_of_tolerance(p) < 0.1, "{}", worst_fraction_of_tolerance(p));
+    }
+    assert!(jerk_end(&big) > 1e-6, "at 10⁶ times the size the residual is {:e}", jerk_end(&big));
+    // By hand: a + (b − a)(h(s) + ε q(s)), h the rest-to-rest septic, q = s⁴(1 − s)³,
+    // whose value and first two derivatives vanish at both ends and whose third is 0 at
+    // the start and −6 at the end: ε = 0 is at rest, ε ≠ 0 jerks at the end only.
+    let h = [0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0];
+    let q = [0.0, 0.0, 0.0, 0.0, 1.0, -3.0, 3.0, -1.0];
+    let t: f64 = 0.3;
+    for (eps, at_rest) in [(0.0, true), (1e-6, false), (-1e-5, false)] {
+        let c: Vec<f64> = h.iter().zip(&q).map(|(h, q)| h + eps * q).collect();
+        let d = |_: usize, tau: f64, r: usize| {
+            let v: f64 =
+                (r..8).map(|k| c[k] * ((k - r + 1)..=k).product::<usize>() as f64 * tau.powi((k - r) as i32)).sum();
+            (if r == 0 { a } else { Vector3::zeros() }) + (b - a) * v / t.powi(r as i32)
+        };
+        let waypoints = [a, b];
+        let result = check_pieces(&Pieces { waypoints: &waypoints, times: &[t], derivative: &d });
+        assert_eq!(result.is_ok(), at_rest, "ε = {eps}: {result:?}");
+        if !at_rest {
+            assert!(result.unwrap_err().contains("not at rest: derivative 3"));
+        }
+    }
+}
+
+/// The conditioning limit of [`tolerance`], held: over 4000 random paths of the
+/// property's strategy (a fixed seed), every residual stays below a tenth of its
+/// tolerance.
+#[test]
+fn rounding_is_far_below_the_tolerance_over_the_strategys_range() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    let strategy =
+        (prop::collection::vec(prop::array::uniform3(-20.0f64..20.0), 2..7), prop::collection::vec(0.3f64..8.0, 6));
+    let mut runner = TestRunner::new(Config { rng_seed: RngSeed::Fixed(20_261_224), ..Config::default() });
+    let mut worst: f64 = 0.0;
+    for _ in 0..4000 {
+        let (points, times) = strategy.new_tree(&mut runner).unwrap().current();
+        let w: Vec<Vector3<f64>> = points.iter().map(|p| Vector3::from(*p)).collect();
+        let path = MinimumSnap::new(&w, &times[..w.len() - 1]).unwrap();
+        worst = worst.max(worst_fraction_of_tolerance(&path));
+    }
+    assert!(worst < 0.1, "worst residual {worst} of its tolerance");
 }
 
 #[test]
@@ -469,8 +612,31 @@ fn time_allocation_comparison_table() {
     }
 }
 
+/// The second case the property once failed on (its seed is in
+/// `trajectory_minimum_snap.proptest-regressions`): three waypoints, the given split
+/// (6.66, 6.54) s has a lower snap cost (31.532) than the minimum-snap-cost rule's
+/// (6.654, 6.548) s, 31.539; the best split of a scan in steps of 1 ms is near
+/// (6.73, 6.47) s, 31.50. The rule is a gradient descent from equal times (31.607) whose
+/// Armijo steps cross the valley back and forth and stop 0.13 % above the best: a local
+/// descent, as its documentation says, not an optimum. Held here: the rule does no worse
+/// than equal times and stays within 0.5 % of the scan's best.
+#[test]
+fn the_cost_rule_descends_from_equal_times_and_may_stop_short() {
+    let w = [
+        Vector3::new(5.476980239833162, -10.16958079203182, 0.0),
+        Vector3::new(-10.560031564941958, 0.0, -19.343456163746573),
+        Vector3::new(-0.7635279260428862, 11.8979270975666, -1.0275203465650706),
+    ];
+    let total = 6.662128213937525 + 6.539513937467649;
+    let cost = |t0: f64| MinimumSnap::new(&w, &[t0, total - t0]).unwrap().snap_cost();
+    let rule = MinimumSnap::with_time_allocation(&w, total, TimeAllocation::MinimumSnapCost).unwrap().snap_cost();
+    let best = (4000..=9000).map(|k| cost(k as f64 * 1e-3)).fold(f64::INFINITY, f64::min);
+    assert!(rule <= cost(total / 2.0), "{rule} > {}", cost(total / 2.0));
+    assert!(best <= rule && rule <= best * 1.005, "rule {rule}, best {best}");
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(rotor_ftc::proptest::config(48))]
     #[test]
     fn random_paths_interpolate_and_are_c6(
         points in prop::collection::vec(prop::array::uniform3(-20.0f64..20.0), 2..7),
@@ -483,7 +649,12 @@ proptest! {
         prop_assert!(path.snap_cost() >= 0.0);
         let rule = MinimumSnap::with_time_allocation(&w, t.iter().sum(), TimeAllocation::MinimumSnapCost).unwrap();
         prop_assert!(check_structure(&rule).is_ok());
-        prop_assert!(rule.snap_cost() <= path.snap_cost() * (1.0 + 1e-6), "{} > {}", rule.snap_cost(), path.snap_cost());
+        // The rule is a descent from equal times (a local one: it can stop short of the
+        // best split, `the_cost_rule_descends_from_equal_times_and_may_stop_short`), so
+        // what holds for every path is that it does no worse than equal times.
+        let total: f64 = t.iter().sum();
+        let equal = MinimumSnap::new(&w, &vec![total / t.len() as f64; t.len()]).unwrap();
+        prop_assert!(rule.snap_cost() <= equal.snap_cost() * (1.0 + 1e-12), "{} > {}", rule.snap_cost(), equal.snap_cost());
     }
 }
 

@@ -638,8 +638,10 @@ fn softmax_times(u: &[f64], total_time: f64) -> Vec<f64> {
 ///
 /// `J` is smooth in the segment times and grows without bound when a segment between
 /// distinct waypoints gets vanishing time, so the search stays inside. It is a local
-/// descent (not proved global); on case 1 it reproduces the split found independently
-/// in NOTES, and a property test checks it beats random splits. A failed solve counts
+/// descent (not proved global, and it can stop short of the best split: 0.13 % above it
+/// on a three-waypoint path in the tests); on case 1 it reproduces the split found
+/// independently in NOTES, and a property test checks it never does worse than equal
+/// times. A failed solve counts
 /// as an infinite cost, so the search only ever steps to splits it could solve.
 fn minimise_snap_cost_split(waypoints: &[Vector3<f64>], total_time: f64) -> Result<Vec<f64>, TrajectoryError> {
     const MAX_ITERATIONS: usize = 200;
