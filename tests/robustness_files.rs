@@ -107,6 +107,37 @@ fn simulate_refuses_foreign_folders_and_inputs_as_outputs() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An airframe file named by a relative path beside the scenario is an input too when
+/// the run starts in another folder: the guard must resolve it where the scenario's
+/// loader does, beside the scenario, not in the working folder. (A plausible bug, the
+/// name taken relative to the working folder, let `simulate` exit 0 here.) The output
+/// folder holds `summary.json` as a hard link to the airframe file: refused before the
+/// run, the airframe intact; without the link the same run from the other folder flies.
+#[test]
+fn an_airframe_beside_the_scenario_is_an_input_when_run_from_another_folder() {
+    let dir = scratch("airframe-beside");
+    let sub = dir.join("sub");
+    std::fs::create_dir_all(sub.join("out")).unwrap();
+    let frame = sub.join("frame.toml");
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("airframes/paper-hexarotor.toml"), &frame).unwrap();
+    let original = std::fs::read(&frame).unwrap();
+    std::fs::write(sub.join("hover.toml"), HOVER.replace("\"paper-hexarotor\"", "\"frame.toml\"")).unwrap();
+    std::fs::hard_link(&frame, sub.join("out/summary.json")).unwrap();
+    let run = || {
+        bin().current_dir(&dir).args(["simulate", "sub/hover.toml", "--out", "sub/out", "--force"]).output().unwrap()
+    };
+    let o = run();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is the input") && stderr(&o).contains("frame.toml"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&frame).unwrap(), original, "the airframe is intact");
+    std::fs::remove_file(sub.join("out/summary.json")).unwrap();
+    let o = run();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(sub.join("out/summary.json").is_file());
+    assert_eq!(std::fs::read(&frame).unwrap(), original);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_locked_folder_names_its_holder() {
     let dir = scratch("locked");
