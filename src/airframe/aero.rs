@@ -13,9 +13,11 @@
 //! above the centre of mass: [`AeroCoefficients::PAPER_HEXAROTOR`]. For any airframe
 //! ([`AeroCoefficients::defaults_for`]):
 //!
-//! $$ c_D = c_{D,\text{hex}} \left(\frac{R}{0.45\ \text{m}}\right)^2, \qquad
-//!    (k_d, k_z, k_h, k_\text{flap}) = (k_d, k_z, k_h, k_\text{flap})_\text{hex}\,
-//!    \frac{\bar k_t}{6.5\cdot 10^{-5}}, \qquad h = 0.05\ \text{m}, $$
+//! ```math
+//! c_D = c_{D,\text{hex}} \left(\frac{R}{0.45\ \text{m}}\right)^2, \qquad
+//! (k_d, k_z, k_h, k_\text{flap}) = (k_d, k_z, k_h, k_\text{flap})_\text{hex}\,
+//! \frac{\bar k_t}{6.5\cdot 10^{-5}}, \qquad h = 0.05\ \text{m},
+//! ```
 //!
 //! `R` the largest hub distance from the body z axis (the size: the frontal area of the
 //! frame grows as its square), `k̄_t` the rotors' mean thrust coefficient (every rotor term

@@ -5,15 +5,19 @@
 //! With effect limits `W_k ∈ [lo_k, hi_k]` (squared speeds; a lost rotor has
 //! `lo = hi = 0`, a partial loss `α [lo, hi]`), the attainable set
 //!
-//! $$ \Omega = \{ A W : lo_k \le W_k \le hi_k \} \subset \mathbb{R}^4 $$
+//! ```math
+//! \Omega = \{ A W : lo_k \le W_k \le hi_k \} \subset \mathbb{R}^4
+//! ```
 //!
 //! is a zonotope in the raw wrench space `[τx, τy, τz, T]` (N·m and N, as in their paper:
 //! no equilibration), whose facets are orthogonal to the 3-column subsets of `A` that
 //! have rank 3. The support function of `Ω` in a unit direction `n` is
 //! `h(n) = Σ_k max(⟨n, a_k⟩ lo_k, ⟨n, a_k⟩ hi_k)`, and the index is
 //!
-//! $$ \rho(G) = \min_{n \in \mathcal N} \big( h(n) - \langle n, G \rangle \big), \qquad
-//!    \mathcal N = \{\pm n_{ijk}\}, $$
+//! ```math
+//! \rho(G) = \min_{n \in \mathcal N} \big( h(n) - \langle n, G \rangle \big), \qquad
+//! \mathcal N = \{\pm n_{ijk}\},
+//! ```
 //!
 //! `n_{ijk}` the unit normal of columns `i, j, k` (the generalised cross product). For `G`
 //! inside `Ω` this is exactly the Euclidean distance from `G` to the boundary (every

@@ -6,13 +6,17 @@
 //! left on some direction of roll, pitch and yaw together. Dropping the yaw row leaves the
 //! 3-row allocation `A₃ = P A`, `P` the rows `[τx, τy, T]`, whose attainable set
 //!
-//! $$ \Omega_3 = \{ A_3 W : lo_k \le W_k \le hi_k \} \subset \mathbb{R}^3 $$
+//! ```math
+//! \Omega_3 = \{ A_3 W : lo_k \le W_k \le hi_k \} \subset \mathbb{R}^3
+//! ```
 //!
 //! is a zonotope of `R³` with facets orthogonal to the rank-2 column pairs `a_i × a_j`
 //! (here `a_k = P A e_k`). Its index ("ACAI without yaw", same raw units as the ACAI) is
 //!
-//! $$ \rho_3(G_3) = \min_{n = \pm (a_i \times a_j)/|a_i \times a_j|}
-//!    \Big( \sum_k \max(\langle n, a_k\rangle lo_k, \langle n, a_k\rangle hi_k) - \langle n, G_3 \rangle \Big), $$
+//! ```math
+//! \rho_3(G_3) = \min_{n = \pm (a_i \times a_j)/|a_i \times a_j|}
+//! \Big( \sum_k \max(\langle n, a_k\rangle lo_k, \langle n, a_k\rangle hi_k) - \langle n, G_3 \rangle \Big),
+//! ```
 //!
 //! the distance from `G₃ = P G` to the boundary of `Ω₃` when inside (the same argument as
 //! `proofs/acai_facets.md`, one dimension down).
@@ -30,7 +34,9 @@
 //! spins at the rate where the rotors' in-plane drag (`k_d`, N/(rad/s · m/s), the world's
 //! `[aero] rotor_drag`) balances it ([`spin_rate_at_hover`]):
 //!
-//! $$ r^* = \frac{A_z W_h}{k_d \sum_k \sqrt{W_{h,k}}\, d_k^2}, \qquad d_k = |(x_k, y_k)|. $$
+//! ```math
+//! r^* = \frac{A_z W_h}{k_d \sum_k \sqrt{W_{h,k}}\, d_k^2}, \qquad d_k = |(x_k, y_k)|.
+//! ```
 
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;

@@ -1,7 +1,9 @@
 //! The estimator (10): `x̂`, `χ̂` driven by the innovation `y − x̂` through the gain
 //! `Σ⁻¹[I; 0]`, stepped with backward Euler.
 //!
-//! $$ \dot{\hat\xi} = F\hat\xi + \begin{bmatrix} b(y)\\0\end{bmatrix} + \Sigma^{-1}\begin{bmatrix} I\\0\end{bmatrix}(y - \hat x). $$
+//! ```math
+//! \dot{\hat\xi} = F\hat\xi + \begin{bmatrix} b(y)\\0\end{bmatrix} + \Sigma^{-1}\begin{bmatrix} I\\0\end{bmatrix}(y - \hat x).
+//! ```
 //!
 //! ## Why implicit, and how
 //! With the block factorisation `Σ⁻¹[I; 0] = [Π + P U Pᵀ; −U Pᵀ]`, `U = S⁻¹ ≈ 3·10⁶`
@@ -15,8 +17,10 @@
 //! `(I + hΠ + h(P − h a) U Pᵀ) r = e₀`, `χ̂₊ = χ̂ − h U Pᵀ r`, `x̂₊ = y₊ − r`.
 //! Woodbury's identity with `D = I + hΠ` and `G = D⁻¹P` eliminates `U` entirely:
 //!
-//! $$ \bigl(S + h\,G^\top (P - h a)\bigr)\,c = G^\top e_0,\qquad r = D^{-1}\bigl(e_0 - h(P - ha)\,c\bigr),\qquad
-//!    \hat\chi_+ = \hat\chi - h\,c, $$
+//! ```math
+//! \bigl(S + h\,G^\top (P - h a)\bigr)\,c = G^\top e_0,\qquad r = D^{-1}\bigl(e_0 - h(P - ha)\,c\bigr),\qquad
+//! \hat\chi_+ = \hat\chi - h\,c,
+//! ```
 //!
 //! so only a 6×6 SPD Cholesky factorisation (of `D`) and a 4×4 LU factorisation are
 //! needed, both well conditioned (`S ≈ 3·10⁻⁷` is added to `h GᵀP ≈ 10⁻³`), and the

@@ -2,9 +2,11 @@
 //!
 //! Eq. (11) is the information form of an H∞ filter for `ξ = (x, χ)`:
 //!
-//! $$ \dot\Sigma = -\Sigma F - F^\top\Sigma + \begin{bmatrix} I & 0 \\ 0 & -\gamma^{-2} Q\end{bmatrix} -
-//!    \Sigma \begin{bmatrix} I & 0 \\ 0 & KK^\top\end{bmatrix}\Sigma, \qquad
-//!    F = \begin{bmatrix} 0 & a(y) \\ 0 & 0\end{bmatrix},\ \Sigma(0) = \mathrm{diag}(P_0, Q_0). $$
+//! ```math
+//! \dot\Sigma = -\Sigma F - F^\top\Sigma + \begin{bmatrix} I & 0 \\ 0 & -\gamma^{-2} Q\end{bmatrix} -
+//! \Sigma \begin{bmatrix} I & 0 \\ 0 & KK^\top\end{bmatrix}\Sigma, \qquad
+//! F = \begin{bmatrix} 0 & a(y) \\ 0 & 0\end{bmatrix},\ \Sigma(0) = \mathrm{diag}(P_0, Q_0).
+//! ```
 //!
 //! ## Why not integrate the 10×10 `Σ` directly
 //! With the paper's `Q₀ = 3·10⁻⁷ I` and `Q = Σ₂ᵀΣ₁⁻²Σ₂`, `Σ₃` grows to `O(0.3)` while
@@ -17,8 +19,10 @@
 //! (`proofs/identification_structured_riccati.md`):
 //! with `Π = Σ₁⁻¹`, `P = Σ₁⁻¹Σ₂` and the Schur complement `S = Σ₃ − Σ₂ᵀΣ₁⁻¹Σ₂`,
 //!
-//! $$ \dot\Pi = I - \Pi^2 + P W P^\top,\qquad \dot P = -a - \Pi P - P W S,\qquad
-//!    \dot S = P^\top P - \gamma^{-2} Q - S W S, $$
+//! ```math
+//! \dot\Pi = I - \Pi^2 + P W P^\top,\qquad \dot P = -a - \Pi P - P W S,\qquad
+//! \dot S = P^\top P - \gamma^{-2} Q - S W S,
+//! ```
 //!
 //! with `W = KKᵀ`. Every `a`-term of `Σ̇₃` has cancelled; the right-hand sides are
 //! polynomial (no solve inside a stage), and nothing in them is large or stiff.

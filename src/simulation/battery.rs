@@ -8,7 +8,9 @@
 //! voltage (`ω ≈ K_v d V`, the motor-constant relation with the resistive drop neglected),
 //! so a flight computer that commands `ω_c` as if at `V₀` gets
 //!
-//! $$ \omega_{\text{true}} = v(t)\,\omega_c, \qquad v(t) = 1 - \delta \min(t/T, 1), $$
+//! ```math
+//! \omega_{\text{true}} = v(t)\,\omega_c, \qquad v(t) = 1 - \delta \min(t/T, 1),
+//! ```
 //!
 //! and the rotor's thrust `k_t ω²` and drag torque `k_d ω²` both fall by the same
 //! factor `b(t) = v(t)²`; so does its top thrust (`v ω_max`). `sag` is the fraction of

@@ -1,7 +1,9 @@
 //! The actuators: each motor–propeller is a second-order system on its rotor speed,
 //!
-//! $$ \frac{\omega_i(s)}{\omega_{c,i}(s)} = \frac{\omega_n^2}{s^2 + 2\zeta\omega_n s + \omega_n^2},
-//!    \qquad 2\zeta = 1.414,\ \omega_n = 30\ \mathrm{rad/s} $$
+//! ```math
+//! \frac{\omega_i(s)}{\omega_{c,i}(s)} = \frac{\omega_n^2}{s^2 + 2\zeta\omega_n s + \omega_n^2},
+//! \qquad 2\zeta = 1.414,\ \omega_n = 30\ \mathrm{rad/s}
+//! ```
 //!
 //! (NOTES, §4: "frequency and bandwidth 1.414 and 30"), its speed saturated to the
 //! airframe's `[min_speed, max_speed]`. The actuator effect is `W_i = α_i ω_i²`, with

@@ -1,7 +1,9 @@
 //! The plant: the rigid-body equations of motion (1) of the paper,
 //!
-//! $$ \dot p = v,\quad \dot v = g e_3 - \tfrac{T}{m} R e_3 - \tfrac{F_\Delta}{m},\quad
-//!    \dot R = R\hat\omega,\quad \dot\omega = M^{-1}(\tau - \tau_\Delta - \hat\omega M \omega), $$
+//! ```math
+//! \dot p = v,\quad \dot v = g e_3 - \tfrac{T}{m} R e_3 - \tfrac{F_\Delta}{m},\quad
+//! \dot R = R\hat\omega,\quad \dot\omega = M^{-1}(\tau - \tau_\Delta - \hat\omega M \omega),
+//! ```
 //!
 //! world frame z down, body frame front-right-down, integrated with a fixed step by
 //! the fourth-order Runge–Kutta–Munthe-Kaas method (RKMK4) on SO(3) × R⁹.

@@ -12,8 +12,10 @@
 //! The components (u along the mean wind's direction, v across it, both horizontal; w down)
 //! are the outputs of the Dryden shaping filters driven by unit white noise,
 //!
-//! $$ H_u(s) = \frac{σ_u\sqrt{2T_u}}{1 + T_u s},\qquad
-//!    H_{v,w}(s) = σ\sqrt{T}\,\frac{1 + \sqrt3\,T s}{(1 + T s)^2}, $$
+//! ```math
+//! H_u(s) = \frac{σ_u\sqrt{2T_u}}{1 + T_u s},\qquad
+//! H_{v,w}(s) = σ\sqrt{T}\,\frac{1 + \sqrt3\,T s}{(1 + T s)^2},
+//! ```
 //!
 //! whose autocorrelations are `σ² e^{−τ/T}` and `σ² e^{−τ/T}(1 − τ/(2T))`. Each filter is
 //! a linear state `x' = F x + G ξ`, `y = C x`; with `P` its stationary covariance
