@@ -86,7 +86,7 @@ mod validate;
 pub use crate::simulation::world::WorldPreset;
 pub use builder::ScenarioBuilder;
 /// How a `--set` override's text is read (campaigns compare sweep values this way).
-#[cfg(feature = "formats")]
+#[cfg(feature = "campaign")]
 pub(crate) use file::override_value;
 pub use validate::limits;
 
