@@ -12,7 +12,7 @@ use rotor_ftc::allocation::{assumptions, AllocationMatrix};
 
 /// A flat ring of 12 rotors, radius 0.6 m, alternating spins.
 fn dodecarotor() -> Airframe {
-    let rotors = (0..12)
+    let rotors: Vec<Rotor> = (0..12)
         .map(|k| {
             let (s, c) = (k as f64 * std::f64::consts::TAU / 12.0).sin_cos();
             Rotor::builder()
@@ -25,7 +25,7 @@ fn dodecarotor() -> Airframe {
                 .expect("a valid rotor")
         })
         .collect();
-    Airframe::new("bench", "dodecarotor", None, None, rotors).expect("a valid ring")
+    Airframe::builder("dodecarotor").origin("bench").rotors(rotors).build().expect("a valid ring")
 }
 
 fn matrices() -> Vec<(usize, AllocationMatrix)> {

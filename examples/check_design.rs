@@ -26,7 +26,7 @@ fn coaxial_x8(spins: [Spin; 8]) -> Result<Airframe, AirframeError> {
             );
         }
     }
-    Airframe::new("check_design example", "coaxial X8", None, None, rotors)
+    Airframe::builder("coaxial X8").origin("check_design example").rotors(rotors).build()
 }
 
 /// The verdict for people: rotor numbers 1-based.

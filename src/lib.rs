@@ -54,7 +54,7 @@
 //!             .build()
 //!     })
 //!     .collect::<Result<Vec<_>, _>>()?;
-//! let airframe = Airframe::new("quick start", "hexarotor", Some(6.05), None, rotors)?;
+//! let airframe = Airframe::builder("hexarotor").mass(6.05).rotors(rotors).build()?;
 //! let a = airframe.allocation_matrix(); // A, eq. (3)
 //!
 //! // Theorem 1: surjective and pairwise independent columns => every single fault isolable.
@@ -105,16 +105,16 @@
 //!
 //! | paper | what | item |
 //! |---|---|---|
-//! | eq. (1) | rigid-body model: $\dot p = v$, $\dot v = g e_3 - R e_3 T/m$, $\dot R = R\hat\omega$, $M\dot\omega = \tau - \omega\times M\omega$ | [`simulation::plant`], [`GRAVITY`] |
-//! | eq. (2) | the hat map $\hat w u = w \times u$ | [`geometry::hat`], [`geometry::vee`] |
-//! | eq. (3) | allocation matrix $A$, column $i$: $[k_t r_i\times a_i - s_i k_d a_i;\ -k_t a_{iz}]$ | [`airframe::Airframe::allocation_matrix`], [`allocation::AllocationMatrix`] |
-//! | eq. (5) | the faulty wrench $[\tau; T] = A\Lambda_i\bar W$ | [`allocation::AllocationMatrix::with_fault_factors`] |
-//! | eqs. (6)–(7) | identification model $\dot x = a(y)\chi + b(y)$ | [`identification::RigidBodyModel`], [`identification::Regressor`] |
-//! | eqs. (10)–(12) | the H∞ identifier: estimator (10), Riccati equation (11), $\Sigma$ (12) | [`identification::estimator`], [`identification::riccati`] |
+//! | eq. (1) | rigid-body model: `$\dot p = v$`, `$\dot v = g e_3 - R e_3 T/m$`, `$\dot R = R\hat\omega$`, `$M\dot\omega = \tau - \omega\times M\omega$` | [`simulation::plant`], [`GRAVITY`] |
+//! | eq. (2) | the hat map `$\hat w u = w \times u$` | [`geometry::hat`], [`geometry::vee`] |
+//! | eq. (3) | allocation matrix `$A$`, column `$i$`: `$[k_t r_i\times a_i - s_i k_d a_i;\ -k_t a_{iz}]$` | [`airframe::Airframe::allocation_matrix`], [`allocation::AllocationMatrix`] |
+//! | eq. (5) | the faulty wrench `$[\tau; T] = A\Lambda_i\bar W$` | [`allocation::AllocationMatrix::with_fault_factors`] |
+//! | eqs. (6)–(7) | identification model `$\dot x = a(y)\chi + b(y)$` | [`identification::RigidBodyModel`], [`identification::Regressor`] |
+//! | eqs. (10)–(12) | the H∞ identifier: estimator (10), Riccati equation (11), `$\Sigma$` (12) | [`identification::estimator`], [`identification::riccati`] |
 //! | eqs. (13)–(18) | rank, pairwise independence, null space and row deletion | [`allocation::assumptions::check`], [`allocation::AllocationMatrix::factorize`] |
 //! | Theorem 1 | every single fault isolable | [`allocation::assumptions::AssumptionReport`] (`isolable`) |
-//! | eqs. (19)–(33), Algorithm 1 | which rotor, and its factor $\alpha_i$ | [`isolation::Isolator`] (closed form), [`isolation::isolate_reference`] (literal) |
-//! | eq. (34), Remarks 4–5 | reconstruction $\hat A = A\hat\Lambda$, sequential faults | [`isolation::reconstruction::FaultModel`] |
+//! | eqs. (19)–(33), Algorithm 1 | which rotor, and its factor `$\alpha_i$` | [`isolation::Isolator`] (closed form), [`isolation::isolate_reference`] (literal) |
+//! | eq. (34), Remarks 4–5 | reconstruction `$\hat A = A\hat\Lambda$`, sequential faults | [`isolation::reconstruction::FaultModel`] |
 //! | §4, the decision | threshold and hold time (the paper gives none) | [`isolation::monitor::FaultMonitor`]; the sequential detector [`isolation::detector::SequentialDetector`] |
 //! | Figure 1 | the fault-tolerant loop | [`ftc::FaultTolerantLoop`] |
 //! | §4, the simulations | motors, sensors, controller, trajectories, scenarios | [`simulation::motors`], [`simulation::sensors`], [`simulation::controller`], [`simulation::trajectory`], [`simulation::scenario`] |
@@ -163,17 +163,19 @@ pub use faer;
 pub use nalgebra;
 
 /// The types of a typical use, one `use rotor_ftc::prelude::*;` away: airframe,
-/// allocation matrix and checker, isolator and reconstruction, identifier, simulator
-/// and the fault-tolerant loop, with their error types.
+/// allocation matrix and checker, isolator and reconstruction, the two fault decisions
+/// (the sequential detector and the paper's monitor, with their [`Declaration`](isolation::Declaration)),
+/// identifier, simulator and the fault-tolerant loop, with their error types.
 pub mod prelude {
-    pub use crate::airframe::{Airframe, AirframeError, Rotor, Spin};
+    pub use crate::airframe::{Airframe, AirframeBuilder, AirframeError, Rotor, Spin};
     pub use crate::allocation::assumptions::{check, AssumptionReport};
     pub use crate::allocation::{AllocationError, AllocationMatrix, Factorization};
     pub use crate::ftc::{FaultTolerantLoop, FtcError, LoopSettings};
     pub use crate::identification::{IdentificationError, Identifier, RiccatiParams, RigidBodyModel};
-    pub use crate::isolation::monitor::{Declaration, FaultMonitor, MonitorConfig};
+    pub use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, SequentialDetector};
+    pub use crate::isolation::monitor::{FaultMonitor, MonitorConfig};
     pub use crate::isolation::reconstruction::FaultModel;
-    pub use crate::isolation::{Isolation, IsolationError, Isolator, IsolatorSettings, Outcome};
+    pub use crate::isolation::{Declaration, Isolation, IsolationError, Isolator, IsolatorSettings, Outcome};
     pub use crate::simulation::runner::{RunOutcome, Simulation, SimulationError};
     pub use crate::simulation::scenario::{Scenario, ScenarioError};
 }

@@ -17,7 +17,7 @@
 //! | [`commanded_effect`] | `W̄ ∈ Rⁿ` in a range (rad²/s²) |
 //! | [`wrench_noise`] | additive noise on `χ̂ = [τx, τy, τz, T]`, per component |
 //!
-//! Every airframe is built through [`Airframe::new`], so it satisfies the same
+//! Every airframe is built through [`Airframe::builder`], so it satisfies the same
 //! validation as a file; every one has a mass and an inertia. Rotor counts are any
 //! range with `n ≥ 4` (fewer cannot span the four wrench rows, Theorem 1 needs
 //! `rank A = 4`); the coefficients are multirotor-sized (`k_t ∈ [3e-6, 1e-4]`,
@@ -102,10 +102,10 @@ fn body() -> impl Strategy<Value = (f64, Matrix3<f64>)> {
     (0.5f64..10.0, vec(0.01f64..0.5, 3)).prop_map(|(m, j)| (m, Matrix3::from_diagonal(&Vector3::new(j[0], j[1], j[2]))))
 }
 
-/// Validate through [`Airframe::new`]; random draws almost never collide (two rotors
+/// Validate through [`Airframe::builder`]; random draws almost never collide (two rotors
 /// within 1e-6 m), and those that do are rejected.
 fn validated(name: &'static str, body: (f64, Matrix3<f64>), rotors: Vec<Rotor>) -> Option<Airframe> {
-    Airframe::new("proptest", name, Some(body.0), Some(body.1), rotors).ok()
+    Airframe::builder(name).origin("proptest").mass(body.0).inertia(body.1).rotors(rotors).build().ok()
 }
 
 fn check_count(n: &RangeInclusive<usize>) {

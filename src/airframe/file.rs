@@ -154,7 +154,7 @@ pub fn from_table(table: &Table, origin: &str) -> Result<Airframe, AirframeError
             max_speed: pick_optional("max_speed")?,
         });
     }
-    let airframe = Airframe::new(origin, name, mass, inertia, rotors)?;
+    let airframe = Airframe::validated(origin, name, mass, inertia, rotors)?;
     match table.get("aero") {
         None => Ok(airframe),
         Some(Value::Table(t)) => {

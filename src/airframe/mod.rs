@@ -212,7 +212,9 @@ impl Rotor {
 
     /// Column `i` of the allocation matrix (rows τx, τy, τz, T; input `W_i = ω_i²`):
     ///
-    /// $$ A_{:,i} = \begin{bmatrix} k_t\, r_i \times a_i - s_i k_d\, a_i \\ -k_t\, a_{i,z} \end{bmatrix} $$
+    /// ```math
+    /// A_{:,i} = \begin{bmatrix} k_t\, r_i \times a_i - s_i k_d\, a_i \\ -k_t\, a_{i,z} \end{bmatrix}
+    /// ```
     ///
     /// with `s_i = +1` for ccw. A vertical ccw rotor gives `+k_d` on τz, as in eq. (35).
     /// `T` is the thrust along body `−z`, the only force component of model (1): a
@@ -333,6 +335,20 @@ pub enum AirframeError {
         /// The operating system's message.
         message: String,
     },
+    /// The file needs a cargo feature of rotor-ftc that this build leaves off (a `.toml`
+    /// airframe without `formats`): the file itself may be fine.
+    #[error(
+        "{origin}: reading {what} needs rotor-ftc's `{feature}` feature, which is off in this build \
+         (enable it: rotor-ftc = {{ …, features = [\"{feature}\"] }})"
+    )]
+    FeatureOff {
+        /// The path.
+        origin: String,
+        /// What the feature reads (`a TOML airframe`).
+        what: &'static str,
+        /// The feature's name (`formats`).
+        feature: &'static str,
+    },
     /// The file is not valid TOML (or not a PX4 parameter file).
     #[error("{origin}: not valid {format}: {message}")]
     Syntax {
@@ -376,8 +392,8 @@ pub(crate) fn rotor_field(index: usize, key: &str) -> String {
 }
 
 impl Airframe {
-    /// Validate and build an airframe. `origin` names where it came from (a path or a
-    /// preset) for error messages.
+    /// Validate and build an airframe from its parts. `origin` names where it came from
+    /// (a path or a preset) for error messages.
     ///
     /// Checks: 1 to [`MAX_ROTORS`] rotors, each passing [`validate_rotor`] (finite
     /// numbers within the limits of the module docs, `k_t > 0`, `k_d ≥ 0`,
@@ -386,7 +402,27 @@ impl Airframe {
     /// same position are allowed ([`Airframe::coincident_pairs`]). The aerodynamic
     /// coefficients are the defaults of [`AeroCoefficients::defaults_for`] these rotors;
     /// [`Airframe::with_aero`] replaces them.
+    ///
+    /// Deprecated: two leading strings are easy to swap. [`Airframe::builder`] names each
+    /// part (`Airframe::builder(name).origin(origin).mass(m).rotors(rotors).build()`) and
+    /// validates exactly as this does, with the same messages.
+    #[deprecated(
+        since = "0.2.0",
+        note = "use `Airframe::builder(name)` (`.origin(..)`, `.mass(..)`, `.inertia(..)`, `.rotors(..)`, `.build()`): the same checks, each part named"
+    )]
     pub fn new(
+        origin: &str,
+        name: impl Into<String>,
+        mass: Option<f64>,
+        inertia: Option<Matrix3<f64>>,
+        rotors: Vec<Rotor>,
+    ) -> Result<Self, AirframeError> {
+        Self::validated(origin, name, mass, inertia, rotors)
+    }
+
+    /// The validation of [`AirframeBuilder::build`] (module docs; the checks of the
+    /// deprecated [`Airframe::new`]), `origin` naming the source in messages.
+    pub(crate) fn validated(
         origin: &str,
         name: impl Into<String>,
         mass: Option<f64>,
@@ -432,10 +468,21 @@ impl Airframe {
         self.aero
     }
 
-    /// A builder doing exactly [`Airframe::new`]'s validation (the origin in messages is
-    /// the name).
+    /// The way to build an airframe in code, each part named:
+    /// `Airframe::builder("hexarotor").mass(6.05).rotors(rotors).build()?`. `build()`
+    /// validates exactly as the files and the deprecated [`Airframe::new`] do, with the
+    /// same messages (the origin in them is [`AirframeBuilder::origin`], by default the
+    /// name).
+    ///
+    /// Checks: 1 to [`MAX_ROTORS`] rotors, each passing [`validate_rotor`] (finite
+    /// numbers within the limits of the module docs, `k_t > 0`, `k_d ≥ 0`,
+    /// `0 ≤ min_speed < max_speed` when a top speed is given, an axis of non-zero length,
+    /// normalised here); mass `> 0`; inertia symmetric positive definite. Rotors at the
+    /// same position are allowed ([`Airframe::coincident_pairs`]). The aerodynamic
+    /// coefficients are the defaults of [`AeroCoefficients::defaults_for`] these rotors
+    /// unless [`AirframeBuilder::aero`] gives them.
     pub fn builder(name: impl Into<String>) -> AirframeBuilder {
-        AirframeBuilder { name: name.into(), mass: None, inertia: None, rotors: Vec::new(), aero: None }
+        AirframeBuilder { name: name.into(), origin: None, mass: None, inertia: None, rotors: Vec::new(), aero: None }
     }
 
     /// 0-based pairs `[i, j]`, `i < j`, of rotors within [`SAME_POSITION_TOLERANCE_M`] of
@@ -611,21 +658,22 @@ impl Airframe {
             #[cfg(feature = "formats")]
             return file::from_toml_str(&text, name_or_path);
             #[cfg(not(feature = "formats"))]
-            return Err(AirframeError::Syntax {
+            return Err(AirframeError::FeatureOff {
                 origin: name_or_path.to_string(),
-                format: "TOML",
-                message: "reading TOML airframes needs rotor-ftc's `formats` feature".into(),
+                what: "a TOML airframe",
+                feature: "formats",
             });
         }
         px4::from_px4_str(&text, name_or_path)
     }
 }
 
-/// Builds an [`Airframe`] step by step; [`AirframeBuilder::build`] validates it exactly as
-/// [`Airframe::new`] does.
+/// Builds an [`Airframe`] step by step ([`Airframe::builder`]); [`AirframeBuilder::build`]
+/// validates it.
 #[derive(Debug, Clone)]
 pub struct AirframeBuilder {
     name: String,
+    origin: Option<String>,
     mass: Option<f64>,
     inertia: Option<Matrix3<f64>>,
     rotors: Vec<Rotor>,
@@ -633,6 +681,13 @@ pub struct AirframeBuilder {
 }
 
 impl AirframeBuilder {
+    /// Where the airframe comes from (a path, a preset, a program's name), for error
+    /// messages; default: the name.
+    pub fn origin(mut self, origin: impl Into<String>) -> Self {
+        self.origin = Some(origin.into());
+        self
+    }
+
     /// The mass, kg.
     pub fn mass(mut self, mass: f64) -> Self {
         self.mass = Some(mass);
@@ -651,16 +706,24 @@ impl AirframeBuilder {
         self
     }
 
+    /// Append rotors, in order (each becomes the next rotor number).
+    pub fn rotors(mut self, rotors: impl IntoIterator<Item = Rotor>) -> Self {
+        self.rotors.extend(rotors);
+        self
+    }
+
     /// The aerodynamic coefficients (default: [`AeroCoefficients::defaults_for`] the rotors).
     pub fn aero(mut self, aero: AeroCoefficients) -> Self {
         self.aero = Some(aero);
         self
     }
 
-    /// Validate and build ([`Airframe::new`] with the name as origin, then
-    /// [`Airframe::with_aero`] if coefficients were given).
+    /// Validate and build (the checks of [`Airframe::builder`], messages naming the
+    /// origin, by default the name; then [`Airframe::with_aero`] if coefficients were
+    /// given).
     pub fn build(self) -> Result<Airframe, AirframeError> {
-        let a = Airframe::new(&self.name.clone(), self.name, self.mass, self.inertia, self.rotors)?;
+        let origin = self.origin.unwrap_or_else(|| self.name.clone());
+        let a = Airframe::validated(&origin, self.name, self.mass, self.inertia, self.rotors)?;
         match self.aero {
             Some(c) => a.with_aero(c),
             None => Ok(a),

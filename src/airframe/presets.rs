@@ -52,7 +52,7 @@ fn s900_rotor(x: f64, y: f64, z: f64, spin: Spin) -> Rotor {
 fn s900(name: &str, rotors: Vec<Rotor>) -> Airframe {
     let inertia = Matrix3::from_diagonal(&Vector3::from(INERTIA_KG_M2));
     // Invariant: the presets are fixed, finite and distinct; `tests` checks each builds.
-    Airframe::new(name, name, Some(MASS_KG), Some(inertia), rotors).expect("presets are valid airframes")
+    Airframe::validated(name, name, Some(MASS_KG), Some(inertia), rotors).expect("presets are valid airframes")
 }
 
 /// The hexarotor of case 1, eq. (35): rotors at radius `d_r/2`, at 30°, −30°, −90°,

@@ -102,7 +102,7 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| origin.to_string());
-    Airframe::new(origin, name, None, None, rotors)
+    Airframe::validated(origin, name, None, None, rotors)
 }
 
 /// Every `CA_*` parameter with its value and 1-based line.

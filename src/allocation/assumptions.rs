@@ -43,8 +43,16 @@ use serde::{Deserialize, Serialize};
 /// Rotor indices serialised 1-based, as people read them (the crate's numbering rule:
 /// JSON is for people); the fields themselves stay 0-based.
 #[cfg(feature = "serde")]
-mod one_based {
+pub(crate) mod one_based {
     use serde::{Deserialize, Deserializer, Serializer};
+
+    /// An optional list of rotors (`DesignReview`'s `nearest_rotor`), each 1-based.
+    pub fn opt_list<S: Serializer>(p: &Option<Vec<usize>>, s: S) -> Result<S::Ok, S::Error> {
+        match p {
+            Some(v) => s.collect_seq(v.iter().map(|i| i + 1)),
+            None => s.serialize_none(),
+        }
+    }
 
     pub fn pairs<S: Serializer>(p: &[[usize; 2]], s: S) -> Result<S::Ok, S::Error> {
         s.collect_seq(p.iter().map(|[i, j]| [i + 1, j + 1]))

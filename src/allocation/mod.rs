@@ -103,6 +103,18 @@ pub struct AllocationMatrix {
     a: Mat<f64>,
 }
 
+/// The panic of an index accessor given an index beyond its bound: the crate's own
+/// message, naming the method, the 0-based index and the count (the `try_` variants
+/// return the error instead).
+#[track_caller]
+#[cold]
+pub(crate) fn index_out_of_range(method: &str, what: &str, index: usize, count: usize, unit: &str) -> ! {
+    match count {
+        0 => panic!("{method}: {what} {index} is out of range: there are no {unit}"),
+        _ => panic!("{method}: {what} {index} is out of range for {count} {unit} (0-based, 0 to {})", count - 1),
+    }
+}
+
 impl AllocationMatrix {
     /// Build from columns `[τx, τy, τz, T]`, one per rotor, checked as
     /// [`AllocationMatrix::try_from_columns`] checks them.
@@ -150,8 +162,17 @@ impl AllocationMatrix {
     /// Entry `(row, col)`, 0-based.
     ///
     /// # Panics
-    /// If `row ≥ 4` or `col ≥ n`; [`AllocationMatrix::try_get`] returns an error instead.
+    /// If `row ≥ 4` or `col ≥ n`, with a message naming the index and the bound
+    /// (`AllocationMatrix::get: rotor index 6 is out of range for 6 rotors (0-based, 0 to 5)`);
+    /// [`AllocationMatrix::try_get`] returns an error instead.
+    #[track_caller]
     pub fn get(&self, row: usize, col: usize) -> f64 {
+        if row >= 4 {
+            index_out_of_range("AllocationMatrix::get", "row index", row, 4, "rows");
+        }
+        if col >= self.rotor_count() {
+            index_out_of_range("AllocationMatrix::get", "rotor index", col, self.rotor_count(), "rotors");
+        }
         self.a[(row, col)]
     }
 
@@ -167,8 +188,14 @@ impl AllocationMatrix {
     /// Column `i` (0-based): the wrench `[τx, τy, τz, T]` of a unit effect `W_i = 1`.
     ///
     /// # Panics
-    /// If `i ≥ n`; [`AllocationMatrix::try_column`] returns an error instead.
+    /// If `i ≥ n`, with a message naming the index and the rotor count
+    /// (`AllocationMatrix::column: rotor index 6 is out of range for 6 rotors (0-based, 0 to 5)`);
+    /// [`AllocationMatrix::try_column`] returns an error instead.
+    #[track_caller]
     pub fn column(&self, i: usize) -> [f64; 4] {
+        if i >= self.rotor_count() {
+            index_out_of_range("AllocationMatrix::column", "rotor index", i, self.rotor_count(), "rotors");
+        }
         [self.a[(0, i)], self.a[(1, i)], self.a[(2, i)], self.a[(3, i)]]
     }
 

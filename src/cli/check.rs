@@ -16,7 +16,7 @@ use rotor_ftc::allocation::assumptions::AssumptionReport;
 use rotor_ftc::allocation::reduced::REDUCED_ATTITUDE_THRESHOLD;
 use rotor_ftc::allocation::RANK_TOLERANCE;
 use rotor_ftc::isolation::review::{
-    pair_list as pairs, rotor_list as list, DesignReview, ReviewFigures, NOISE_MARGIN_ALPHA,
+    one_based_pairs, pair_list as pairs, rotor_list as list, DesignReview, ReviewFigures, NOISE_MARGIN_ALPHA,
 };
 
 /// Arguments of `rotor-ftc check`.
@@ -173,7 +173,11 @@ fn table(airframe: &Airframe, arg: &str, review: &DesignReview) -> String {
         out,
         "double faults (two rotors losing effect at once): physically ambiguous pairs: {}; \
          algebraically (losses of either sign): {} of {} pairs",
-        if j.double_fault_ambiguous_pairs.is_empty() { "none".into() } else { pairs(&j.double_fault_ambiguous_pairs) },
+        if j.double_fault_ambiguous_pairs.is_empty() {
+            "none".into()
+        } else {
+            pairs(&one_based_pairs(&j.double_fault_ambiguous_pairs))
+        },
         j.double_fault_algebraic_pairs.len(),
         r.rotors * r.rotors.saturating_sub(1) / 2
     );
@@ -267,7 +271,7 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
             format!("({:.3}, {:.3}, {:.3})", r.position.x, r.position.y, r.position.z),
             r.spin.as_str().to_string(),
             opt(&j.separation, i, 4),
-            j.nearest_rotor.as_ref().map_or("-".into(), |v| v[i].to_string()),
+            j.nearest_rotor.as_ref().map_or("-".into(), |v| (v[i] + 1).to_string()),
             j.noise_margin.as_ref().map_or("-".into(), |v| format!("{:.3e}", v[i])),
             hover,
             opt(&j.acai_after_loss, i, 4),

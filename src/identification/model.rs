@@ -1,10 +1,14 @@
 //! The identification model, eqs. (6)–(7): the rotational and translational dynamics
 //! of model (1) written as a system linear in the unknown wrench `χ = (τ, T)`,
 //!
-//! $$ \dot x = a(y)\,\chi + b(y), \qquad x = (\omega, v) \in \mathbb R^6,\ \chi = (\tau, T) \in \mathbb R^4, $$
+//! ```math
+//! \dot x = a(y)\,\chi + b(y), \qquad x = (\omega, v) \in \mathbb R^6,\ \chi = (\tau, T) \in \mathbb R^4,
+//! ```
 //!
-//! $$ a(y) = \begin{bmatrix} M^{-1} & 0 \\ 0 & -\tfrac1m R e_3 \end{bmatrix},\qquad
-//!    b(y) = \begin{bmatrix} -M^{-1} \hat\omega M \omega \\ g e_3 \end{bmatrix}, $$
+//! ```math
+//! a(y) = \begin{bmatrix} M^{-1} & 0 \\ 0 & -\tfrac1m R e_3 \end{bmatrix},\qquad
+//! b(y) = \begin{bmatrix} -M^{-1} \hat\omega M \omega \\ g e_3 \end{bmatrix},
+//! ```
 //!
 //! with `ω` the body rates (FRD), `v` the world velocity (z down), `R` body → world,
 //! all taken from the measurement `y` (the paper's remark after eq. 11).
@@ -189,9 +193,10 @@ mod tests {
     #[test]
     fn missing_mass_or_inertia_is_an_error() {
         let hex = presets::paper_hexarotor();
-        let no_mass = Airframe::new("t", "bare", None, hex.inertia(), hex.rotors().to_vec()).unwrap();
+        let no_mass =
+            Airframe::builder("bare").inertia(hex.inertia().unwrap()).rotors(hex.rotors().to_vec()).build().unwrap();
         assert!(matches!(RigidBodyModel::from_airframe(&no_mass), Err(ModelError::MissingMass { .. })));
-        let no_j = Airframe::new("t", "bare", hex.mass(), None, hex.rotors().to_vec()).unwrap();
+        let no_j = Airframe::builder("bare").mass(hex.mass().unwrap()).rotors(hex.rotors().to_vec()).build().unwrap();
         assert!(matches!(RigidBodyModel::from_airframe(&no_j), Err(ModelError::MissingInertia { .. })));
         assert!(RigidBodyModel::new(f64::NAN, Matrix3::identity()).is_err());
         assert!(RigidBodyModel::new(1.0, -Matrix3::identity()).is_err());

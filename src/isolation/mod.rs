@@ -77,9 +77,12 @@
 pub mod detector;
 pub mod monitor;
 pub mod reconstruction;
-#[cfg(feature = "formats")]
-#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod review;
+
+/// A declared fault, as both decisions report it (the sequential detector's
+/// [`detector::DetectorEvent::Declared`] and the paper's [`monitor::FaultMonitor`]);
+/// defined in [`monitor`], whose path `isolation::monitor::Declaration` keeps working.
+pub use monitor::Declaration;
 
 use faer::Mat;
 use thiserror::Error;
@@ -406,8 +409,12 @@ impl Isolator {
     /// (0-based): the squared length of the deficit direction `P e_i` of its fault.
     ///
     /// # Panics
-    /// If `rotor ≥ n`; [`Isolator::try_leverage`] returns an error instead.
+    /// If `rotor ≥ n`, with a message naming the index and the rotor count
+    /// (`Isolator::leverage: rotor index 6 is out of range for 6 rotors (0-based, 0 to 5)`);
+    /// [`Isolator::try_leverage`] returns an error instead.
+    #[track_caller]
     pub fn leverage(&self, rotor: usize) -> f64 {
+        self.panic_if_out_of_range("Isolator::leverage", rotor);
         self.leverage[rotor]
     }
 
@@ -421,8 +428,12 @@ impl Isolator {
     /// a parallel partner or a dead rotor).
     ///
     /// # Panics
-    /// If `rotor ≥ n`; [`Isolator::try_separation`] returns an error instead.
+    /// If `rotor ≥ n`, with a message naming the index and the rotor count
+    /// (`Isolator::separation: rotor index 6 is out of range for 6 rotors (0-based, 0 to 5)`);
+    /// [`Isolator::try_separation`] returns an error instead.
+    #[track_caller]
     pub fn separation(&self, rotor: usize) -> f64 {
+        self.panic_if_out_of_range("Isolator::separation", rotor);
         self.separation[rotor]
     }
 
@@ -435,14 +446,25 @@ impl Isolator {
     /// `cos² θ_ij`; on an exact tie, the highest-numbered).
     ///
     /// # Panics
-    /// If `rotor ≥ n`; [`Isolator::try_nearest`] returns an error instead.
+    /// If `rotor ≥ n`, with a message naming the index and the rotor count
+    /// (`Isolator::nearest: rotor index 6 is out of range for 6 rotors (0-based, 0 to 5)`);
+    /// [`Isolator::try_nearest`] returns an error instead.
+    #[track_caller]
     pub fn nearest(&self, rotor: usize) -> usize {
+        self.panic_if_out_of_range("Isolator::nearest", rotor);
         self.nearest[rotor]
     }
 
     /// [`Isolator::nearest`], or [`IsolationError::RotorOutOfRange`].
     pub fn try_nearest(&self, rotor: usize) -> Result<usize, IsolationError> {
         self.check_rotor(rotor).map(|()| self.nearest[rotor])
+    }
+
+    #[track_caller]
+    fn panic_if_out_of_range(&self, method: &str, rotor: usize) {
+        if rotor >= self.rotor_count() {
+            crate::allocation::index_out_of_range(method, "rotor index", rotor, self.rotor_count(), "rotors");
+        }
     }
 
     fn check_rotor(&self, rotor: usize) -> Result<(), IsolationError> {
@@ -458,8 +480,10 @@ impl Isolator {
     /// equilibrated size `‖D c a_i‖` of the fault's own wrench deficit (`c` the lost
     /// effect): with `u_k = P e_k / √p_k` and `v = u_i ∓ u_j`,
     ///
-    /// $$ m_i = \min_{j \ne i,\ \pm} \frac{\sqrt{p_i}\,(1 \mp \cos\theta_{ij})}
-    ///          {\|D^{-1} A^{+\top} v\|\ \|D a_i\|} . $$
+    /// ```math
+    /// m_i = \min_{j \ne i,\ \pm} \frac{\sqrt{p_i}\,(1 \mp \cos\theta_{ij})}
+    /// {\|D^{-1} A^{+\top} v\|\ \|D a_i\|} .
+    /// ```
     ///
     /// Unit-free and independent of `c` (the margin for a lost effect `c` is `c · m_i ·
     /// ‖D a_i‖` in equilibrated units); assumes every rival hypothesis is live

@@ -6,12 +6,14 @@
 //! each single loss ([`crate::allocation::acai`]), the double-fault pairs ([`crate::allocation::double_fault`])
 //! and notes in words.
 //!
-//! Rotor indices are 1-based in everything this module adds to the checker's report: it
-//! is what people read (the table, `check --json`). The checker's own
-//! [`AssumptionReport`] keeps the library's 0-based indices and serialises them 1-based,
-//! like every `AssumptionReport`; [`DesignReview::report_one_based`] gives it 1-based for a
-//! table.
+//! Rotor indices are 0-based in memory, in every field (`tilted_rotors`,
+//! `coincident_rotors`, `nearest_rotor`, the double-fault pairs and the checker's own
+//! [`AssumptionReport`]), like everywhere in the library; with the `serde` feature they
+//! serialise 1-based, as people read them (`check --json`, Python's `check`), and the notes
+//! (text) name rotors 1-based. [`DesignReview::report_one_based`] gives the checker's
+//! report 1-based for a table. The review reads no file: it needs no cargo feature.
 
+#[cfg(feature = "serde")]
 use serde::Serialize;
 use thiserror::Error;
 
@@ -19,6 +21,8 @@ use super::monitor::MonitorConfig;
 use super::{IsolationError, Isolator};
 use crate::airframe::Airframe;
 use crate::allocation::acai::{self, FacetNormals};
+#[cfg(feature = "serde")]
+use crate::allocation::assumptions::one_based;
 use crate::allocation::assumptions::{self, AssumptionReport};
 use crate::allocation::reduced::{self, AttitudeMode};
 use crate::allocation::{double_fault, AllocationError, AllocationMatrix};
@@ -46,7 +50,8 @@ pub enum ReviewError {
 }
 
 /// The noise margin of one rotor at hover, `α = 0.5` (physical units).
-#[derive(Debug, Serialize, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
 pub struct HoverMargin {
     /// `‖D δ*‖` for the hover loss (row-equilibrated units).
     pub equilibrated: f64,
@@ -56,8 +61,10 @@ pub struct HoverMargin {
     pub thrust_n: f64,
 }
 
-/// The review's figures beyond the checker (arrays in rotor order; rotors 1-based).
-#[derive(Debug, Serialize, Clone, PartialEq)]
+/// The review's figures beyond the checker (arrays in rotor order; rotor indices 0-based,
+/// serialised 1-based).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
 pub struct ReviewFigures {
     /// Theorem 1's verdict (the checker's `isolable`).
     pub isolable_in_exact_arithmetic: bool,
@@ -67,7 +74,8 @@ pub struct ReviewFigures {
     pub min_confidence: f64,
     /// `1 − max_j cos²` between rotor `i`'s fault direction and any other (eq. 31).
     pub separation: Option<Vec<f64>>,
-    /// The rotor whose fault direction is nearest (1-based).
+    /// The rotor whose fault direction is nearest (0-based; serialised 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::opt_list"))]
     pub nearest_rotor: Option<Vec<usize>>,
     /// The smallest wrench error that flips the isolator, over the fault's own deficit.
     pub noise_margin: Option<Vec<f64>>,
@@ -92,29 +100,35 @@ pub struct ReviewFigures {
     /// The predicted spin rate at hover after each loss that needs yaw given up, rad/s (body
     /// z, FRD), from the in-plane rotor drag `k_d` when it is known; `null` otherwise.
     pub spin_rate_at_hover_rad_s: Option<Vec<Option<f64>>>,
-    /// Pairs whose positive losses can produce the same deficit (1-based).
+    /// Pairs whose positive losses can produce the same deficit (0-based; serialised
+    /// 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs"))]
     pub double_fault_ambiguous_pairs: Vec<[usize; 2]>,
-    /// Pairs with losses of either sign that can (1-based).
+    /// Pairs with losses of either sign that can (0-based; serialised 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs"))]
     pub double_fault_algebraic_pairs: Vec<[usize; 2]>,
 }
 
-/// The whole review of one airframe (rotors 1-based, except inside `report`, which is
-/// 0-based in memory and 1-based when serialised).
-#[derive(Debug, Serialize, Clone, PartialEq)]
+/// The whole review of one airframe (rotor indices 0-based in memory, serialised
+/// 1-based; module docs).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
 pub struct DesignReview {
     /// The airframe's name.
     pub name: String,
     /// Where it came from: `preset`, or the path it was read from.
     pub source: String,
     /// Every field of the checker's report (0-based in memory; serialised 1-based).
-    #[serde(flatten)]
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub report: AssumptionReport,
-    /// Rotors whose thrust axis is not along body z.
+    /// Rotors whose thrust axis is not along body z (0-based; serialised 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::list"))]
     pub tilted_rotors: Vec<usize>,
-    /// Pairs of rotors at the same position.
+    /// Pairs of rotors at the same position (0-based; serialised 1-based).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "one_based::pairs"))]
     pub coincident_rotors: Vec<[usize; 2]>,
     /// The figures beyond the checker.
-    #[serde(flatten)]
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub figures: ReviewFigures,
     /// The notes, in words.
     pub notes: Vec<String>,
@@ -151,7 +165,7 @@ impl DesignReview {
             notes.push(format!(
                 "rotors {} share a position (coaxial pairs of a table without heights): accepted; \
                  the check needs only their columns, which differ by spin",
-                pair_list(&one_based(&coincident))
+                pair_list(&one_based_pairs(&coincident))
             ));
         }
         notes.extend(review_notes);
@@ -160,7 +174,7 @@ impl DesignReview {
             source: source.to_string(),
             report,
             tilted_rotors: tilted,
-            coincident_rotors: one_based(&coincident),
+            coincident_rotors: coincident,
             figures,
             notes,
         })
@@ -207,7 +221,7 @@ fn figures(
     if let Some(iso) = &isolator {
         let margins = (0..n).map(|i| iso.noise_margin(i)).collect::<Result<Vec<_>, _>>()?;
         separation = Some((0..n).map(|i| iso.separation(i)).collect::<Vec<_>>());
-        nearest = Some((0..n).map(|i| iso.nearest(i) + 1).collect::<Vec<_>>());
+        nearest = Some((0..n).map(|i| iso.nearest(i)).collect::<Vec<_>>());
         noise = Some(margins.iter().map(|m| m.relative).collect::<Vec<_>>());
         noise_hover = hover_effect.as_ref().map(|w| {
             margins
@@ -275,8 +289,8 @@ fn figures(
         acai_after_loss_without_yaw: without_yaw,
         needs_yaw_given_up: needs_reduced,
         spin_rate_at_hover_rad_s: spin,
-        double_fault_ambiguous_pairs: one_based(&df.physical),
-        double_fault_algebraic_pairs: one_based(&df.algebraic),
+        double_fault_ambiguous_pairs: df.physical,
+        double_fault_algebraic_pairs: df.algebraic,
     };
     Ok((figures, notes))
 }
@@ -317,31 +331,36 @@ fn yaw_given_up(
 /// The report with every rotor index 1-based, for output.
 fn one_based_report(r: &AssumptionReport) -> AssumptionReport {
     let mut out = r.clone();
-    out.parallel_pairs = one_based(&r.parallel_pairs);
-    out.rank_deficient_row_deletions = one_based(&r.rank_deficient_row_deletions);
+    out.parallel_pairs = one_based_pairs(&r.parallel_pairs);
+    out.rank_deficient_row_deletions = one_based_pairs(&r.rank_deficient_row_deletions);
     out.zero_columns = r.zero_columns.iter().map(|k| k + 1).collect();
     out.margins.pairwise_worst = r.margins.pairwise_worst.map(|[i, j]| [i + 1, j + 1]);
     out.margins.row_deletion_worst = r.margins.row_deletion_worst.map(|[i, j]| [i + 1, j + 1]);
     out
 }
 
-/// 0-based pairs of the library → 1-based pairs for people and JSON.
-fn one_based(p: &[[usize; 2]]) -> Vec<[usize; 2]> {
+/// 0-based pairs of the library → 1-based pairs for people (text, tables).
+pub fn one_based_pairs(p: &[[usize; 2]]) -> Vec<[usize; 2]> {
     p.iter().map(|[i, j]| [i + 1, j + 1]).collect()
 }
 
-/// 1-based rotors whose thrust axis is not along body z.
-fn tilted_rotors(airframe: &Airframe) -> Vec<usize> {
-    let rotors = airframe.rotors();
-    (0..rotors.len()).filter(|&i| rotors[i].axis.xy().norm() > TILT_TOLERANCE).map(|i| i + 1).collect()
+/// 0-based rotors of the library → 1-based rotor numbers for people (text, tables).
+pub fn one_based_list(p: &[usize]) -> Vec<usize> {
+    p.iter().map(|i| i + 1).collect()
 }
 
-/// Rotor numbers in words: `1, 3, 4`.
+/// 0-based rotors whose thrust axis is not along body z.
+fn tilted_rotors(airframe: &Airframe) -> Vec<usize> {
+    let rotors = airframe.rotors();
+    (0..rotors.len()).filter(|&i| rotors[i].axis.xy().norm() > TILT_TOLERANCE).collect()
+}
+
+/// Rotor numbers in words, as given (already 1-based: [`one_based_list`]): `1, 3, 4`.
 pub fn rotor_list(items: &[usize]) -> String {
     items.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ")
 }
 
-/// Rotor pairs in words: `[1, 4], [2, 5]`.
+/// Rotor pairs in words, as given (already 1-based: [`one_based_pairs`]): `[1, 4], [2, 5]`.
 pub fn pair_list(items: &[[usize; 2]]) -> String {
     items.iter().map(|[i, j]| format!("[{i}, {j}]")).collect::<Vec<_>>().join(", ")
 }
@@ -352,7 +371,7 @@ fn notes(report: &AssumptionReport, tilted: &[usize]) -> Vec<String> {
         notes.push(format!(
             "rotors {} have tilted thrust axes: their lateral force k_t (a_x, a_y) is outside model (1), \
              which has thrust along body -z only; the check uses the torques and the -z thrust component",
-            rotor_list(tilted)
+            rotor_list(&one_based_list(tilted))
         ));
     }
     if report.surjective && !report.paper_rotor_count {

@@ -87,7 +87,7 @@ impl Scenario {
             expected: e.to_string(),
         };
         // Invariant: `validate` refused airframes without mass and inertia, and
-        // `Airframe::new` guarantees a positive mass and a positive definite inertia.
+        // `Airframe::builder` (every airframe's validation) guarantees a positive mass and a positive definite inertia.
         let true_airframe = truth.airframe();
         let (mass, inertia) = match (true_airframe.mass(), true_airframe.inertia()) {
             (Some(m), Some(j)) => (m, j),
