@@ -162,3 +162,179 @@ fn the_doc_reader_finds_each_form() {
     let f = debug_fields(&MonitorConfig::default());
     assert_eq!(f.get("alpha_threshold").map(String::as_str), Some("0.85"));
 }
+
+// ---------------------------------------------------------------------------------------
+// The numbers the guide (docs/src/*.md) states about the defaults, compared with the code
+// at the precision the guide writes them ("0.101" is any value in [0.1005, 0.1015]).
+// Each claim is found by the words before it, so a sentence reworded without its number
+// being checked again fails here too.
+
+use rotor_ftc::airframe::{presets, Airframe};
+use rotor_ftc::allocation::acai::hover_wrench;
+use rotor_ftc::isolation::detector::{
+    expected_false_alarms, SequentialDetector, MINIMUM_LOSS, NUISANCE_LAG_STEPS, NUISANCE_SIGNIFICANCE,
+};
+use rotor_ftc::isolation::Isolator;
+
+/// The guide's page `name`, whitespace (line breaks included) collapsed to single spaces.
+fn guide(name: &str) -> String {
+    let file = format!("{}/docs/src/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{file}: {e}"));
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The number written right after the (whitespace-collapsed) words `before` in `text`:
+/// `0.0011`, `7`, `3.7·10⁻⁴`, `1.52·10⁵`.
+fn number_after<'t>(text: &'t str, before: &str) -> &'t str {
+    let before = before.split_whitespace().collect::<Vec<_>>().join(" ");
+    let at = text.find(&before).unwrap_or_else(|| panic!("the guide no longer says {before:?}"));
+    let rest = text[at + before.len()..].trim_start();
+    let mut end = rest.char_indices().find(|(_, c)| !(c.is_ascii_digit() || *c == '.')).map_or(rest.len(), |(i, _)| i);
+    if rest[end..].starts_with("·10") {
+        let exp = &rest[end + "·10".len()..];
+        let len: usize = exp.chars().take_while(|c| "⁻⁰¹²³⁴⁵⁶⁷⁸⁹".contains(*c)).map(char::len_utf8).sum();
+        end += "·10".len() + len;
+    }
+    let token = rest[..end].trim_end_matches('.');
+    assert!(!token.is_empty(), "no number after {before:?}: {:?}", rest.chars().take(40).collect::<String>());
+    token
+}
+
+/// A written number's value and half its last digit's unit: `3.7·10⁻⁴` → (3.7e-4, 0.05e-4).
+fn written(token: &str) -> (f64, f64) {
+    let (mantissa, exponent) = match token.split_once("·10") {
+        Some((m, e)) => {
+            let digits: String = e
+                .chars()
+                .map(|c| match c {
+                    '⁻' => '-',
+                    c => char::from_digit(
+                        "⁰¹²³⁴⁵⁶⁷⁸⁹".chars().position(|d| d == c).expect("a superscript digit") as u32,
+                        10,
+                    )
+                    .expect("a digit"),
+                })
+                .collect();
+            (m, digits.parse::<i32>().expect("an exponent"))
+        }
+        None => (token, 0),
+    };
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    let scale = 10f64.powi(exponent);
+    (mantissa.parse::<f64>().expect("a number") * scale, 0.5 * 10f64.powi(-decimals) * scale)
+}
+
+/// The guide's `page` writes `value` after `before`, to the precision it gives.
+fn assert_guide_states(page: &str, before: &str, value: f64) {
+    assert_guide_states_in_order(page, &[(before, value)]);
+}
+
+/// The guide's `page` writes each `value` after its `before`, in this order (each
+/// searched for after the previous number: one sentence can name several).
+fn assert_guide_states_in_order(page: &str, claims: &[(&str, f64)]) {
+    let text = guide(page);
+    let mut rest = text.as_str();
+    for &(before, value) in claims {
+        let token = number_after(rest, before);
+        let (doc, half) = written(token);
+        assert!(
+            (doc - value).abs() <= half * (1.0 + 1e-9),
+            "docs/src/{page}: after {before:?} the guide says {token}, the code gives {value}"
+        );
+        let end = token.as_ptr() as usize - rest.as_ptr() as usize + token.len();
+        rest = &rest[end..];
+    }
+}
+
+/// Each rotor's effect at hover, `A⁺ [0, 0, 0, m g]` (rad²/s²).
+fn hover_effect(airframe: &Airframe) -> Vec<f64> {
+    let iso = Isolator::new(&airframe.allocation_matrix()).unwrap();
+    let g = hover_wrench(airframe.mass().unwrap());
+    iso.pseudo_inverse_rows().iter().map(|r| (0..4).map(|k| r[k] * g[k]).sum()).collect()
+}
+
+/// `SequentialDetector::minimum_detectable_loss` of rotor 1 (index 0) at hover, 1 kHz.
+fn smallest_loss(airframe: &Airframe, config: DetectorConfig) -> f64 {
+    let det = SequentialDetector::new(&airframe.allocation_matrix(), &airframe.inertia().unwrap(), config).unwrap();
+    det.minimum_detectable_loss(0, hover_effect(airframe)[0], 1e-3).unwrap()
+}
+
+#[test]
+fn the_detector_page_states_the_defaults_of_the_code() {
+    let c = DetectorConfig::default();
+    let page = "detector.md";
+    assert_guide_states(page, "1. *detection*: an exponentially weighted (", c.window * 1e3);
+    assert_guide_states(page, "a detection when some `z_i ≥", c.threshold);
+    // The bound's conditions are words: they must still read so.
+    assert!(guide(page).contains("expected false alarms in 10 flight-hours of an 8-rotor vehicle at 1 kHz"));
+    assert_guide_states(
+        page,
+        "Union bound: at most `K n Φ̄(7)` =",
+        expected_false_alarms(c.threshold, 8, 1e-3, 36_000.0),
+    );
+    assert_guide_states(page, "smaller than every other loss hypothesis's by", c.isolation_margin);
+    assert_guide_states(page, "significant (explained ≥", c.threshold * c.threshold);
+    assert_guide_states(page, "3. *refinement*: for", c.refine_time);
+    assert_guide_states(page, "It is estimated as a nuisance (", c.nuisance_window);
+    assert_guide_states(page, "exponentially weighted fit per axis, prior 1 ±", c.nuisance_prior_sd);
+    assert_guide_states(page, "soft-thresholded at", NUISANCE_SIGNIFICANCE);
+    assert_guide_states(page, "learned from samples", NUISANCE_LAG_STEPS as f64 * 1e-3);
+    assert_guide_states(page, "`--gyro-noise`, default", c.gyro_noise);
+}
+
+/// The smallest detectable loss the guide states, with the default configuration and
+/// with `minimum_loss = 0` (the plain statistic's own limit), on both airframes it names,
+/// at the hover effect it names.
+#[test]
+fn the_smallest_detectable_loss_the_guide_states_is_the_functions_with_the_defaults() {
+    let (hex, x8) = (presets::paper_hexarotor(), presets::x8_octorotor());
+    let default = DetectorConfig::default();
+    let mut plain = default;
+    plain.minimum_loss = 0.0;
+    for page in ["detector.md", "campaigns.md"] {
+        assert_guide_states_in_order(
+            page,
+            &[
+                ("with the default configuration: 1 − α =", smallest_loss(&hex, default)),
+                ("on the hexarotor and", smallest_loss(&x8, default)),
+                ("the minimum loss of interest β_min =", MINIMUM_LOSS),
+                ("with `minimum_loss = 0` the function gives 1 − α =", smallest_loss(&hex, plain)),
+                ("on the hexarotor and", smallest_loss(&x8, plain)),
+            ],
+        );
+    }
+    assert_guide_states_in_order(
+        "detector.md",
+        &[("the hexarotor's rotors run at W =", hover_effect(&hex)[0]), ("the X8's at W =", hover_effect(&x8)[0])],
+    );
+    // The reader is not blind: the defaults' figure is not the plain statistic's.
+    assert!(smallest_loss(&hex, default) - smallest_loss(&hex, plain) > 0.09);
+}
+
+/// The paper's monitor and the minimum loss's flag, as the guide states them.
+#[test]
+fn the_isolation_and_decision_pages_state_the_defaults_of_the_code() {
+    let m = MonitorConfig::default();
+    assert_guide_states_in_order(
+        "isolation.md",
+        &[
+            ("The library defaults (`alpha_threshold`", m.alpha_threshold),
+            ("`min_confidence`", m.min_confidence),
+            ("`hold_time`", m.hold_time),
+            ("`alpha_time_constant`", m.alpha_time_constant),
+        ],
+    );
+    assert_guide_states("decision.md", "(`--min-loss`, default", DetectorConfig::default().minimum_loss);
+}
+
+#[test]
+fn the_guide_number_reader_reads_each_form() {
+    let text = "a (30 ms) b = 3.7·10⁻⁴ c (W = 1.52·10⁵ rad) d 0.0011.";
+    assert_eq!(number_after(text, "a ("), "30");
+    let close = |(v, half): (f64, f64), (v0, half0): (f64, f64)| {
+        assert!((v - v0).abs() <= 1e-12 * v0.abs() && (half - half0).abs() <= 1e-12 * half0, "{v} ± {half}")
+    };
+    close(written(number_after(text, "b =")), (3.7e-4, 0.5e-5));
+    close(written(number_after(text, "c (W =")), (1.52e5, 500.0));
+    close(written(number_after(text, "rad) d")), (0.0011, 0.00005));
+}
