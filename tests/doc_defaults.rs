@@ -164,8 +164,9 @@ fn the_doc_reader_finds_each_form() {
 }
 
 // ---------------------------------------------------------------------------------------
-// The numbers the guide (docs/src/*.md) states about the defaults, compared with the code
-// at the precision the guide writes them ("0.101" is any value in [0.1005, 0.1015]).
+// The numbers the guide (docs/src/*.md) states about the defaults, compared with the code:
+// a setting exactly, a computed figure at the precision the guide writes it ("0.101" is any
+// value in [0.1005, 0.1015]).
 // Each claim is found by the words before it, so a sentence reworded without its number
 // being checked again fails here too.
 
@@ -224,21 +225,34 @@ fn written(token: &str) -> (f64, f64) {
     (mantissa.parse::<f64>().expect("a number") * scale, 0.5 * 10f64.powi(-decimals) * scale)
 }
 
-/// The guide's `page` writes `value` after `before`, to the precision it gives.
+/// How a stated number must match the code's.
+#[derive(Clone, Copy)]
+enum Match {
+    /// A setting: the number written is the value (to 1e-12 relative, for `30 ms` = 0.03 s).
+    Exact,
+    /// A computed figure: the value rounds to the number written (`0.101`: [0.1005, 0.1015]).
+    Rounded,
+}
+
+/// The guide's `page` writes the setting `value` after `before`, exactly.
 fn assert_guide_states(page: &str, before: &str, value: f64) {
-    assert_guide_states_in_order(page, &[(before, value)]);
+    assert_guide_states_in_order(page, &[(before, value, Match::Exact)]);
 }
 
 /// The guide's `page` writes each `value` after its `before`, in this order (each
 /// searched for after the previous number: one sentence can name several).
-fn assert_guide_states_in_order(page: &str, claims: &[(&str, f64)]) {
+fn assert_guide_states_in_order(page: &str, claims: &[(&str, f64, Match)]) {
     let text = guide(page);
     let mut rest = text.as_str();
-    for &(before, value) in claims {
+    for &(before, value, how) in claims {
         let token = number_after(rest, before);
         let (doc, half) = written(token);
+        let tolerance = match how {
+            Match::Exact => 1e-12 * value.abs(),
+            Match::Rounded => half * (1.0 + 1e-9),
+        };
         assert!(
-            (doc - value).abs() <= half * (1.0 + 1e-9),
+            (doc - value).abs() <= tolerance,
             "docs/src/{page}: after {before:?} the guide says {token}, the code gives {value}"
         );
         let end = token.as_ptr() as usize - rest.as_ptr() as usize + token.len();
@@ -267,11 +281,8 @@ fn the_detector_page_states_the_defaults_of_the_code() {
     assert_guide_states(page, "a detection when some `z_i ≥", c.threshold);
     // The bound's conditions are words: they must still read so.
     assert!(guide(page).contains("expected false alarms in 10 flight-hours of an 8-rotor vehicle at 1 kHz"));
-    assert_guide_states(
-        page,
-        "Union bound: at most `K n Φ̄(7)` =",
-        expected_false_alarms(c.threshold, 8, 1e-3, 36_000.0),
-    );
+    let bound = expected_false_alarms(c.threshold, 8, 1e-3, 36_000.0);
+    assert_guide_states_in_order(page, &[("Union bound: at most `K n Φ̄(7)` =", bound, Match::Rounded)]);
     assert_guide_states(page, "smaller than every other loss hypothesis's by", c.isolation_margin);
     assert_guide_states(page, "significant (explained ≥", c.threshold * c.threshold);
     assert_guide_states(page, "3. *refinement*: for", c.refine_time);
@@ -295,17 +306,20 @@ fn the_smallest_detectable_loss_the_guide_states_is_the_functions_with_the_defau
         assert_guide_states_in_order(
             page,
             &[
-                ("with the default configuration: 1 − α =", smallest_loss(&hex, default)),
-                ("on the hexarotor and", smallest_loss(&x8, default)),
-                ("the minimum loss of interest β_min =", MINIMUM_LOSS),
-                ("with `minimum_loss = 0` the function gives 1 − α =", smallest_loss(&hex, plain)),
-                ("on the hexarotor and", smallest_loss(&x8, plain)),
+                ("with the default configuration: 1 − α =", smallest_loss(&hex, default), Match::Rounded),
+                ("on the hexarotor and", smallest_loss(&x8, default), Match::Rounded),
+                ("the minimum loss of interest β_min =", MINIMUM_LOSS, Match::Exact),
+                ("with `minimum_loss = 0` the function gives 1 − α =", smallest_loss(&hex, plain), Match::Rounded),
+                ("on the hexarotor and", smallest_loss(&x8, plain), Match::Rounded),
             ],
         );
     }
     assert_guide_states_in_order(
         "detector.md",
-        &[("the hexarotor's rotors run at W =", hover_effect(&hex)[0]), ("the X8's at W =", hover_effect(&x8)[0])],
+        &[
+            ("the hexarotor's rotors run at W =", hover_effect(&hex)[0], Match::Rounded),
+            ("the X8's at W =", hover_effect(&x8)[0], Match::Rounded),
+        ],
     );
     // The reader is not blind: the defaults' figure is not the plain statistic's.
     assert!(smallest_loss(&hex, default) - smallest_loss(&hex, plain) > 0.09);
@@ -318,10 +332,10 @@ fn the_isolation_and_decision_pages_state_the_defaults_of_the_code() {
     assert_guide_states_in_order(
         "isolation.md",
         &[
-            ("The library defaults (`alpha_threshold`", m.alpha_threshold),
-            ("`min_confidence`", m.min_confidence),
-            ("`hold_time`", m.hold_time),
-            ("`alpha_time_constant`", m.alpha_time_constant),
+            ("The library defaults (`alpha_threshold`", m.alpha_threshold, Match::Exact),
+            ("`min_confidence`", m.min_confidence, Match::Exact),
+            ("`hold_time`", m.hold_time, Match::Exact),
+            ("`alpha_time_constant`", m.alpha_time_constant, Match::Exact),
         ],
     );
     assert_guide_states("decision.md", "(`--min-loss`, default", DetectorConfig::default().minimum_loss);
