@@ -44,7 +44,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return parse_failure(&e),
+    };
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Isolate(a) => isolate::run(a),
@@ -58,8 +61,26 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {}", e.0);
+            rotor_ftc_cli::tell(&format!("error: {}\n", e.0));
             ExitCode::from(2)
         }
+    }
+}
+
+/// What clap's `exit` would do, without its silent failures: `--help` and `--version`
+/// printed to a stdout that cannot take them (`> /dev/full`) exit 2 with a message (a
+/// closed pipe, `| head`, stays quiet), and a usage error shown on a full or closed
+/// stderr keeps its exit status 2 instead of panicking.
+fn parse_failure(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    use std::io::Write;
+    let to_stdout = matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion);
+    let printed = e.print().and_then(|()| if to_stdout { std::io::stdout().flush() } else { Ok(()) });
+    match printed {
+        Err(err) if to_stdout && err.kind() != std::io::ErrorKind::BrokenPipe => {
+            rotor_ftc_cli::tell(&format!("error: stdout: cannot write the output: {err}\n"));
+            ExitCode::from(2)
+        }
+        _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2)),
     }
 }

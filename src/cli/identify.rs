@@ -221,7 +221,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
             ("--smooth", args.smooth, DEFAULT_SMOOTH_S),
         ] {
             if value.to_bits() != default.to_bits() {
-                eprintln!("warning: {option} applies to --detector paper only; the glr decision ignores it");
+                tell!("warning: {option} applies to --detector paper only; the glr decision ignores it");
             }
         }
         if !(args.gyro_delay.is_finite() && (0.0..=MAX_GYRO_DELAY_S).contains(&args.gyro_delay)) {
@@ -264,14 +264,14 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
 /// noise alone (accepted: someone may want to see the raw evidence).
 fn warn_about_decision_rule(config: &MonitorConfig) {
     if config.hold_time == 0.0 {
-        eprintln!(
+        tell!(
             "warning: --hold-time 0: a single sample of evidence declares a fault, so sensor noise alone will \
              declare faults on a healthy flight (default {} s)",
             MonitorConfig::default().hold_time
         );
     }
     if config.min_confidence == 0.0 {
-        eprintln!(
+        tell!(
             "warning: --min-confidence 0: any rotor may be named, however ambiguous the deficit (default {})",
             MonitorConfig::default().min_confidence
         );

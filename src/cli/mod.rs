@@ -12,6 +12,14 @@ macro_rules! say {
     };
 }
 
+/// `tell!(...)`: one line to stderr through [`tell`], in place of `eprintln!`, which
+/// panics when stderr is full or closed (`2>/dev/full`, a reader that has gone).
+macro_rules! tell {
+    ($($arg:tt)*) => {
+        super::tell(&format!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 pub mod campaign;
 pub mod check;
 pub mod identify;
@@ -49,6 +57,15 @@ pub fn emit(text: &str) -> Result<(), CliError> {
     }
 }
 
+/// Write `text` to stderr, ignoring a failure: a message that cannot be shown (stderr
+/// full or closed) must not turn a clean exit status into a panic (exit 101); the
+/// status still says what happened.
+pub fn tell(text: &str) {
+    use std::io::Write;
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_all(text.as_bytes()).and_then(|()| err.flush());
+}
+
 /// Show a progress line on stderr: rewritten in place on a terminal, one line per
 /// call otherwise (so a CI log stays readable). Call [`end_progress`] after the last.
 pub fn progress(line: &str) {
@@ -66,7 +83,7 @@ pub fn progress(line: &str) {
 pub fn end_progress() {
     use std::io::IsTerminal;
     if std::io::stderr().is_terminal() {
-        eprintln!();
+        tell("\n");
     }
 }
 
