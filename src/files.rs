@@ -163,6 +163,15 @@ pub enum FilesError {
         /// Where it points.
         target: String,
     },
+    /// The output path exists and is not a regular file (a symbolic link, a device, a
+    /// FIFO, a socket, a folder): renaming over it would replace that thing itself.
+    #[error("{path}: is {found}, not a regular file; rotor-ftc writes a file only where there is none or a regular file: choose another output")]
+    NotARegularFile {
+        /// The path.
+        path: String,
+        /// What is there (`a symbolic link`, `a character device`, …).
+        found: &'static str,
+    },
     /// A file name that is not a single plain component.
     #[error("`{name}`: expected a plain file name (no `/`, `\\`, `..` or leading `.`)")]
     BadName {
@@ -256,6 +265,46 @@ impl Inputs {
     }
 }
 
+/// `Err(NotARegularFile)` if something other than a regular file is at `path` (not
+/// followed when it is a symbolic link); `Ok` when nothing is there or a regular file.
+/// `folder_ok` also accepts a folder (for [`OutputDir::claim`], which claims subfolders).
+pub fn check_replaceable(path: &Path, folder_ok: bool) -> Result<(), FilesError> {
+    let Ok(meta) = path.symlink_metadata() else { return Ok(()) };
+    let t = meta.file_type();
+    if t.is_file() || (folder_ok && t.is_dir()) {
+        return Ok(());
+    }
+    let found = if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a folder"
+    } else {
+        special_kind(&t)
+    };
+    Err(FilesError::NotARegularFile { path: path.display().to_string(), found })
+}
+
+#[cfg(unix)]
+fn special_kind(t: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a file"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::FileType) -> &'static str {
+    "not a file"
+}
+
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// A file being written under a temporary name beside its target; [`commit`](Self::commit)
@@ -276,6 +325,7 @@ impl AtomicFile {
         if name.is_empty() || name == ".." {
             return Err(FilesError::BadName { name: target.display().to_string() });
         }
+        check_replaceable(target, false)?;
         let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let temp = dir.join(format!(
             "{TEMP_PREFIX}{}.{}.{name}",
@@ -555,6 +605,7 @@ impl OutputDir {
     /// row by row) or a subfolder with its own [`OutputDir`].
     pub fn claim(&mut self, name: &str) -> Result<PathBuf, FilesError> {
         self.check_names(&[name])?;
+        check_replaceable(&self.path.join(name), true)?;
         self.record(name)?;
         Ok(self.path.join(name))
     }

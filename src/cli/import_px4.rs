@@ -41,7 +41,7 @@ pub fn run(args: &ImportPx4Args) -> CliResult {
         Some(path) => {
             let cannot = |e: &dyn std::fmt::Display| CliError(format!("{path}: cannot write the file: {e}"));
             let mut f = AtomicFile::create(Path::new(path), &Inputs::new(&[&args.file])).map_err(|e| match e {
-                FilesError::SameAsInput { .. } => CliError(format!("{e}")),
+                FilesError::SameAsInput { .. } | FilesError::NotARegularFile { .. } => CliError(format!("{e}")),
                 e => cannot(&e),
             })?;
             f.write_all(out.as_bytes()).map_err(|e| cannot(&e))?;

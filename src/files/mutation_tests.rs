@@ -10,8 +10,8 @@ fn temp(name: &str) -> PathBuf {
     d
 }
 
-/// The manifest cannot be written (a folder stands at its name, so renaming over it
-/// fails): the write fails and its file is not in place, nor is a temporary left; the
+/// The manifest cannot be written (a folder stands at its name, which is not a regular
+/// file, so writing it is refused): the write fails and its file is not in place, nor is a temporary left; the
 /// folder is still not foreign to the next run. Without the obstacle the same write
 /// succeeds and the name is in the manifest before the next run looks.
 #[test]
@@ -20,7 +20,7 @@ fn a_file_is_renamed_into_place_only_after_its_name_is_in_the_manifest() {
     std::fs::create_dir_all(d.join(MANIFEST_FILE)).unwrap();
     let mut dir = OutputDir::prepare(&d, Inputs::default(), false).unwrap();
     let e = dir.write("summary.json", b"{}").unwrap_err();
-    assert!(matches!(e, FilesError::Io { action: "rename into place", .. }), "{e}");
+    assert!(matches!(e, FilesError::NotARegularFile { found: "a folder", .. }), "{e}");
     assert!(!d.join("summary.json").exists(), "the file was renamed into place before its name was recorded");
     let names: Vec<String> =
         std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
