@@ -237,6 +237,9 @@ pub fn check_buildable(base: &Scenario, ftc: bool) -> Result<(), RunError> {
     } else {
         base.build(NoFaultTolerance)?;
     }
+    // A combination that validates but cannot be flown is refused before any run, so
+    // it leaves no row (with NaN in it) and no run folder.
+    base.check_first_step()?;
     Ok(())
 }
 

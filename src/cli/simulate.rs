@@ -13,7 +13,6 @@
 //! is renamed into place at the end, so memory stays flat and an interrupted run leaves
 //! the previous run's files intact.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -60,6 +59,8 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     if let Some(kind) = args.detector.as_deref().and_then(DetectorKind::from_name) {
         scenario.ftc.detector = kind;
     }
+    // One step first: a scenario that cannot be flown leaves no folder or file.
+    scenario.check_first_step()?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
     let mut dir = prepare_output(&out, &scenario_args::scenario_inputs(&args.scenario), args.force)?;
     let summary = if scenario.ftc.enabled && !args.no_ftc {
@@ -116,10 +117,8 @@ pub fn run_scenario<F: FaultTolerance>(
     }
     let written = files.finish(dir, &record, scenario)?;
     let s = &record.summary;
-    // Writes to stdout ignore a closed pipe (`| head`): the files are what matters.
-    let mut stdout = std::io::stdout().lock();
-    let _ = writeln!(
-        stdout,
+    // Written after the files; a closed pipe (`| head`) is quiet, a full stdout an error.
+    say!(
         "{}: {} steps, {:.2} s simulated in {:.3} s wall ({:.0} steps/s), position RMSE {:.3} m{}",
         scenario.name,
         s.steps,
@@ -130,7 +129,7 @@ pub fn run_scenario<F: FaultTolerance>(
         s.pos_rmse_after_fault_m.map(|e| format!(", after the fault {e:.3} m")).unwrap_or_default()
     );
     for p in &written {
-        let _ = writeln!(stdout, "wrote {}", p.display());
+        say!("wrote {}", p.display());
     }
     Ok(record.summary)
 }
@@ -138,7 +137,7 @@ pub fn run_scenario<F: FaultTolerance>(
 /// Exit status 1 (with a message) for a diverged run, 0 otherwise.
 pub fn exit_status(scenario: &Scenario, s: &Summary) -> ExitCode {
     if let Some(t) = s.diverged_at_s {
-        eprintln!(
+        tell!(
             "{}: diverged at t = {t:.3} s (position error above 50 m or a non-finite state); the run stopped there",
             scenario.name
         );

@@ -81,6 +81,7 @@ mod build;
 mod builder;
 #[cfg(feature = "formats")]
 mod file;
+mod first_step;
 mod validate;
 
 pub use crate::simulation::world::WorldPreset;
@@ -150,6 +151,17 @@ pub enum ScenarioError {
         origin: String,
         /// Why.
         source: AllocationError,
+    },
+    /// The scenario validates, but its state is not finite after the first step
+    /// ([`Scenario::check_first_step`]).
+    #[error("{origin}: the state is not finite after the first step ({step} s), so the run cannot be flown; {}", if culprits.is_empty() { "no single key's default makes it finite: check the believed model (`mismatch.*`), `gains.*`, `motor.*`, `initial.*` and `disturbance.*`".to_string() } else { format!("set back to its default, {culprits} makes it finite: the value given is beyond what the model can fly") })]
+    NotFlyable {
+        /// The scenario.
+        origin: String,
+        /// The step, s.
+        step: f64,
+        /// The keys whose default alone makes the first step finite, quoted, comma-separated.
+        culprits: String,
     },
     /// A `--set KEY=VALUE` override made the scenario invalid (the error it caused).
     #[error("--set {key}={value}: {source}")]
