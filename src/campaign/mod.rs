@@ -122,10 +122,26 @@ pub fn check_sweeps(sweeps: &[(String, Vec<String>)]) -> Result<(), CampaignErro
 /// text as a string), written out as TOML: `12` and ` 12` are one value, `x8` and `"x8"`
 /// are one, `1` and `"1"` are two. A value the override refuses (a number out of range)
 /// is its trimmed text; the scenario's load reports it.
+/// Numbers compare as numbers, inside arrays and tables too: `1` and `1.0`, `0` and
+/// `-0.0`, `[0, 0, -5]` and `[0.0, 0.0, -5.0]` are one value (a float field reads both
+/// alike; an integer field refuses the float, so nothing is lost by merging them).
 fn normalised_value(v: &str) -> String {
     match override_value(v) {
-        Ok(x) => x.to_string(),
+        Ok(x) => numbers_as_numbers(x).to_string(),
         Err(_) => v.trim().to_string(),
+    }
+}
+
+/// `value` with every float that is a whole number within `i64` written as that integer
+/// (and `-0.0` as `0`), so that equal numbers give equal text.
+fn numbers_as_numbers(value: toml::Value) -> toml::Value {
+    use toml::Value;
+    match value {
+        // 2^63: every float below it in magnitude that is whole converts exactly.
+        Value::Float(f) if f.fract() == 0.0 && f.abs() < 9.223_372_036_854_775_808e18 => Value::Integer(f as i64),
+        Value::Array(a) => Value::Array(a.into_iter().map(numbers_as_numbers).collect()),
+        Value::Table(t) => Value::Table(t.into_iter().map(|(k, v)| (k, numbers_as_numbers(v))).collect()),
+        other => other,
     }
 }
 

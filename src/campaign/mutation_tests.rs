@@ -45,6 +45,16 @@ fn a_value_is_normalised_as_the_override_reads_it() {
     assert_eq!(normalised_value("paper-hexarotor"), normalised_value("\"paper-hexarotor\""));
     assert_ne!(normalised_value("paper-hexarotor"), normalised_value("x8-octorotor"));
     assert_ne!(normalised_value("1"), normalised_value("\"1\""));
+    // Numbers compare as numbers, in arrays and tables too.
+    assert_eq!(normalised_value("1"), normalised_value("1.0"));
+    assert_eq!(normalised_value("0"), normalised_value("-0.0"));
+    assert_eq!(normalised_value("[0,0,-5]"), normalised_value("[0.0, 0.0, -5.0]"));
+    assert_eq!(normalised_value("{ a = 2 }"), normalised_value("{ a = 2.0 }"));
+    assert_eq!(normalised_value("0.5"), normalised_value("5e-1"));
+    assert_ne!(normalised_value("1"), normalised_value("1.5"));
+    assert_ne!(normalised_value("[0,0,-5]"), normalised_value("[0,0,5]"));
+    assert_ne!(normalised_value("1e300"), normalised_value("1e299"));
+    assert!(check_sweeps(&sweeps(&[("initial.position", &["[0,0,-5]", "[0.0,0.0,-5.0]"])])).is_err());
 }
 
 /// The hover of [`run::mutation_tests::HOVER`] (a file named after `name`), rotor 2

@@ -149,7 +149,7 @@ impl Progress {
             None => {
                 if self.last_line.elapsed() >= Duration::from_secs(5) {
                     self.last_line = Instant::now();
-                    eprintln!("{}", self.line());
+                    tell!("{}", self.line());
                 }
             }
         }
@@ -159,7 +159,7 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
-        eprintln!("{}", self.line());
+        tell!("{}", self.line());
     }
 }
 
@@ -187,7 +187,7 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         None => grid::Shard::ALL,
     };
     let selected = shard.select(&campaign.grid.runs());
-    confirm(selected.len(), campaign.grid.len(), args.yes)?;
+    confirm(selected.len(), campaign.grid.len(), shard, args.yes)?;
     let out = args
         .out
         .clone()
@@ -208,9 +208,10 @@ pub fn run(args: &CampaignArgs) -> CliResult {
                 runs_path.display()
             )));
         }
+        rotor_ftc::files::check_replaceable(&runs_path, false)?;
         let (file, rows, torn) = RunsFile::resume(&runs_path)?;
         if torn {
-            eprintln!("{}: the last line was cut off mid-write; that run is done again", runs_path.display());
+            tell!("{}: the last line was cut off mid-write; that run is done again", runs_path.display());
         }
         (file, rows)
     } else {
@@ -239,7 +240,7 @@ pub fn run(args: &CampaignArgs) -> CliResult {
         pending.truncate(m);
     }
     let jobs = jobs.min(pending.len().max(1));
-    eprintln!(
+    tell!(
         "campaign: {} runs in the grid, {} in this shard, {} already in runs.csv: flying {} on {jobs} threads",
         campaign.grid.len(),
         selected.len(),
@@ -323,19 +324,24 @@ fn continues(runs: &Path, manifest_path: &Path, manifest: &serde_json::Value, re
     Ok(true)
 }
 
-/// Say how many runs the shard holds and, past [`ASK_ABOVE`], ask (on a terminal) or
-/// refuse (without one) unless `yes`.
-fn confirm(runs: usize, grid: usize, yes: bool) -> Result<(), CliError> {
-    if runs <= ASK_ABOVE || yes {
+/// Past [`ASK_ABOVE`] runs in the whole grid (whatever the shard: a grid too large for
+/// one campaign is too large for its shards together), ask (on a terminal) or refuse
+/// (without one) unless `yes`.
+fn confirm(runs: usize, grid: usize, shard: grid::Shard, yes: bool) -> Result<(), CliError> {
+    if grid <= ASK_ABOVE || yes {
         return Ok(());
     }
-    let what = format!("{runs} runs (of {grid} in the grid)");
+    let what = if shard.count > 1 {
+        format!("{grid} runs in the grid ({runs} in shard {}/{})", shard.index + 1, shard.count)
+    } else {
+        format!("{grid} runs")
+    };
     if !std::io::stdin().is_terminal() {
         return Err(CliError(format!(
-            "this campaign flies {what}, more than {ASK_ABOVE}: add --yes to fly them, or make the grid smaller"
+            "this campaign flies {what}, more than {ASK_ABOVE} (counted over the whole grid, every shard): add --yes to fly them, or make the grid smaller"
         )));
     }
-    eprint!("campaign: fly {what}? [y/N] ");
+    super::tell(&format!("campaign: fly {what}? [y/N] "));
     let mut answer = String::new();
     std::io::stdin().read_line(&mut answer).map_err(|e| CliError(format!("stdin: cannot read the answer: {e}")))?;
     if matches!(answer.trim(), "y" | "Y" | "yes") {
@@ -440,12 +446,12 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
         }
         let (rows, torn) = files::read_runs(&path)?;
         if torn {
-            eprintln!("{}: the last line is cut off (an unfinished run); left out", path.display());
+            tell!("{}: the last line is cut off (an unfinished run); left out", path.display());
         }
         if let Ok(m) = files::read_manifest(&dir.join("campaign.json")) {
             if let Some(n) = m.get("runs").and_then(|n| n.as_u64()) {
                 if (rows.len() as u64) < n {
-                    eprintln!(
+                    tell!(
                         "{}: {} of {} runs (incomplete: `campaign … --resume` finishes it)",
                         path.display(),
                         rows.len(),
@@ -490,7 +496,7 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
     for (n, present) in shards.values() {
         let missing: Vec<String> = (0..*n).filter(|k| !present.contains(k)).map(|k| format!("{}/{n}", k + 1)).collect();
         if !missing.is_empty() {
-            eprintln!(
+            tell!(
                 "warning: shard{} {} of a campaign in {n} shards {} not among the folders: the report covers part of its grid",
                 if missing.len() > 1 { "s" } else { "" },
                 missing.join(", "),
