@@ -36,6 +36,16 @@ use faer::Mat;
 use nalgebra::Vector3;
 use thiserror::Error;
 
+/// The most waypoints of a minimum-snap path: its system has `8 (n − 1)` unknowns per
+/// axis and is solved densely (100 waypoints: a 792 × 792 LU, a few milliseconds).
+pub const MAX_WAYPOINTS: usize = 100;
+
+/// The most waypoints for [`TimeAllocation::MinimumSnapCost`]: its descent solves the
+/// system up to `2 (n − 1)` times per iteration for 200 iterations, a cost growing as
+/// `n⁴` (25 waypoints took 5.7 s, 50 took 40 s on the project's 2-core machine; 16 stay
+/// near a second). Longer paths give `segment_times` or the distance rule.
+pub const MAX_SEARCHED_WAYPOINTS: usize = 16;
+
 /// Number of polynomial coefficients per segment and axis (degree 7).
 pub const COEFFICIENTS_PER_SEGMENT: usize = 8;
 
@@ -84,6 +94,17 @@ pub enum TrajectoryError {
     TooFewWaypoints {
         /// Number of waypoints given.
         given: usize,
+    },
+    /// More waypoints than the solve allows ([`MAX_WAYPOINTS`], or
+    /// [`MAX_SEARCHED_WAYPOINTS`] for the split search).
+    #[error("at most {max} waypoints {what}, got {given}")]
+    TooManyWaypoints {
+        /// Number of waypoints given.
+        given: usize,
+        /// The limit.
+        max: usize,
+        /// What the limit is for.
+        what: &'static str,
     },
     /// `n` waypoints need `n − 1` segment times.
     #[error("{waypoints} waypoints need {expected} segment times, got {segment_times}")]
@@ -308,10 +329,38 @@ fn check_waypoints(waypoints: &[Vector3<f64>]) -> Result<(), TrajectoryError> {
     if waypoints.len() < 2 {
         return Err(TrajectoryError::TooFewWaypoints { given: waypoints.len() });
     }
+    if waypoints.len() > MAX_WAYPOINTS {
+        return Err(TrajectoryError::TooManyWaypoints {
+            given: waypoints.len(),
+            max: MAX_WAYPOINTS,
+            what: "on a minimum-snap path (its linear system is solved densely)",
+        });
+    }
     for (index, w) in waypoints.iter().enumerate() {
         if !w.iter().all(|x| x.is_finite()) {
             return Err(TrajectoryError::NonFiniteWaypoint { index, value: [w.x, w.y, w.z] });
         }
+    }
+    Ok(())
+}
+
+/// The checks of [`MinimumSnap::with_time_allocation`] that come before any solve (a
+/// scenario's load runs them before validating the rest, and solves last).
+pub(crate) fn check_allocation_input(
+    waypoints: &[Vector3<f64>],
+    total_time: f64,
+    rule: TimeAllocation,
+) -> Result<(), TrajectoryError> {
+    check_waypoints(waypoints)?;
+    if rule == TimeAllocation::MinimumSnapCost && waypoints.len() > MAX_SEARCHED_WAYPOINTS {
+        return Err(TrajectoryError::TooManyWaypoints {
+            given: waypoints.len(),
+            max: MAX_SEARCHED_WAYPOINTS,
+            what: "for the minimum-snap-cost split (its search solves the path hundreds of times; give `segment_times` for up to 100)",
+        });
+    }
+    if !(total_time.is_finite() && total_time > 0.0) {
+        return Err(TrajectoryError::BadTotalTime(total_time));
     }
     Ok(())
 }
@@ -464,10 +513,7 @@ impl MinimumSnap {
         total_time: f64,
         rule: TimeAllocation,
     ) -> Result<Self, TrajectoryError> {
-        check_waypoints(waypoints)?;
-        if !(total_time.is_finite() && total_time > 0.0) {
-            return Err(TrajectoryError::BadTotalTime(total_time));
-        }
+        check_allocation_input(waypoints, total_time, rule)?;
         let times = allocate_times(waypoints, total_time, rule)?;
         Self::new(waypoints, &times)
     }
@@ -642,6 +688,34 @@ fn softmax_times(u: &[f64], total_time: f64) -> Vec<f64> {
 /// in NOTES, and a property test checks it beats random splits. A failed solve counts
 /// as an infinite cost, so the search only ever steps to splits it could solve.
 fn minimise_snap_cost_split(waypoints: &[Vector3<f64>], total_time: f64) -> Result<Vec<f64>, TrajectoryError> {
+    // The search is a pure function of its input and the slow step of loading a
+    // scenario: remember the last answer of this thread, so that loading one scenario
+    // several times (`--set` overrides checked one by one, a campaign's combinations)
+    // pays it once. Keyed by the exact bits, so the answer is the same either way.
+    type Key = (Vec<[u64; 3]>, u64);
+    thread_local! {
+        static LAST: std::cell::RefCell<Option<(Key, Vec<f64>)>> = const { std::cell::RefCell::new(None) };
+    }
+    let key: Key =
+        (waypoints.iter().map(|w| [w.x.to_bits(), w.y.to_bits(), w.z.to_bits()]).collect(), total_time.to_bits());
+    if let Some(times) = LAST.with_borrow(|last| last.as_ref().filter(|(k, _)| *k == key).map(|(_, t)| t.clone())) {
+        return Ok(times);
+    }
+    #[cfg(test)]
+    SEARCHES.with(|n| n.set(n.get() + 1));
+    let times = search_snap_cost_split(waypoints, total_time)?;
+    LAST.set(Some((key, times.clone())));
+    Ok(times)
+}
+
+#[cfg(test)]
+thread_local! {
+    /// How many split searches this thread ran (the memory's misses), for the tests.
+    pub(crate) static SEARCHES: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// The search of [`minimise_snap_cost_split`], without the memory.
+fn search_snap_cost_split(waypoints: &[Vector3<f64>], total_time: f64) -> Result<Vec<f64>, TrajectoryError> {
     const MAX_ITERATIONS: usize = 200;
     const FD_STEP: f64 = 1e-5;
     const GRADIENT_TOLERANCE: f64 = 1e-7;

@@ -223,22 +223,29 @@ impl Scenario {
         if overrides.is_empty() {
             return Ok(plain);
         }
-        match source.with_overrides(overrides) {
-            Ok(s) => Ok(s),
-            Err(e) => {
-                // Name the override responsible: the first that fails on its own.
-                for o in overrides {
-                    if let Err(single) = source.with_overrides(std::slice::from_ref(o)) {
-                        return Err(override_error(&o.0, &o.1, single));
-                    }
+        // The overrides in order, each on top of those before it: the first whose
+        // addition fails is responsible, and the error is the one of the file as it is
+        // then (so `--set aero.enabled=true --set aero.rotor_drag=-1` is told about the
+        // drag, as the same two keys in a file would be, not that aero is off).
+        let mut last = plain;
+        for k in 0..overrides.len() {
+            let e = match source.with_overrides(&overrides[..=k]) {
+                Ok(s) => {
+                    last = s;
+                    continue;
                 }
-                // Only the combination fails: name every override.
-                let (last, rest) = overrides.split_last().unwrap_or((&overrides[0], &[]));
-                let mut key: String = rest.iter().map(|(k, v)| format!("{k}={v} --set ")).collect();
-                key.push_str(&last.0);
-                Err(override_error(&key, &last.1, e))
+                Err(e) => e,
+            };
+            let (key, value) = &overrides[k];
+            if k == 0 || source.with_overrides(std::slice::from_ref(&overrides[k])).is_err() {
+                return Err(override_error(key, value, e));
             }
+            // Fine on its own, wrong with the ones before it: name them all.
+            let mut keys: String = overrides[..k].iter().map(|(k, v)| format!("{k}={v} --set ")).collect();
+            keys.push_str(key);
+            return Err(override_error(&keys, value, e));
         }
+        Ok(last)
     }
 
     /// Parse and validate a scenario. `origin` names it in messages; `default_name`
@@ -248,6 +255,22 @@ impl Scenario {
     pub fn from_toml_str(text: &str, origin: &str, default_name: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text)
             .map_err(|e| ScenarioError::Syntax { origin: origin.to_string(), message: one_line(text, &e) })?;
+        if file.trajectory.kind == "minimum-snap" && file.trajectory.total_time.is_some() {
+            // Searching the split is the one slow step of a load (up to a second): first
+            // validate everything else with the path's start standing in for it (the
+            // same initial state), then solve.
+            Scenario::from_file(&file, origin, default_name, dir, PathSolve::Later)?;
+        }
+        Scenario::from_file(&file, origin, default_name, dir, PathSolve::Now)
+    }
+
+    fn from_file(
+        file: &ScenarioFile,
+        origin: &str,
+        default_name: &str,
+        dir: &Path,
+        solve: PathSolve,
+    ) -> Result<Scenario, ScenarioError> {
         let c = Checker { origin };
 
         let airframe = load_airframe(&file.airframe, dir)
@@ -255,7 +278,7 @@ impl Scenario {
         if airframe.mass().is_none() || airframe.inertia().is_none() {
             return Err(c.err("airframe", format!("an airframe with mass and inertia; `{}` lacks them", file.airframe)));
         }
-        let trajectory = build_trajectory(&c, &file.trajectory)?;
+        let trajectory = build_trajectory(&c, &file.trajectory, solve)?;
         let mut b = Scenario::builder(file.name.as_deref().unwrap_or(default_name))
             .origin(origin)
             .airframe(airframe)
@@ -581,7 +604,16 @@ fn load_airframe(name: &str, dir: &Path) -> Result<Airframe, AirframeError> {
     Airframe::load(&resolved.to_string_lossy())
 }
 
-fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, ScenarioError> {
+/// Whether [`build_trajectory`] solves a minimum-snap path with `total_time` now, or
+/// only checks its input and stands in a hover at its first waypoint (the path's start:
+/// the same initial state) so that the rest of the scenario is validated first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PathSolve {
+    Now,
+    Later,
+}
+
+fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile, solve: PathSolve) -> Result<Trajectory, ScenarioError> {
     let allowed: &[&str] = match t.kind.as_str() {
         "hover" => &["position", "yaw_deg"],
         "circle" => &["center", "radius", "angular_rate", "phase_deg", "yaw_deg"],
@@ -640,8 +672,17 @@ fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, S
                 .map_err(|e| traj_err("radius/angular_rate", e))
         }
         "minimum-snap" => {
+            let given = t.waypoints.as_ref().ok_or_else(|| need("waypoints"))?;
+            if given.len() > trajectory::MAX_WAYPOINTS {
+                let e = TrajectoryError::TooManyWaypoints {
+                    given: given.len(),
+                    max: trajectory::MAX_WAYPOINTS,
+                    what: "on a minimum-snap path (its linear system is solved densely)",
+                };
+                return Err(traj_err("waypoints", e));
+            }
             let mut w: Vec<Vector3<f64>> = Vec::new();
-            for (k, &p) in t.waypoints.as_ref().ok_or_else(|| need("waypoints"))?.iter().enumerate() {
+            for (k, &p) in given.iter().enumerate() {
                 w.push(c.vector(&format!("trajectory.waypoints[{}]", k + 1), p, MAX_POSITION_M, " m")?);
             }
             let path = match (&t.segment_times, t.total_time) {
@@ -665,6 +706,10 @@ fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, S
                             ))
                         }
                     };
+                    if solve == PathSolve::Later {
+                        trajectory::check_allocation_input(&w, total, rule).map_err(|e| traj_err("waypoints", e))?;
+                        return Trajectory::hover(w[0], yaw).map_err(|e| traj_err("waypoints", e));
+                    }
                     MinimumSnap::with_time_allocation(&w, total, rule).map_err(|e| traj_err("waypoints", e))?
                 }
                 (None, None) => return Err(need("segment_times")),
@@ -673,5 +718,63 @@ fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, S
         }
         "paper-case1" => Ok(trajectory::paper_case1()),
         _ => Ok(trajectory::paper_case2()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulation::trajectory::SEARCHES;
+
+    /// A minimum-snap scenario through `n` waypoints with `total_time` (`top` holds
+    /// top-level keys).
+    fn path(n: usize, top: &str) -> String {
+        let w: Vec<String> = (0..n).map(|k| format!("[{k}.0, {}.0, -1.0]", k % 2)).collect();
+        format!(
+            "airframe = \"paper-hexarotor\"\nduration = 1.0\n{top}\n[trajectory]\nkind = \"minimum-snap\"\n\
+             waypoints = [{}]\ntotal_time = {}.0\n",
+            w.join(", "),
+            2 * n
+        )
+    }
+
+    fn load(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str(text, "t.toml", "t", Path::new(""))
+    }
+
+    #[test]
+    fn the_path_is_solved_last_and_once() {
+        let searches = || SEARCHES.with(|n| n.get());
+        // Every other value is checked before the split search: a bad step costs none.
+        let e = load(&path(16, "step = 1.0")).unwrap_err().to_string();
+        assert!(e.contains("`step`"), "{e}");
+        assert_eq!(searches(), 0);
+        let e = load(&path(17, "")).unwrap_err().to_string();
+        assert!(e.contains("`trajectory.waypoints`") && e.contains("at most 16 waypoints"), "{e}");
+        assert_eq!(searches(), 0);
+        // The file and each of its overrides load the same path: one search.
+        let file = std::env::temp_dir().join(format!("rotor-ftc-path-once-{}.toml", std::process::id()));
+        std::fs::write(&file, path(6, "")).unwrap();
+        let name = file.display().to_string();
+        let sets = |list: &[(&str, &str)]| list.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect::<Vec<_>>();
+        Scenario::load_with_overrides(&name, &sets(&[("duration", "2.0"), ("seed", "3")])).unwrap();
+        assert_eq!(searches(), 1);
+        let e = Scenario::load_with_overrides(&name, &sets(&[("seed", "4"), ("step", "1.0")])).unwrap_err().to_string();
+        assert!(e.contains("--set step=1.0") && e.contains("`step`"), "{e}");
+        assert_eq!(searches(), 1);
+        let _ = std::fs::remove_file(&file);
+    }
+
+    #[test]
+    fn a_minimum_snap_path_has_at_most_100_waypoints() {
+        let w: Vec<String> = (0..101).map(|k| format!("[{k}.0, 0.0, -1.0]")).collect();
+        let times = vec!["1.0"; 100].join(", ");
+        let text = format!(
+            "airframe = \"paper-hexarotor\"\nduration = 1.0\n[trajectory]\nkind = \"minimum-snap\"\n\
+             waypoints = [{}]\nsegment_times = [{times}]\n",
+            w.join(", ")
+        );
+        let e = load(&text).unwrap_err().to_string();
+        assert!(e.contains("`trajectory.waypoints`") && e.contains("at most 100 waypoints"), "{e}");
     }
 }
