@@ -125,9 +125,11 @@ pub fn validate_rotor(r: &mut Rotor) -> Result<(), InvalidRotor> {
     if !r.axis.iter().all(|x| x.is_finite()) {
         return Err(invalid("axis", format!("3 finite numbers, got {:?}", r.axis.as_slice())));
     }
-    // Scale by the largest component first: no overflow or underflow in the norm.
+    // A direction: its scale does not matter, only that it is not the zero vector.
+    // Scale by the largest component first (no overflow or underflow in the norm), so
+    // [1e-200, 0, -1e-200] is the direction [1, 0, -1] / √2.
     let m = r.axis.amax();
-    if m == 0.0 || (r.axis / m).norm() * m < 1e-9 {
+    if m == 0.0 {
         return Err(invalid("axis", "a direction of non-zero length, got the zero vector".into()));
     }
     r.axis = (r.axis / m).normalize();

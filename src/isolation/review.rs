@@ -215,16 +215,20 @@ fn figures(
                 .enumerate()
                 .map(|(i, m)| {
                     let c = (1.0 - NOISE_MARGIN_ALPHA) * w[i];
-                    (c > 0.0).then(|| {
-                        // δ*(A) = D⁻¹ δ*(DA), for the lost effect c.
-                        let d: [f64; 4] = std::array::from_fn(|k| c * m.wrench_per_lost_effect[k] / scales[k]);
-                        let eq = (0..4).map(|k| (scales[k] * d[k]).powi(2)).sum::<f64>().sqrt();
-                        HoverMargin {
-                            equilibrated: eq,
-                            torque_n_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
-                            thrust_n: d[3].abs(),
-                        }
-                    })
+                    // A hover effect that overflows (k_t near the smallest normal number)
+                    // has no margin to show: `-`, not `inf / inf`.
+                    (c > 0.0 && c.is_finite())
+                        .then(|| {
+                            // δ*(A) = D⁻¹ δ*(DA), for the lost effect c.
+                            let d: [f64; 4] = std::array::from_fn(|k| c * m.wrench_per_lost_effect[k] / scales[k]);
+                            let eq = (0..4).map(|k| (scales[k] * d[k]).powi(2)).sum::<f64>().sqrt();
+                            HoverMargin {
+                                equilibrated: eq,
+                                torque_n_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+                                thrust_n: d[3].abs(),
+                            }
+                        })
+                        .filter(|h| h.equilibrated.is_finite() && h.torque_n_m.is_finite() && h.thrust_n.is_finite())
                 })
                 .collect::<Vec<_>>()
         });
@@ -248,7 +252,11 @@ fn figures(
                 with_alpha = lost(al);
             }
             if acai_healthy.is_none() {
-                skipped = Some("rank A <= 2: the attainable set has no facets".to_string());
+                skipped = Some(if report.surjective {
+                    raw_rank_lost(&a, &scales, &limits, &g)
+                } else {
+                    "rank A <= 2: the attainable set has no facets".to_string()
+                });
             }
         }
         (None, _) => skipped = Some("the airframe has no mass (needed for the hover wrench m g)".into()),
@@ -279,6 +287,30 @@ fn figures(
         double_fault_algebraic_pairs: one_based(&df.algebraic),
     };
     Ok((figures, notes))
+}
+
+/// Why the ACAI finds no facet of an `A` of rank 4 (after row equilibration): its rows,
+/// whose norms are `1 / scales`, differ in size beyond what the facet search resolves in
+/// raw wrench units (degenerate k_t, k_d or arms). Says so with the row norms, and
+/// whether the rotors can lift the hover wrench `g` at all (`Σ max(A_Tk, 0) hi_k < m g`:
+/// hover is not attainable, whatever the index would be).
+fn raw_rank_lost(a: &AllocationMatrix, scales: &[f64; 4], limits: &[[f64; 2]], g: &[f64; 4]) -> String {
+    let m = a.as_faer();
+    let norms = scales.map(|d| 1.0 / d);
+    let mut why = format!(
+        "rank A = 4 only after row equilibration: the rows of A (tau_x, tau_y, tau_z, T) have norms \
+         {:.3e}, {:.3e}, {:.3e}, {:.3e}, too far apart for the facet search in raw wrench units \
+         (degenerate k_t, k_d or arms)",
+        norms[0], norms[1], norms[2], norms[3]
+    );
+    let lift: f64 = limits.iter().enumerate().map(|(k, [_, hi])| m[(3, k)].max(0.0) * hi).sum();
+    if lift < g[3] {
+        why.push_str(&format!(
+            "; the rotors give at most {lift:.3e} N of thrust against m g = {:.3} N: hover is NOT attainable",
+            g[3]
+        ));
+    }
+    why
 }
 
 /// Per rotor, after its complete loss: the ACAI without yaw, whether the rule gives up yaw
