@@ -42,8 +42,9 @@ pub const MAX_WAYPOINTS: usize = 100;
 
 /// The most waypoints for [`TimeAllocation::MinimumSnapCost`]: its descent solves the
 /// system up to `2 (n − 1)` times per iteration for 200 iterations, a cost growing as
-/// `n⁴` (25 waypoints took 5.7 s, 50 took 40 s on the project's 2-core machine; 16 stay
-/// near a second). Longer paths give `segment_times` or the distance rule.
+/// `n⁴` (25 waypoints took 5.7 s, 50 took 40 s on the project's 2-core machine; 12 took
+/// 1.3 s and 16 took 3.4 s there under a load average of 12). Longer paths give
+/// `segment_times` or the distance rule.
 pub const MAX_SEARCHED_WAYPOINTS: usize = 16;
 
 /// Number of polynomial coefficients per segment and axis (degree 7).
