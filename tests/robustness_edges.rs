@@ -260,6 +260,10 @@ fn the_override_to_blame_is_told_what_the_file_would_be_told() {
     // Each wrong on its own: the first is named.
     let o = run_in(&d, &["simulate", "hover.toml", "--set", "step=1", "--set", "aero.rotor_drag=-1"]);
     refused(&o, &["--set step=1:", "`step`"]);
+    // Fine on its own, wrong after the one before it (a delay longer than the flight):
+    // both are named, with the file's error as it then is.
+    let o = run_in(&d, &["simulate", "hover.toml", "--set", "delays.velocity=0.3", "--set", "duration=0.2"]);
+    refused(&o, &["--set delays.velocity=0.3 --set duration=0.2", "`delays.velocity`", "at most the duration"]);
     let _ = std::fs::remove_dir_all(&d);
 }
 
