@@ -39,8 +39,20 @@ use toml::{Table, Value};
 
 use super::{rotor_field, validate_rotor, AeroCoefficients, Airframe, AirframeError, Rotor, Spin};
 
-const TOP_KEYS: [&str; 9] =
-    ["name", "mass", "inertia", "thrust_coefficient", "torque_coefficient", "min_speed", "max_speed", "aero", "rotor"];
+mod motor_table;
+
+const TOP_KEYS: [&str; 10] = [
+    "name",
+    "mass",
+    "inertia",
+    "thrust_coefficient",
+    "torque_coefficient",
+    "min_speed",
+    "max_speed",
+    "aero",
+    "motor",
+    "rotor",
+];
 const AERO_KEYS: [&str; 6] =
     ["body_drag", "rotor_drag", "rotor_drag_axial", "translational_lift", "flapping", "hub_height"];
 const ROTOR_KEYS: [&str; 7] =
@@ -155,13 +167,24 @@ pub fn from_table(table: &Table, origin: &str) -> Result<Airframe, AirframeError
         });
     }
     let airframe = Airframe::new(origin, name, mass, inertia, rotors)?;
-    match table.get("aero") {
-        None => Ok(airframe),
+    let airframe = match table.get("aero") {
+        None => airframe,
         Some(Value::Table(t)) => {
             let aero = ctx.aero(t, airframe.aero())?.validated(origin)?;
-            Ok(Airframe { aero, ..airframe })
+            Airframe { aero, ..airframe }
         }
-        Some(v) => Err(ctx.err("`aero`".into(), "an [aero] table", v)),
+        Some(v) => return Err(ctx.err("`aero`".into(), "an [aero] table", v)),
+    };
+    match table.get("motor") {
+        None => Ok(airframe),
+        Some(Value::Table(t)) => {
+            let map = motor_table::parse(t, origin, airframe.rotor_count())?;
+            airframe.with_motor_map(map).map_err(|e| match e {
+                AirframeError::Field { field, expected, .. } => AirframeError::field(origin, field, expected),
+                other => other,
+            })
+        }
+        Some(v) => Err(ctx.err("`motor`".into(), "a [motor] table", v)),
     }
 }
 
@@ -189,6 +212,9 @@ pub fn to_toml_string(airframe: &Airframe) -> String {
         c.flapping,
         c.hub_height,
     );
+    if let Some(map) = airframe.motor_map() {
+        s += &motor_table::to_toml(map);
+    }
     for r in airframe.rotors() {
         s += &format!(
             "\n[[rotor]]\nposition = [{:?}, {:?}, {:?}]\naxis = [{:?}, {:?}, {:?}]\nspin = \"{}\"\n\

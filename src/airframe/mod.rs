@@ -24,6 +24,7 @@ pub mod aero;
 #[cfg(feature = "formats")]
 #[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod file;
+pub mod motor_map;
 pub mod presets;
 pub mod px4;
 
@@ -317,6 +318,7 @@ pub struct Airframe {
     inertia: Option<Matrix3<f64>>,
     rotors: Vec<Rotor>,
     aero: AeroCoefficients,
+    motor_map: Option<motor_map::MotorMap>,
 }
 
 /// Why an airframe could not be built or read. Every message names the origin
@@ -415,7 +417,7 @@ impl Airframe {
             validate_rotor(r).map_err(|e| err(rotor_field(i, e.field), e.expected))?;
         }
         let aero = AeroCoefficients::defaults_for(&rotors);
-        Ok(Airframe { name: name.into(), mass, inertia, rotors, aero })
+        Ok(Airframe { name: name.into(), mass, inertia, rotors, aero, motor_map: None })
     }
 
     /// This airframe with the aerodynamic coefficients `aero`, checked by
@@ -423,6 +425,33 @@ impl Airframe {
     pub fn with_aero(mut self, aero: AeroCoefficients) -> Result<Airframe, AirframeError> {
         self.aero = aero.validated(&self.name)?;
         Ok(self)
+    }
+
+    /// This airframe with the motor map `map` (the file's `[motor]` table,
+    /// [`motor_map`]): its `outputs`, if given, must name one distinct channel (0-based,
+    /// below 64) per rotor.
+    pub fn with_motor_map(mut self, map: motor_map::MotorMap) -> Result<Airframe, AirframeError> {
+        if let Some(outputs) = &map.outputs {
+            let n = self.rotors.len();
+            let distinct = outputs.iter().enumerate().all(|(k, c)| !outputs[..k].contains(c));
+            if outputs.len() != n || !distinct || outputs.iter().any(|&c| c >= MAX_ROTORS) {
+                return Err(AirframeError::field(
+                    &self.name,
+                    "`motor.outputs`",
+                    format!(
+                        "{n} distinct output channels from 1 to {MAX_ROTORS}, one per rotor, got {:?}",
+                        outputs.iter().map(|c| c + 1).collect::<Vec<_>>()
+                    ),
+                ));
+            }
+        }
+        self.motor_map = Some(map);
+        Ok(self)
+    }
+
+    /// The motor map (`[motor]` table), if the airframe file has one.
+    pub fn motor_map(&self) -> Option<&motor_map::MotorMap> {
+        self.motor_map.as_ref()
     }
 
     /// The aerodynamic coefficients ([`aero`]): the airframe file's `[aero]` table, each key

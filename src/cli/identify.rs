@@ -1,4 +1,4 @@
-//! `rotor-ftc identify AIRFRAME LOG.csv --out EST.csv [options]`: the H∞ identifier
+//! `rotor-ftc identify AIRFRAME LOG.csv|FLIGHT.ulg --out EST.csv [options]`: the H∞ identifier
 //! (§3.1) over a flight log, and the fault decision rule of
 //! `rotor_ftc::isolation::monitor` on its output when the log has commanded speeds.
 //!
@@ -29,6 +29,7 @@ use rotor_ftc::airframe::Airframe;
 use rotor_ftc::files::{AtomicFile, Inputs};
 use rotor_ftc::ftc::log_detector::{LogDetector, MAX_GYRO_DELAY_S};
 use rotor_ftc::identification::log::{LogReader, Row};
+use rotor_ftc::identification::px4_log::{read_px4_log, Px4Flight};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
 use rotor_ftc::isolation::detector::{DetectorConfig, DetectorError};
@@ -40,7 +41,8 @@ pub struct IdentifyArgs {
     /// A preset name or an airframe file (.toml or PX4 parameters); it must give the
     /// mass and the inertia.
     pub airframe: String,
-    /// The flight log (CSV: t, wx..wz, vx..vz, r11..r33, optionally cmd1..cmdn).
+    /// The flight log (CSV: t, wx..wz, vx..vz, r11..r33, optionally cmd1..cmdn; or a PX4
+    /// ULog, .ulg: docs/src/px4.md).
     pub log: String,
     /// Where to write the estimates (CSV).
     #[arg(long, value_name = "EST.csv")]
@@ -197,8 +199,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
     let params = riccati_params(args)?;
     let mut identifier =
         Identifier::from_airframe(&airframe, params).map_err(|e| CliError(format!("{}: {e}", args.airframe)))?;
-    let n = airframe.rotor_count();
-    let mut log = LogReader::open(&args.log, n)?;
+    let mut log = FlightSource::open(&args.log, &airframe)?;
     if !(args.isolate_after.is_finite() && args.isolate_after >= 0.0) {
         return Err(CliError("--isolate-after: expected a finite number of seconds >= 0".into()));
     }
@@ -256,7 +257,7 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
     if stats.samples < 2 {
         return Err(CliError(format!("{}: {} usable rows; expected at least two samples", args.log, stats.samples)));
     }
-    summary(args, &airframe, &identifier, &decision, &stats)?;
+    summary(args, &airframe, &identifier, &decision, &stats, &log)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -332,14 +333,14 @@ impl Decision {
 struct Stats {
     samples: u64,
     skipped: u64,
-    first_skipped: Option<(u64, String)>,
+    first_skipped: Option<(String, String)>,
     first_time: f64,
     last_time: f64,
 }
 
 fn process(
     args: &IdentifyArgs,
-    log: &mut LogReader<rotor_ftc::files::LineBound<File>>,
+    log: &mut FlightSource,
     identifier: &mut Identifier,
     decision: &mut Decision,
     est: &mut Est,
@@ -351,7 +352,7 @@ fn process(
             Row::Missing { t, column } => {
                 stats.skipped += 1;
                 if stats.first_skipped.is_none() {
-                    stats.first_skipped = Some((log.line(), column));
+                    stats.first_skipped = Some((log.place(), column));
                 }
                 let (rotor, alpha) = decision.columns();
                 est.line(format_args!("{t},,,,,{rotor},{alpha}"))?;
@@ -360,11 +361,12 @@ fn process(
                 let dt = previous.map_or(0.0, |p| t - p);
                 if dt > MAX_LOG_STEP_S {
                     return Err(CliError(format!(
-                        "{}: line {}, column `t`: a time step of {dt} s after t = {} s; expected at most {MAX_LOG_STEP_S} s \
-                         between rows (a gap in the log: the identifier integrates eq. (11) across each step)",
+                        "{}: {}, column `t`: a time step of {dt} s after t = {} s; expected at most {MAX_LOG_STEP_S} s \
+                         between rows (a gap in the log: the identifier integrates eq. (11) across each step){}",
                         args.log,
-                        log.line(),
-                        previous.unwrap_or(f64::NAN)
+                        log.place(),
+                        previous.unwrap_or(f64::NAN),
+                        log.gap_note(previous.unwrap_or(f64::NAN), t)
                     )));
                 }
                 let wrench = *identifier.step(dt, &omega, &velocity, &rotation).map_err(|e| {
@@ -381,7 +383,7 @@ fn process(
                         ),
                         _ => String::new(),
                     };
-                    CliError(format!("{}: line {} (t = {t} s): {e}{hint}", args.log, log.line()))
+                    CliError(format!("{}: {} (t = {t} s): {e}{hint}", args.log, log.place()))
                 })?;
                 if previous.is_none() {
                     stats.first_time = t;
@@ -392,7 +394,7 @@ fn process(
                 let armed = t - stats.first_time >= args.isolate_after;
                 decision
                     .update(t, &wrench, &omega, log.commanded_effect(), armed)
-                    .map_err(|e| CliError(format!("{}: line {} (t = {t} s): {}", args.log, log.line(), e.0)))?;
+                    .map_err(|e| CliError(format!("{}: {} (t = {t} s): {}", args.log, log.place(), e.0)))?;
                 let (rotor, alpha) = decision.columns();
                 let [tx, ty, tz, th] = wrench;
                 est.line(format_args!("{t},{tx},{ty},{tz},{th},{rotor},{alpha}"))?;
@@ -411,6 +413,7 @@ fn summary(
     identifier: &Identifier,
     decision: &Decision,
     stats: &Stats,
+    log: &FlightSource,
 ) -> Result<(), CliError> {
     say!(
         "identify: {} on {} ({} rotors): {} rows used, {} skipped, t = {} .. {} s",
@@ -422,14 +425,22 @@ fn summary(
         stats.first_time,
         stats.last_time
     );
-    if let Some((line, column)) = &stats.first_skipped {
-        say!("skipped rows: no finite value in a used column (first: line {line}, column `{column}`)");
+    if let Some((place, column)) = &stats.first_skipped {
+        say!("skipped rows: no finite value in a used column (first: {place}, column `{column}`)");
+    }
+    if let FlightSource::Px4 { flight, .. } = log {
+        px4_summary(&args.log, flight)?;
     }
     let w = identifier.wrench();
     say!("final wrench: tau = ({:.6}, {:.6}, {:.6}) N m, thrust = {:.6} N", w[0], w[1], w[2], w[3]);
     let factors = |f: &[f64]| f.iter().map(|a| format!("{a:.4}")).collect::<Vec<_>>().join(", ");
     match decision {
-        Decision::Off => say!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count()),
+        Decision::Off => match log {
+            FlightSource::Px4 { flight, .. } => {
+                say!("isolation: off ({})", flight.motors_off.as_deref().unwrap_or("no motor outputs"))
+            }
+            FlightSource::Csv(_) => say!("isolation: off (the log has no cmd1..cmd{} columns)", airframe.rotor_count()),
+        },
         Decision::Paper(m) => {
             if let Some(d) = m.declarations().first() {
                 say!(
@@ -493,6 +504,136 @@ fn summary(
                 _ => say!("fault: none declared"),
             }
         }
+    }
+    Ok(())
+}
+
+/// Where the rows come from: this project's CSV, or a PX4 ULog read and aligned
+/// ([`rotor_ftc::identification::px4_log`]).
+enum FlightSource {
+    Csv(LogReader<rotor_ftc::files::LineBound<File>>),
+    Px4 {
+        flight: Px4Flight,
+        /// The next row.
+        next: usize,
+        /// `W̄ = ω²` of the last row.
+        commanded: Vec<f64>,
+    },
+}
+
+impl FlightSource {
+    /// A ULog (by its magic bytes, or a `.ulg` name) or a CSV log.
+    fn open(path: &str, airframe: &Airframe) -> Result<FlightSource, CliError> {
+        let mut head = [0u8; 7];
+        let ulog_bytes = File::open(path)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+            .is_ok_and(|()| rotor_ftc::identification::ulog::has_magic(&head));
+        if ulog_bytes || path.ends_with(".ulg") {
+            let flight = read_px4_log(path, airframe).map_err(|e| CliError(e.to_string()))?;
+            return Ok(FlightSource::Px4 { flight, next: 0, commanded: vec![0.0; airframe.rotor_count()] });
+        }
+        Ok(FlightSource::Csv(LogReader::open(path, airframe.rotor_count())?))
+    }
+
+    fn has_commands(&self) -> bool {
+        match self {
+            FlightSource::Csv(r) => r.has_commands(),
+            FlightSource::Px4 { flight, .. } => !flight.speeds.is_empty(),
+        }
+    }
+
+    fn commanded_effect(&self) -> &[f64] {
+        match self {
+            FlightSource::Csv(r) => r.commanded_effect(),
+            FlightSource::Px4 { commanded, .. } => commanded,
+        }
+    }
+
+    /// The last row, for messages: `line 12` of a CSV, `row 12` of a ULog (1-based).
+    fn place(&self) -> String {
+        match self {
+            FlightSource::Csv(r) => format!("line {}", r.line()),
+            FlightSource::Px4 { flight, next, .. } => format!("row {next} (a `{}` sample)", flight.rate_topic),
+        }
+    }
+
+    /// A note on a gap between `from` and `to` s: the dropout the logger recorded there.
+    fn gap_note(&self, from: f64, to: f64) -> String {
+        let FlightSource::Px4 { flight, .. } = self else { return String::new() };
+        flight
+            .dropouts
+            .iter()
+            .find(|d| d.t >= from - 1e-3 && d.t <= to)
+            .map(|d| format!("; the logger recorded a dropout of {} ms at t = {} s", d.duration * 1e3, d.t))
+            .unwrap_or_default()
+    }
+
+    fn next_row(&mut self) -> Result<Option<Row>, CliError> {
+        match self {
+            FlightSource::Csv(r) => Ok(r.next_row()?),
+            FlightSource::Px4 { flight, next, commanded } => {
+                let Some(row) = flight.rows.get(*next) else { return Ok(None) };
+                let n = commanded.len();
+                if let Some(s) = flight.speeds.get(*next * n..(*next + 1) * n) {
+                    for (c, s) in commanded.iter_mut().zip(s) {
+                        *c = s * s;
+                    }
+                }
+                *next += 1;
+                let missing = |column: &str| Some(Row::Missing { t: row.t, column: column.into() });
+                let column = if !row.omega.iter().all(|x| x.is_finite()) {
+                    missing(&format!("{}.xyz", flight.rate_topic))
+                } else if !row.velocity.iter().all(|x| x.is_finite()) {
+                    missing("vehicle_local_position.vx")
+                } else if !row.rotation.iter().all(|x| x.is_finite()) {
+                    missing("vehicle_attitude.q")
+                } else {
+                    None
+                };
+                Ok(Some(column.unwrap_or(Row::Sample {
+                    t: row.t,
+                    omega: row.omega,
+                    velocity: row.velocity,
+                    rotation: row.rotation,
+                })))
+            }
+        }
+    }
+}
+
+/// What was read from a PX4 log, and its warnings (on stderr).
+fn px4_summary(path: &str, flight: &Px4Flight) -> Result<(), CliError> {
+    let steps: Vec<f64> = flight.rows.windows(2).map(|w| (w[1].t - w[0].t) * 1e3).collect();
+    let (lo, hi) = steps.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    say!(
+        "ulog: rows on `{}` ({} rows, steps {:.3} .. {:.3} ms); attitude, velocity{} and motors as their latest sample at or before each row",
+        flight.rate_topic,
+        flight.rows.len(),
+        lo,
+        hi,
+        if flight.rows.first().is_some_and(|r| r.specific_force.is_some()) { ", specific force" } else { "" }
+    );
+    if let Some(topic) = flight.motor_topic {
+        say!("motors: `{topic}` through the airframe's [motor] map (or its default, docs/src/px4.md)");
+    }
+    if flight.rows_before_all_topics > 0 {
+        say!("ulog: {} rows before every topic had a sample were left out", flight.rows_before_all_topics);
+    }
+    if flight.rates_out_of_order > 0 {
+        eprintln!(
+            "warning: {path}: {} `{}` samples whose time did not increase were left out",
+            flight.rates_out_of_order, flight.rate_topic
+        );
+    }
+    for d in &flight.dropouts {
+        eprintln!("warning: {path}: the logger dropped {} ms of data at t = {} s", d.duration * 1e3, d.t);
+    }
+    if let Some(c) = flight.truncated {
+        eprintln!(
+            "warning: {path}: the file ends inside a message at byte {} (a log cut short, as a crash leaves it); read up \
+             to the last complete message, t = {} s",
+            c.offset, c.last_t
+        );
     }
     Ok(())
 }

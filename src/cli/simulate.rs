@@ -1,6 +1,7 @@
 //! `rotor-ftc simulate SCENARIO [--no-ftc] [--out DIR] [--force] [--detector glr|paper]
 //! [--set KEY=VALUE]...`: run a scenario in closed loop and write `timeseries.csv`,
-//! `flight_log.csv`, `summary.json` and the SVG plots.
+//! `flight_log.csv`, `summary.json` and the SVG plots (and `flight_log.ulg`, the flight log
+//! as a PX4 ULog, when the scenario has a `[ulog]` table).
 //!
 //! Exit status 0 when the run completes, 1 when it diverged (the files are still
 //! written, up to where it stopped), 2 for bad input. A scenario with `[ftc] enabled =
@@ -108,6 +109,10 @@ pub fn run_scenario<F: FaultTolerance>(
     };
     let n = scenario.airframe.rotor_count();
     let mut files = StreamedFiles::create(dir, &record::timeseries_columns(n), Some(&record::flight_log_columns(n)))?;
+    if let Some(rates) = scenario.ulog {
+        let label = format!("rotor-ftc simulate: scenario {}, seed {}", scenario.name, scenario.seed);
+        files = files.with_ulog(dir, &scenario.airframe, rates, scenario.seed, &label)?;
+    }
     let labels = RunLabels { scenario: &scenario.name, ftc: ftc_on, seed: scenario.seed };
     let record = record::stream(&mut sim, &options, &labels, &mut files, &mut progress)
         .map_err(|e| CliError(format!("{}: {e}", dir.path().display())))?;

@@ -17,8 +17,14 @@ pub mod estimator;
 #[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
 pub mod log;
 pub mod model;
+#[cfg(feature = "formats")]
+#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
+pub mod px4_log;
 pub mod reference;
 pub mod riccati;
+#[cfg(feature = "formats")]
+#[cfg_attr(docsrs, doc(cfg(feature = "formats")))]
+pub mod ulog;
 
 use thiserror::Error;
 

@@ -21,5 +21,6 @@ pub mod runner;
 pub mod scenario;
 pub mod sensors;
 pub mod trajectory;
+pub mod ulog_log;
 pub mod wind;
 pub mod world;

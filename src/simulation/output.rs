@@ -14,6 +14,7 @@ use crate::files::{AtomicFile, FilesError, OutputDir};
 use super::plots::{self, Panel, PlotError, Series, ZAxis};
 use super::record::{Record, RecordSink};
 use super::scenario::Scenario;
+use super::ulog_log::{UlogFlightLog, UlogRates};
 
 /// Why an output file could not be written.
 #[derive(Debug, Error)]
@@ -90,6 +91,13 @@ pub fn write_csv(w: &mut impl Write, columns: &[String], data: &[f64]) -> std::i
 pub struct StreamedFiles {
     timeseries: AtomicFile,
     flight_log: Option<AtomicFile>,
+    ulog: Option<UlogFlightLog<AtomicFile>>,
+}
+
+impl std::fmt::Debug for UlogFlightLog<AtomicFile> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("UlogFlightLog")
+    }
 }
 
 impl StreamedFiles {
@@ -110,7 +118,23 @@ impl StreamedFiles {
             }
             None => None,
         };
-        Ok(StreamedFiles { timeseries, flight_log })
+        Ok(StreamedFiles { timeseries, flight_log, ulog: None })
+    }
+
+    /// Also write the flight log as `flight_log.ulg` ([`super::ulog_log`]) at `rates`
+    /// for `airframe`, the jitter seeded by `seed`.
+    pub fn with_ulog(
+        mut self,
+        dir: &mut OutputDir,
+        airframe: &crate::airframe::Airframe,
+        rates: UlogRates,
+        seed: u64,
+        label: &str,
+    ) -> Result<StreamedFiles, OutputError> {
+        let f = dir.create("flight_log.ulg")?;
+        let path = f.target().to_path_buf();
+        self.ulog = Some(UlogFlightLog::new(f, airframe, rates, seed, label).map_err(io(&path))?);
+        Ok(self)
     }
 
     /// Write `summary.json` and the plots from `record` (its decimated time series),
@@ -123,6 +147,9 @@ impl StreamedFiles {
     ) -> Result<Vec<PathBuf>, OutputError> {
         let mut files = vec![self.timeseries];
         files.extend(self.flight_log);
+        if let Some(u) = self.ulog {
+            files.push(u.finish().map_err(|source| OutputError::Io { path: "flight_log.ulg".into(), source })?);
+        }
         files.push(summary_file(dir, record)?);
         files.extend(plot_files(dir, record, scenario)?);
         commit_all(dir, files)
@@ -135,6 +162,9 @@ impl RecordSink for StreamedFiles {
     }
 
     fn flight_log_row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        if let Some(u) = &mut self.ulog {
+            u.row(row)?;
+        }
         match &mut self.flight_log {
             Some(f) => write_row(f, row),
             None => Ok(()),

@@ -13,6 +13,7 @@ use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::plant::{Disturbance, State};
 use crate::simulation::sensors::{Delays, InertialErrors, NoiseLevels};
 use crate::simulation::trajectory::Trajectory;
+use crate::simulation::ulog_log::UlogRates;
 use crate::simulation::wind::WindSettings;
 
 /// Builds a [`Scenario`] in code with the same validation as a file
@@ -66,6 +67,7 @@ pub struct ScenarioBuilder {
     disturbance: Disturbance,
     ftc: FtcSettings,
     faults: Vec<Fault>,
+    ulog: Option<UlogRates>,
 }
 
 impl ScenarioBuilder {
@@ -167,6 +169,11 @@ impl ScenarioBuilder {
         self.ftc = ftc;
         self
     }
+    /// Also write the flight log as `flight_log.ulg` at `rates` (default: not written).
+    pub fn ulog(mut self, rates: UlogRates) -> Self {
+        self.ulog = Some(rates);
+        self
+    }
     /// Add an injected fault (rotor 0-based).
     pub fn fault(mut self, fault: Fault) -> Self {
         self.faults.push(fault);
@@ -188,6 +195,9 @@ impl ScenarioBuilder {
                 angular_velocity: Vector3::zeros(),
             }
         });
+        if let Some(r) = &self.ulog {
+            r.check(self.step).map_err(|(key, expected)| c.err(key, expected))?;
+        }
         let s = Scenario {
             name: self.name,
             origin: self.origin,
@@ -211,6 +221,7 @@ impl ScenarioBuilder {
             disturbance: self.disturbance,
             ftc: self.ftc,
             faults: self.faults,
+            ulog: self.ulog,
         };
         s.validate()?;
         Ok(s)
@@ -244,6 +255,7 @@ impl Scenario {
             disturbance: Disturbance { force: Vector3::zeros(), torque: Vector3::zeros() },
             ftc: FtcSettings { enabled: false, start_time: 0.0, detector: DetectorKind::Glr, reduced_attitude: true },
             faults: Vec::new(),
+            ulog: None,
         }
     }
 }

@@ -18,6 +18,7 @@ use crate::simulation::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::plant::{Disturbance, State};
 use crate::simulation::sensors::{Delays, InertialErrors, NoiseLevels};
 use crate::simulation::trajectory::{self, Circle, MinimumSnap, TimeAllocation, Trajectory, TrajectoryError};
+use crate::simulation::ulog_log::UlogRates;
 use crate::simulation::wind::WindSettings;
 use crate::simulation::world::WorldPreset;
 
@@ -58,6 +59,7 @@ struct ScenarioFile {
     ftc: FtcFile,
     #[serde(default)]
     fault: Vec<FaultFile>,
+    ulog: Option<UlogFile>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -156,6 +158,17 @@ struct SensorsFile {
     accelerometer_noise: Option<f64>,
     accelerometer_bias: Option<f64>,
     accelerometer_delay: Option<f64>,
+}
+
+/// `[ulog]`: write the flight log as `flight_log.ulg` too, at these rates (Hz).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct UlogFile {
+    rate: f64,
+    attitude_rate: Option<f64>,
+    velocity_rate: Option<f64>,
+    motor_rate: Option<f64>,
+    jitter: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -433,6 +446,15 @@ impl Scenario {
                 );
             }
             b = b.fault(Fault { rotor: f.rotor - 1, alpha: f.alpha, time: f.time });
+        }
+        if let Some(u) = &file.ulog {
+            b = b.ulog(UlogRates {
+                rate: u.rate,
+                attitude_rate: u.attitude_rate.unwrap_or(u.rate),
+                velocity_rate: u.velocity_rate.unwrap_or(u.rate),
+                motor_rate: u.motor_rate.unwrap_or(u.rate),
+                jitter: u.jitter.unwrap_or(0.0),
+            });
         }
         b.build()
     }

@@ -45,6 +45,10 @@
 //! [ftc]            # enabled = false, start_time = 0.0, detector = "glr" | "paper",
 //!                  # reduced_attitude = true (give up yaw when the loss leaves no yaw authority) (defaults)
 //!
+//! [ulog]           # optional: also write flight_log.ulg (PX4 ULog), rate = Hz of the rate topics;
+//!                  # attitude_rate, velocity_rate, motor_rate (default: rate), jitter = 0.0
+//!                  # (crate::simulation::ulog_log)
+//!
 //! [[fault]]        # any number; rotor is 1-based
 //! rotor = 1
 //! alpha = 0.3
@@ -291,6 +295,9 @@ pub struct Scenario {
     pub ftc: FtcSettings,
     /// Injected faults (0-based rotors).
     pub faults: Vec<Fault>,
+    /// `[ulog]`: the rates of `flight_log.ulg`, if `simulate` writes it
+    /// ([`crate::simulation::ulog_log`]).
+    pub ulog: Option<crate::simulation::ulog_log::UlogRates>,
 }
 
 impl Reference for Trajectory {
