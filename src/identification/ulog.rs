@@ -661,7 +661,7 @@ mod tests {
             f.push(kind);
             f.extend_from_slice(p);
         };
-        msg(b'F', b"inner:float a;uint8_t _padding0[3];");
+        msg(b'F', b"inner:float a;uint8_t[3] _padding0;");
         msg(b'F', b"t:uint64_t timestamp;inner[2] v;int16_t k;");
         let mut p = vec![9u8];
         p.extend_from_slice(b"float ABC");
@@ -690,7 +690,7 @@ mod tests {
                 Message::AddLogged { multi_id, msg_id, topic } => seen.push(format!("{topic}/{multi_id}@{msg_id}")),
                 Message::Data { msg_id, data } => {
                     let l = Layout::of(&formats, "t").unwrap();
-                    assert_eq!(l.size(), 8 + 2 * 8 + 2);
+                    assert_eq!(l.size(), 8 + 2 * 7 + 2);
                     assert_eq!(l.slot("v[1].a").unwrap().get(data, 0), Some(-3.0));
                     assert_eq!(l.slot("v[0].a").unwrap().get(data, 0), Some(1.5));
                     assert_eq!(l.slot("k").unwrap().get(data, 0), Some(-2.0));
