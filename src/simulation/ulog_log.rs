@@ -1,5 +1,5 @@
 //! The flight log as a PX4 ULog (`flight_log.ulg`), at rates the scenario chooses
-//! (its `[ulog]` table, [`UlogRates`]): the topics [`crate::identification::px4_log`]
+//! (its `[ulog]` table, [`UlogRates`]): the topics `identification::px4_log` (feature `formats`)
 //! reads, under PX4's names, so that pyulog opens the file as it opens a vehicle's.
 //!
 //! Each topic is sampled from the flight-log rows (one per simulation step: the
