@@ -183,6 +183,7 @@ fn identify_on_a_1khz_ulog_names_the_rotor_within_0_1_s_and_nothing_without_a_fa
     let first = rows.iter().find(|r| r.1 != 0).expect("a fault is declared");
     assert_eq!(first.1, 1, "rotor 1 is the faulty one");
     assert!(first.0 > 3.0 && first.0 <= 3.1, "declared at {} s", first.0);
+    let _ = std::fs::remove_dir_all(out.parent().unwrap());
     let out = simulate("khz-healthy", 0.0005, 4.0, KHZ, None);
     let (rows, stdout) = identify("x8-octorotor", &out.join("flight_log.ulg"), &out.join("est.csv"));
     assert!(rows.iter().all(|r| r.1 == 0), "a fault was declared on a healthy flight: {stdout}");
