@@ -194,6 +194,16 @@ impl DetectorKind {
 /// The names of [`DetectorKind`], for messages.
 pub const DETECTOR_NAMES: &str = "paper, glr";
 
+/// The largest time magnitude the detector takes, s (about 317 years: a log's Unix time
+/// passes; `t = 1e300`, a time in the wrong unit or garbage does not). Below it the
+/// spacing of `f64` is at most 2 µs, so a 1 kHz step is resolved to 0.2 %.
+pub const MAX_TIME_S: f64 = 1e10;
+
+/// The longest step between two samples the detector takes, s (the identifier's limit
+/// on a log's step, too): the detection window is tens of milliseconds, so a longer
+/// gap is a hole in the data or a time in the wrong unit, not a sample interval.
+pub const MAX_STEP_S: f64 = 0.1;
+
 /// The step the nuisance's warm-up is counted in, s (the loop's 1 kHz).
 const NOMINAL_STEP: f64 = 1e-3;
 
@@ -351,6 +361,61 @@ pub enum DetectorError {
         /// The time given.
         got: f64,
     },
+    /// A time that is not a finite number within `±`[`MAX_TIME_S`].
+    #[error("detector: time {got:e} s, expected a finite time in seconds within ±{max:e} s", max = MAX_TIME_S)]
+    TimeOutOfRange {
+        /// The time given.
+        got: f64,
+    },
+    /// Two samples farther apart than [`MAX_STEP_S`].
+    #[error("detector: a step of {step} s from t = {previous} s, expected at most {max} s between samples", max = MAX_STEP_S)]
+    StepTooLong {
+        /// The previous time.
+        previous: f64,
+        /// The step given.
+        step: f64,
+    },
+    /// A negative effect (an effect is a squared rotor speed).
+    #[error("detector: the effect of rotor {} is {value} at t = {time} s, expected >= 0 (a squared rotor speed, rad^2/s^2)", rotor + 1)]
+    NegativeEffect {
+        /// 0-based rotor.
+        rotor: usize,
+        /// The value given.
+        value: f64,
+        /// When.
+        time: f64,
+    },
+}
+
+/// Check one sample's time and effect (the detector's entry validation, shared with
+/// the loops that feed it): the time finite within `±`[`MAX_TIME_S`], every effect
+/// finite and `≥ 0`, the rate finite.
+pub fn check_sample(t: f64, omega: &Vector3<f64>, effect: &[f64]) -> Result<(), DetectorError> {
+    if !(t.is_finite() && t.abs() <= MAX_TIME_S) {
+        return Err(DetectorError::TimeOutOfRange { got: t });
+    }
+    if !omega.iter().all(|x| x.is_finite()) {
+        return Err(DetectorError::NotFinite { input: "angular velocity", time: t });
+    }
+    if !effect.iter().all(|x| x.is_finite()) {
+        return Err(DetectorError::NotFinite { input: "effect", time: t });
+    }
+    if let Some((rotor, &value)) = effect.iter().enumerate().find(|(_, w)| **w < 0.0) {
+        return Err(DetectorError::NegativeEffect { rotor, value, time: t });
+    }
+    Ok(())
+}
+
+/// Check the step from `previous` to `t` (both checked by [`check_sample`]): `t` later,
+/// by at most [`MAX_STEP_S`].
+pub fn check_step(previous: f64, t: f64) -> Result<(), DetectorError> {
+    if t <= previous {
+        return Err(DetectorError::TimeNotIncreasing { previous, got: t });
+    }
+    if t - previous > MAX_STEP_S {
+        return Err(DetectorError::StepTooLong { previous, step: t - previous });
+    }
+    Ok(())
 }
 
 impl DetectorConfig {
@@ -918,29 +983,21 @@ impl SequentialDetector {
     }
 
     /// Feed one gyro sample `ω` (rad/s, body) at time `t` with the rotor effect `W`
-    /// (rad²/s²) lined up with it (same instant as the rate the gyro reports).
+    /// (rad²/s²) lined up with it (same instant as the rate the gyro reports). Refused,
+    /// with the state unchanged: a wrong effect length, a sample [`check_sample`] refuses
+    /// (time, rate, effect) and a step [`check_step`] refuses.
     pub fn update(&mut self, t: f64, omega: &Vector3<f64>, effect: &[f64]) -> Result<DetectorEvent, DetectorError> {
         let n = self.factors.len();
         if effect.len() != n {
             return Err(DetectorError::EffectLength { expected: n, got: effect.len() });
         }
-        if !omega.iter().all(|x| x.is_finite()) {
-            return Err(DetectorError::NotFinite { input: "angular velocity", time: t });
-        }
-        if !effect.iter().all(|x| x.is_finite()) {
-            return Err(DetectorError::NotFinite { input: "effect", time: t });
-        }
+        check_sample(t, omega, effect)?;
         let Some((t0, omega0)) = self.previous else {
-            if !t.is_finite() {
-                return Err(DetectorError::TimeNotIncreasing { previous: f64::NAN, got: t });
-            }
             self.previous = Some((t, *omega));
             self.previous_effect.copy_from_slice(effect);
             return Ok(DetectorEvent::None);
         };
-        if !(t.is_finite() && t > t0) {
-            return Err(DetectorError::TimeNotIncreasing { previous: t0, got: t });
-        }
+        check_step(t0, t)?;
         let h = t - t0;
         let lambdas = self.forgetting.for_step(h, &self.config);
         self.effect_weight = self.effect_weight * lambdas.window + 1.0;
@@ -1522,6 +1579,46 @@ mod tests {
             d.update(0.001, &Vector3::new(f64::NAN, 0.0, 0.0), &[1.0; 6]),
             Err(DetectorError::NotFinite { .. })
         ));
+    }
+
+    /// The entry validation: negative effects, absurd and NaN times, long steps are refused
+    /// with their own error, and a refused sample leaves the detector as it was.
+    #[test]
+    fn negative_effects_absurd_times_and_long_steps_are_refused() {
+        let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+        let j = Matrix3::identity() * 0.2;
+        let new = || SequentialDetector::new(&a, &j, DetectorConfig::default()).unwrap();
+        let w = Vector3::zeros();
+        let mut d = new();
+        // A NaN first time: the message says the time is NaN (not that it does not follow NaN).
+        let e = d.update(f64::NAN, &w, &[1.0; 6]).unwrap_err();
+        assert!(matches!(e, DetectorError::TimeOutOfRange { got } if got.is_nan()));
+        assert_eq!(e.to_string(), "detector: time NaN s, expected a finite time in seconds within ±1e10 s");
+        for t in [1e300, -1e300, f64::INFINITY, MAX_TIME_S * 1.0000001] {
+            assert!(matches!(d.update(t, &w, &[1.0; 6]), Err(DetectorError::TimeOutOfRange { .. })), "{t}");
+        }
+        // Unix time passes.
+        d.update(1.7e9, &w, &[1.0; 6]).unwrap();
+        let mut d = new();
+        let mut effect = [1.5e5; 6];
+        effect[2] = -1.0;
+        let e = d.update(0.0, &w, &effect).unwrap_err();
+        assert_eq!(e, DetectorError::NegativeEffect { rotor: 2, value: -1.0, time: 0.0 });
+        assert!(e.to_string().contains("the effect of rotor 3 is -1 at t = 0 s, expected >= 0"), "{e}");
+        effect[2] = 0.0;
+        d.update(0.0, &w, &effect).unwrap();
+        effect[2] = -1e-9;
+        assert!(matches!(d.update(0.001, &w, &effect), Err(DetectorError::NegativeEffect { rotor: 2, .. })));
+        effect[2] = 0.0;
+        // The refused sample changed nothing: the next one follows t = 0.
+        d.update(0.001, &w, &effect).unwrap();
+        let late = 0.001 + MAX_STEP_S * 1.001;
+        assert_eq!(
+            d.update(late, &w, &effect).unwrap_err(),
+            DetectorError::StepTooLong { previous: 0.001, step: late - 0.001 }
+        );
+        d.update(0.001 + MAX_STEP_S * 0.999, &w, &effect).unwrap();
+        assert!(matches!(d.update(1e300, &w, &effect), Err(DetectorError::TimeOutOfRange { .. })));
     }
 }
 

@@ -129,6 +129,14 @@ pub enum IsolationError {
         /// The value found.
         value: f64,
     },
+    /// A negative commanded effect (an effect is a squared rotor speed).
+    #[error("isolator: the commanded effect of rotor {} is {value}, expected >= 0 (a squared rotor speed, rad^2/s^2)", index + 1)]
+    NegativeEffect {
+        /// 0-based rotor.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
     /// A setting is out of its range.
     #[error("isolator setting `{name}` is {value}, expected {expected}")]
     InvalidSetting {
@@ -525,6 +533,7 @@ impl Isolator {
     /// Algorithm 1 (eqs. 16, 29–33) in closed form: `commanded` is `W̄` (after
     /// saturation), `wrench` is `χ̂ = [τx, τy, τz, T]`. Writes into `out`, which should
     /// come from [`Isolator::new_result`] (it is resized otherwise, which allocates once).
+    /// Refused: a wrong length, a non-finite entry, a negative commanded effect.
     #[allow(clippy::needless_range_loop)] // the loops run over the paper's rotor index i
     pub fn isolate(&self, commanded: &[f64], wrench: &[f64; 4], out: &mut Isolation) -> Result<(), IsolationError> {
         let n = self.rotor_count();
@@ -540,6 +549,9 @@ impl Isolator {
         for (index, (col, &w)) in self.columns.iter().zip(commanded).enumerate() {
             if !w.is_finite() {
                 return Err(IsolationError::NotFinite { input: "commanded", index, value: w });
+            }
+            if w < 0.0 {
+                return Err(IsolationError::NegativeEffect { index, value: w });
             }
             gap[0] += col[0] * w;
             gap[1] += col[1] * w;
@@ -852,6 +864,26 @@ mod tests {
             iso.isolate(&[1.0; 6], &[0.0, f64::INFINITY, 0.0, 0.0], &mut out),
             Err(IsolationError::NotFinite { input: "wrench", index: 1, .. })
         ));
+    }
+
+    #[test]
+    fn a_negative_commanded_effect_is_refused_naming_the_rotor_1_based() {
+        let a = presets::paper_hexarotor().allocation_matrix();
+        let iso = Isolator::new(&a).unwrap();
+        let mut out = iso.new_result();
+        let mut w = [1.5e5; 6];
+        w[3] = -1.0;
+        let e = iso.isolate(&w, &a.wrench(&[1.5e5; 6]), &mut out).unwrap_err();
+        assert_eq!(e, IsolationError::NegativeEffect { index: 3, value: -1.0 });
+        assert_eq!(
+            e.to_string(),
+            "isolator: the commanded effect of rotor 4 is -1, expected >= 0 (a squared rotor speed, rad^2/s^2)"
+        );
+        // Zero (a stopped rotor), and the zero of either sign, are effects.
+        w[3] = 0.0;
+        iso.isolate(&w, &a.wrench(&w), &mut out).unwrap();
+        w[3] = -0.0;
+        iso.isolate(&w, &a.wrench(&w), &mut out).unwrap();
     }
 }
 
