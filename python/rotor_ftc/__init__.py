@@ -30,10 +30,12 @@ from ._core import (
     InternalError,
     IsolationError,
     LogError,
+    RateWarning,
     RotorFtcError,
     ScenarioError,
     SettingsError,
     SimulationError,
+    __version__,
     check,
     identify,
     isolate,
@@ -54,6 +56,7 @@ __all__ = [
     "InternalError",
     "IsolationError",
     "LogError",
+    "RateWarning",
     "RotorFtcError",
     "ScenarioError",
     "SettingsError",
@@ -64,7 +67,18 @@ __all__ = [
     "isolate",
     "isolate_batch",
     "simulate",
+    "__version__",
 ]
+
+
+def _restore_airframe(text, source):
+    """Unpickle an Airframe (``Airframe.__reduce__``: its TOML text and source)."""
+    return Airframe._from_toml(text, source)
+
+
+def _restore_detector(airframe, settings):
+    """Unpickle a Detector that had taken no row (``Detector.__reduce__``)."""
+    return Detector(airframe, **settings)
 
 
 def campaign(scenario, rotors=None, alpha=None, onset=None, seeds=None, set=None, ftc=True, jobs=None):

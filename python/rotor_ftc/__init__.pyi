@@ -10,6 +10,8 @@ ArrayLike = Union[npt.NDArray[np.float64], Sequence[float]]
 Matrix = Union[npt.NDArray[np.float64], Sequence[Sequence[float]]]
 Grid = Union[str, float, Sequence[float]]
 
+__version__: str
+"""The package's version (that of python/Cargo.toml and pyproject.toml)."""
 OUTCOMES: List[str]
 """Outcome names of ``isolate_batch``'s ``outcome`` codes, by index."""
 PRESETS: List[str]
@@ -29,6 +31,8 @@ class ScenarioError(RotorFtcError): ...
 class SimulationError(RotorFtcError): ...
 class CampaignError(RotorFtcError): ...
 class InternalError(RotorFtcError): ...
+class RateWarning(UserWarning):
+    """Rows slower than the 1 kHz the detector's decision is tuned at (a warning, not an error)."""
 
 class Airframe:
     """An airframe: rotors (position, axis, spin, coefficients, speed limits), mass, inertia."""
@@ -54,6 +58,8 @@ class Airframe:
     def rotor_count(self) -> int: ...
     @property
     def mass(self) -> Optional[float]: ...
+    def __reduce__(self) -> Any:
+        """Pickles as its TOML text and source (read back exactly)."""
 
 def check(airframe: Airframe, alpha: Optional[float] = None) -> Dict[str, Any]:
     """The design review: the dict of ``rotor-ftc check --json`` (rotors 1-based)."""
@@ -67,25 +73,58 @@ def isolate_batch(airframe: Airframe, effects: Matrix, wrenches: Matrix) -> Dict
     (codes into OUTCOMES), ``rotor`` (1-based, 0 none), ``alpha`` (NaN unless isolated),
     ``confidence``, ``best``."""
 
+Event = Dict[str, Any]
+"""A detector event: ``event`` ("declared", "refined", "withdrawn", "settled"), ``rotor``
+(1-based), ``time`` (s, the row's), ``factor`` (the rotor's factor relative to the healthy
+airframe after the event), ``partner`` (1-based rotor declared with it when their columns are
+parallel, else None); "declared" adds ``onset`` (s) and ``alpha`` (the factor relative to the one
+before), "settled" adds ``sd`` (the settled factor's standard deviation), "withdrawn" adds
+``declared`` (the time of the declaration withdrawn)."""
+
+Declaration = Dict[str, Any]
+"""A declaration: ``rotor`` (1-based), ``time``, ``onset``, ``alpha``, ``factor``, ``partner``."""
+
 class Detector:
     """The sequential fault detector on the gyro, fed row by row as ``rotor-ftc identify``
-    feeds it. Settings: every field of the library's DetectorConfig (gyro_noise,
-    threshold, window, ...), ``gyro_delay`` (s, default 0.02) and ``isolate_after`` (s from
-    the first row before decisions, default 1); unknown names raise SettingsError."""
+    feeds it. Settings: every field of the library's DetectorConfig with its type (numbers:
+    gyro_noise, threshold, window, ...; booleans: learn_gain, learn_motor_lag), ``gyro_delay``
+    (s, default 0.02) and ``isolate_after`` (s from the first row before decisions, default 1);
+    unknown names and wrong types raise SettingsError, an airframe without an inertia or a top
+    speed AirframeError. Picklable before its first row (and after ``reset()``)."""
 
-    def __init__(self, airframe: Airframe, **settings: float) -> None: ...
-    def update(self, t: float, omega: ArrayLike, effect: ArrayLike) -> Optional[Dict[str, float]]:
-        """One row; the declaration it made (rotor 1-based, time, onset, alpha, factor) or None."""
-    def run(self, t: ArrayLike, omega: Matrix, effect: Matrix) -> Dict[str, Any]:
-        """Every row: ``declarations``, ``fault_rotor`` (m,), ``alpha`` (m,), ``factors`` (m, n), ``skipped``."""
+    def __init__(self, airframe: Airframe, **settings: Union[float, bool]) -> None: ...
+    def update(
+        self, t: float, omega: ArrayLike, effect: ArrayLike, specific_force: Optional[ArrayLike] = None
+    ) -> Optional[Event]:
+        """One row (time s, gyro rates (3,) rad/s, commanded effect (n,) rad^2/s^2, optionally the
+        accelerometer's specific force (3,) m/s^2 FRD at the gyro's instant: the thrust
+        confirmation); the event it caused or None. InputError for a bad value (NaN or
+        out-of-range time, non-finite rate, negative or non-finite effect), DetectorError for a
+        time that does not follow or a step over 0.1 s; RateWarning for rows slower than 1 kHz."""
+    def run(
+        self, t: ArrayLike, omega: Matrix, effect: Matrix, specific_force: Optional[Matrix] = None
+    ) -> Dict[str, Any]:
+        """Every row: ``declarations`` (made in this call, as they stand), ``events``,
+        ``withdrawn``, ``fault_rotor`` (m,), ``alpha`` (m,), ``factors`` (m, n), ``skipped``,
+        ``estimates``."""
     def reset(self) -> None:
         """Forget every row."""
     @property
-    def declarations(self) -> List[Dict[str, float]]: ...
+    def declarations(self) -> List[Declaration]:
+        """The declarations in force, their factors as refined."""
+    @property
+    def withdrawn(self) -> List[Declaration]:
+        """The declarations withdrawn (refined loss below the minimum of interest)."""
+    @property
+    def estimates(self) -> Optional[Dict[str, Any]]:
+        """``noise_scale``, ``gain`` (3), ``motor_lag_error``, ``disturbance`` (3) (what
+        ``rotor-ftc identify`` prints), ``thrust_residual`` (level, scale) or None,
+        ``max_statistic``, ``refining``, ``loss_estimates`` (n), ``composite_statistics`` (n);
+        None before the second row."""
     @property
     def factors(self) -> npt.NDArray[np.float64]: ...
     @property
-    def settings(self) -> Dict[str, float]: ...
+    def settings(self) -> Dict[str, Union[float, bool]]: ...
 
 def identify(
     airframe: Airframe, log: Union[str, PathLike[str], Mapping[str, ArrayLike]], **settings: float

@@ -22,11 +22,13 @@ use pyo3::types::{PyDict, PyList, PyString};
 use rotor_ftc::airframe::{file as airframe_file, presets, Airframe};
 use rotor_ftc::campaign::grid::RunSpec;
 use rotor_ftc::campaign::{files as campaign_files, parallel, Campaign, CampaignSpec};
-use rotor_ftc::ftc::log_detector::LogDetector;
-use rotor_ftc::ftc::FaultTolerantLoop;
+use rotor_ftc::ftc::log_detector::{LogDetector, LogDetectorError};
+use rotor_ftc::ftc::{FaultTolerantLoop, FtcError};
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::{Identifier, RiccatiParams};
-use rotor_ftc::isolation::detector::DetectorConfig;
+use rotor_ftc::isolation::detector::{
+    DetectorConfig, DetectorError as LibDetectorError, DetectorEvent, SequentialDetector,
+};
 use rotor_ftc::isolation::monitor::Declaration;
 use rotor_ftc::isolation::review::DesignReview;
 use rotor_ftc::isolation::{Isolation, Isolator, Outcome};
@@ -62,6 +64,51 @@ create_exception!(rotor_ftc, ScenarioError, RotorFtcError, "A scenario (or one o
 create_exception!(rotor_ftc, SimulationError, RotorFtcError, "A simulation could not be built or run.");
 create_exception!(rotor_ftc, CampaignError, RotorFtcError, "A campaign could not be planned or flown.");
 create_exception!(rotor_ftc, InternalError, RotorFtcError, "A bug in rotor-ftc (a caught panic): please report it.");
+create_exception!(
+    rotor_ftc,
+    RateWarning,
+    pyo3::exceptions::PyUserWarning,
+    "Rows slower than the rate the detector's decision is tuned at (1 kHz)."
+);
+
+/// A library message in Python's words: the command line's flags (`--set`, `--alpha`,
+/// `--seeds A:B`, `--min-loss`) become the argument names (`set`, `alpha`, `seeds A:B`,
+/// `min_loss`).
+fn pythonic(message: impl std::fmt::Display) -> String {
+    let text = message.to_string();
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    let mut previous = ' ';
+    while let Some(c) = chars.next() {
+        let flag_start = c == '-'
+            && matches!(previous, ' ' | '`' | '(' | '"' | '\'')
+            && chars.peek() == Some(&'-')
+            && chars.clone().nth(1).is_some_and(|x| x.is_ascii_lowercase());
+        if flag_start {
+            chars.next();
+            while let Some(&x) = chars.peek() {
+                if x.is_ascii_lowercase() || x.is_ascii_digit() {
+                    out.push(x);
+                } else if x == '-' && chars.clone().nth(1).is_some_and(|y| y.is_ascii_lowercase()) {
+                    out.push('_');
+                } else {
+                    break;
+                }
+                chars.next();
+            }
+            previous = 'a';
+            continue;
+        }
+        out.push(c);
+        previous = c;
+    }
+    out
+}
+
+/// Raise `E` with `message` in Python's words ([`pythonic`]).
+fn py_err<E: pyo3::type_object::PyTypeInfo>(message: impl std::fmt::Display) -> PyErr {
+    PyErr::new::<E, _>(pythonic(message))
+}
 
 /// Raise `E` with `message`.
 fn err<E: pyo3::type_object::PyTypeInfo>(message: impl std::fmt::Display) -> PyErr {
@@ -258,6 +305,22 @@ impl PyAirframe {
 
     fn __repr__(&self) -> String {
         format!("Airframe({:?}, {} rotors, source={:?})", self.inner.name(), self.inner.rotor_count(), self.source)
+    }
+
+    /// Pickle as the airframe's TOML text and its source (read back by the same reader).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let restore = py.import("rotor_ftc")?.getattr("_restore_airframe")?;
+        let text = airframe_file::to_toml_string(&self.inner);
+        Ok((restore, (text, self.source.clone())).into_pyobject(py)?.into_any())
+    }
+
+    /// The airframe of its TOML text (`__reduce__`'s), with `source` as its source.
+    #[staticmethod]
+    fn _from_toml(text: &str, source: &str) -> PyResult<PyAirframe> {
+        guard(|| {
+            let inner = airframe_file::from_toml_str(text, source).map_err(err::<AirframeError>)?;
+            Ok(PyAirframe { inner, source: source.to_string() })
+        })
     }
 }
 
@@ -460,13 +523,26 @@ fn detector_settings(settings: Option<&Bound<'_, PyDict>>) -> PyResult<(Detector
     if let Some(s) = settings {
         for (key, value) in s.iter() {
             let key: String = key.extract()?;
-            let value: f64 = value
-                .extract()
-                .map_err(|_| err::<SettingsError>(format!("setting `{key}`: expected a number, got {value}")))?;
+            // A setting takes the type of its default: a boolean (`learn_gain=True`) or a
+            // number (a bool is not taken for a number, nor a number for a bool).
+            let is_bool = value.is_instance_of::<pyo3::types::PyBool>() || value.extract::<bool>().is_ok();
+            let number = || -> PyResult<f64> {
+                match value.extract::<f64>() {
+                    Ok(x) if !is_bool => Ok(x),
+                    _ => Err(err::<SettingsError>(format!("setting `{key}`: expected a number, got {value}"))),
+                }
+            };
             match key.as_str() {
-                "gyro_delay" => log.gyro_delay = value,
-                "isolate_after" => log.isolate_after = value,
+                "gyro_delay" => log.gyro_delay = number()?,
+                "isolate_after" => log.isolate_after = number()?,
+                k if matches!(fields.get(k), Some(serde_json::Value::Bool(_))) => {
+                    let flag: bool = value.extract().ok().filter(|_| is_bool).ok_or_else(|| {
+                        err::<SettingsError>(format!("setting `{key}`: expected True or False, got {value}"))
+                    })?;
+                    fields.insert(key.clone(), serde_json::Value::Bool(flag));
+                }
                 k if fields.contains_key(k) => {
+                    let value = number()?;
                     let number = serde_json::Number::from_f64(value).ok_or_else(|| {
                         err::<SettingsError>(format!("setting `{key}` is {value}, expected a finite number"))
                     })?;
@@ -500,39 +576,164 @@ fn declaration_dict<'py>(py: Python<'py>, d: &Declaration) -> PyResult<Bound<'py
     out.set_item("onset", d.onset)?;
     out.set_item("alpha", d.alpha)?;
     out.set_item("factor", d.factor)?;
+    out.set_item("partner", d.partner.map(|p| p + 1))?;
     Ok(out)
+}
+
+/// Declarations as a list of dicts ([`declaration_dict`]).
+fn declaration_list<'py>(py: Python<'py>, declarations: &[Declaration]) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for d in declarations {
+        list.append(declaration_dict(py, d)?)?;
+    }
+    Ok(list)
+}
+
+/// A library event as a dict (rotors 1-based): `event` (`declared`, `refined`,
+/// `withdrawn`, `settled`), `rotor`, `time` (of this row), `factor` (the rotor's factor
+/// relative to the healthy airframe after the event), `partner` (the parallel rotor
+/// declared with it, or None); a declaration adds `onset` and `alpha` (relative to the
+/// factor before it), a settling `sd`, a withdrawal `declared` (when the withdrawn
+/// declaration was made). None for no event.
+fn event_dict<'py>(
+    py: Python<'py>,
+    t: f64,
+    event: &DetectorEvent,
+    detector: Option<&SequentialDetector>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let partner = |rotor: usize| detector.and_then(|d| d.parallel_partner(rotor)).map(|p| p + 1);
+    let (name, rotor, factor, out) = match *event {
+        DetectorEvent::None => return Ok(None),
+        DetectorEvent::Declared(d) => {
+            let out = declaration_dict(py, &d)?;
+            out.set_item("time", d.time)?;
+            ("declared", d.rotor, d.factor, out)
+        }
+        DetectorEvent::Refined { rotor, factor } => ("refined", rotor, factor, PyDict::new(py)),
+        DetectorEvent::Withdrawn { rotor, factor } => {
+            let out = PyDict::new(py);
+            out.set_item("declared", detector.and_then(|d| d.withdrawn().last()).map(|w| w.time))?;
+            ("withdrawn", rotor, factor, out)
+        }
+        DetectorEvent::Settled { rotor, factor, sd } => {
+            let out = PyDict::new(py);
+            out.set_item("sd", sd)?;
+            ("settled", rotor, factor, out)
+        }
+    };
+    out.set_item("event", name)?;
+    out.set_item("rotor", rotor + 1)?;
+    if !out.contains("time")? {
+        out.set_item("time", t)?;
+    }
+    out.set_item("factor", factor)?;
+    out.set_item("partner", partner(rotor))?;
+    Ok(Some(out))
+}
+
+/// The estimates `rotor-ftc identify` prints at the end, and the detector's margins: a
+/// dict (None before the second row).
+fn estimates_dict<'py>(py: Python<'py>, d: Option<&SequentialDetector>) -> PyResult<Bound<'py, PyAny>> {
+    let Some(d) = d else { return Ok(py.None().into_bound(py)) };
+    let out = PyDict::new(py);
+    let v = |x: Vector3<f64>| vec![x.x, x.y, x.z];
+    out.set_item("noise_scale", d.noise_scale())?;
+    out.set_item("gain", v(d.nuisance_gain()))?;
+    out.set_item("motor_lag_error", d.motor_lag_error())?;
+    out.set_item("disturbance", v(d.disturbance()))?;
+    out.set_item("thrust_residual", d.thrust_residual())?;
+    out.set_item("max_statistic", d.max_statistic())?;
+    out.set_item("refining", d.refining())?;
+    out.set_item("loss_estimates", d.loss_estimates().to_vec())?;
+    out.set_item("composite_statistics", d.composite_statistics().to_vec())?;
+    Ok(out.into_any())
+}
+
+/// A library detector error as the Python exception: a bad value in the row
+/// (`InputError`), a time that does not follow or too long a step (`DetectorError`), an
+/// airframe the detector cannot carry (`AirframeError`), a bad setting (`SettingsError`).
+fn detector_error(e: LogDetectorError, at: &str) -> PyErr {
+    match e {
+        LogDetectorError::Row(
+            r @ (LibDetectorError::TimeOutOfRange { .. }
+            | LibDetectorError::NotFinite { .. }
+            | LibDetectorError::NegativeEffect { .. }
+            | LibDetectorError::EffectLength { .. }),
+        ) => err::<InputError>(format!("{at}{r}")),
+        LogDetectorError::Row(r) => err::<DetectorError>(format!("{at}{r}")),
+        LogDetectorError::Build(b @ FtcError::Setting { name: "inertia" | "max_speed", .. }) => {
+            err::<AirframeError>(format!("{at}{b}"))
+        }
+        other => err::<SettingsError>(format!("{at}{other}")),
+    }
+}
+
+/// The rate the detector's decision is tuned at, Hz: its warm-ups and lags are counted
+/// in steps of 1 ms, its detection window is 0.03 s (`isolation::detector`). Rows slower
+/// than 1.5 times its step raise a `RateWarning` (the decision then comes late or not
+/// at all).
+const DECISION_RATE_HZ: f64 = 1000.0;
+
+/// A `RateWarning` when rows `step` s apart are slower than the decision's rate.
+fn warn_rate(py: Python<'_>, step: f64, what: &str) -> PyResult<()> {
+    if step.is_finite() && step > 1.5 / DECISION_RATE_HZ {
+        let message = format!(
+            "{what}: rows {step:.4} s apart ({:.0} Hz), slower than the {DECISION_RATE_HZ:.0} Hz the detector's \
+             decision is tuned at (warm-ups and lags counted in 1 ms steps, a 0.03 s detection window): \
+             expect late declarations or none; feed 1 kHz rows (e.g. simulate(..., set={{\"output_rate\": 1000}}))",
+            1.0 / step
+        );
+        PyErr::warn(py, &py.get_type::<RateWarning>(), &std::ffi::CString::new(message)?, 1)?;
+    }
+    Ok(())
 }
 
 /// Detector(airframe, **settings): the sequential fault detector on the gyro, fed row by
 /// row as `rotor-ftc identify` feeds it from a flight log (the same library loop,
 /// `LogDetector`: row k's rate with row k − 1's command, the nominal motor model, the gyro
-/// delay line). Settings: every field of the library's `DetectorConfig` by name
-/// (`gyro_noise`, `threshold`, `window`, `isolation_margin`, `isolation_time`,
-/// `nuisance_window`, `nuisance_prior_sd`, `refine_time`), `gyro_delay` (s, default 0.02)
-/// and `isolate_after` (s after the first row before decisions, default 1); an unknown
-/// name raises `SettingsError` listing the known ones.
+/// delay line), optionally with the accelerometer's specific force (the thrust
+/// confirmation). Settings: every field of the library's `DetectorConfig` by name, of
+/// its type (`gyro_noise`, `threshold`, `window`, … numbers; `learn_gain`,
+/// `learn_motor_lag` booleans), `gyro_delay` (s, default 0.02) and `isolate_after` (s
+/// after the first row before decisions, default 1); an unknown name raises
+/// `SettingsError` listing the known ones. An airframe without an inertia or a top speed
+/// raises `AirframeError` here.
 #[pyclass(name = "Detector", module = "rotor_ftc")]
 struct PyDetector {
-    airframe: Airframe,
+    airframe: PyAirframe,
     config: DetectorConfig,
     log: LogSettings,
     inner: LogDetector,
     first_time: Option<f64>,
+    /// The first row's time, until the rate has been checked at the second.
+    rate_pending: Option<f64>,
     omega: Vector3<f64>,
     effect: Vec<f64>,
+    force: Vector3<f64>,
 }
 
 impl PyDetector {
     fn fresh(airframe: &Airframe, config: DetectorConfig, log: LogSettings) -> PyResult<LogDetector> {
-        guard(|| LogDetector::new(airframe, config, log.gyro_delay).map_err(err::<SettingsError>))
+        guard(|| LogDetector::new(airframe, config, log.gyro_delay).map_err(|e| detector_error(e, "")))
     }
 
-    /// One row from the filled `omega`/`effect` buffers.
-    fn step(&mut self, t: f64) -> PyResult<Option<Declaration>> {
-        let first = *self.first_time.get_or_insert(t);
-        let armed = t - first >= self.log.isolate_after;
+    /// One row from the filled `omega`/`effect` (and `force`, when `with_force`) buffers.
+    fn step(&mut self, t: f64, with_force: bool) -> PyResult<DetectorEvent> {
         let (inner, omega, effect) = (&mut self.inner, &self.omega, &self.effect);
-        guard(|| inner.update(t, omega, effect, armed).map_err(|e| err::<DetectorError>(format!("t = {t} s: {e}"))))
+        let force = with_force.then_some(&self.force);
+        let armed = self.first_time.is_some_and(|first| t - first >= self.log.isolate_after);
+        let event = guard(|| {
+            inner.step(t, omega, effect, force, armed).map_err(|e| {
+                let at = match e {
+                    LogDetectorError::Row(LibDetectorError::TimeOutOfRange { .. }) => String::new(),
+                    _ => format!("t = {t} s: "),
+                };
+                detector_error(e, &at)
+            })
+        })?;
+        // The first accepted row starts the clock of `isolate_after` (a refused one does not).
+        self.first_time.get_or_insert(t);
+        Ok(event)
     }
 }
 
@@ -545,65 +746,114 @@ impl PyDetector {
         let inner = Self::fresh(&airframe.inner, config, log)?;
         let n = airframe.inner.rotor_count();
         Ok(PyDetector {
-            airframe: airframe.inner.clone(),
+            airframe: airframe.clone(),
             config,
             log,
             inner,
             first_time: None,
+            rate_pending: None,
             omega: Vector3::zeros(),
             effect: vec![0.0; n],
+            force: Vector3::zeros(),
         })
     }
 
     /// One row: time `t` (s), the gyro's body rates `omega` (3,) rad/s, the effect
-    /// commanded at t (n,) rad²/s². Returns the declaration this row made (a dict: rotor
-    /// 1-based, time, onset, alpha, factor: the factor as first estimated; `declarations`
-    /// holds it refined since) or None. Raises `DetectorError` for a non-finite rate or a
-    /// time that does not increase, `InputError` for a wrong length.
+    /// commanded at t (n,) rad²/s², and optionally the accelerometer's specific force
+    /// `specific_force` (3,) m/s² (FRD body frame, about (0, 0, −9.81) at hover) read at
+    /// the gyro's instant, which turns on the thrust confirmation. Returns what the
+    /// detector did at this row, a dict (`event`: `declared`, `refined`, `withdrawn` or
+    /// `settled`; `rotor` 1-based, `time`, `factor`, `partner`; a declaration adds
+    /// `onset`, `alpha`; a settling `sd`; a withdrawal `declared`), or None. Raises
+    /// `InputError` for a wrong length, a non-finite or out-of-range time, a non-finite
+    /// rate, a non-finite or negative effect; `DetectorError` for a time that does not
+    /// follow the previous row's or a step over 0.1 s (the detector is unchanged by a
+    /// refused row). Warns (`RateWarning`) at the second row when the rows are slower
+    /// than the decision's 1 kHz.
+    #[pyo3(signature = (t, omega, effect, specific_force=None))]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
         t: f64,
         omega: &Bound<'py, PyAny>,
         effect: &Bound<'py, PyAny>,
+        specific_force: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Option<Bound<'py, PyDict>>> {
         fill(&mut self.omega.as_mut_slice()[..], omega, "omega")?;
         fill(&mut self.effect, effect, "effect")?;
-        match self.step(t)? {
-            Some(d) => Ok(Some(declaration_dict(py, &d)?)),
-            None => Ok(None),
+        let with_force = match specific_force {
+            Some(f) if !f.is_none() => {
+                fill(&mut self.force.as_mut_slice()[..], f, "specific_force")?;
+                if let Some(k) = self.force.iter().position(|x| !x.is_finite()) {
+                    return Err(err::<InputError>(format!(
+                        "specific_force: entry {} is {}, expected a finite number (m/s^2) or None",
+                        k + 1,
+                        self.force[k]
+                    )));
+                }
+                true
+            }
+            _ => false,
+        };
+        let fresh = self.first_time.is_none();
+        let event = self.step(t, with_force)?;
+        if fresh {
+            self.rate_pending = Some(t);
+        } else if let Some(first) = self.rate_pending.take() {
+            warn_rate(py, t - first, "Detector.update")?;
         }
+        event_dict(py, t, &event, self.inner.detector())
     }
 
-    /// Every row at once: `t` (m,), `omega` (m, 3), `effect` (m, n). Rows with a
-    /// non-finite entry are skipped (as `identify` skips them). Returns a dict:
-    /// `declarations` (list of dicts), `fault_rotor` (m,) the last declared rotor after
-    /// each row (0 while none), `alpha` (m,) its factor (NaN while none), `factors` (m, n)
-    /// every rotor's believed factor after each row (NaN before the second row), `skipped`.
+    /// Every row at once: `t` (m,), `omega` (m, 3), `effect` (m, n), optionally
+    /// `specific_force` (m, 3) (rows with a non-finite specific force go without it). Rows
+    /// with a non-finite time, rate or effect are skipped (as `identify` skips them); a
+    /// negative effect raises `InputError`. Returns a dict: `declarations` made in this
+    /// call (as they stand now, refined), `events` (every event, as `update` returns
+    /// them), `withdrawn` (declarations withdrawn in this call), `fault_rotor` (m,) the
+    /// last declared rotor after each row (0 while none), `alpha` (m,) its factor (NaN
+    /// while none), `factors` (m, n) every rotor's believed factor after each row (NaN
+    /// before the second row), `skipped`, `estimates` (as the property, at the end).
+    /// Warns (`RateWarning`) when the median step is slower than the decision's 1 kHz.
+    #[pyo3(signature = (t, omega, effect, specific_force=None))]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         omega: &Bound<'py, PyAny>,
         effect: &Bound<'py, PyAny>,
+        specific_force: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let n = self.airframe.rotor_count();
+        let n = self.airframe.inner.rotor_count();
         let t = vector(t, "t")?;
         let omega = matrix(omega, "omega", Some(3))?;
         let effect = matrix(effect, "effect", Some(n))?;
+        let force = match specific_force {
+            Some(f) if !f.is_none() => Some(matrix(f, "specific_force", Some(3))?),
+            _ => None,
+        };
         let m = t.len();
-        if omega.nrows() != m || effect.nrows() != m {
+        if omega.nrows() != m || effect.nrows() != m || force.as_ref().is_some_and(|f| f.nrows() != m) {
             return Err(err::<InputError>(format!(
-                "t, omega and effect: expected the same number of rows, got {m}, {} and {}",
+                "t, omega, effect (and specific_force): expected the same number of rows, got {m}, {}, {}{}",
                 omega.nrows(),
-                effect.nrows()
+                effect.nrows(),
+                force.as_ref().map(|f| format!(" and {}", f.nrows())).unwrap_or_default()
             )));
         }
+        let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).filter(|d| d.is_finite()).collect();
+        if !steps.is_empty() {
+            let mid = steps.len() / 2;
+            let median = *steps.select_nth_unstable_by(mid, f64::total_cmp).1;
+            warn_rate(py, median, "Detector.run")?;
+        }
         let before = self.inner.declarations().len();
+        let withdrawn_before = self.inner.withdrawn().len();
         let result = py.detach(|| -> PyResult<_> {
             let mut rotor = Array1::<i64>::zeros(m);
             let mut alpha = Array1::<f64>::from_elem(m, f64::NAN);
             let mut factors = Array2::<f64>::from_elem((m, n), f64::NAN);
+            let mut events: Vec<(f64, DetectorEvent, Option<f64>)> = Vec::new();
             let mut skipped = 0usize;
             for k in 0..m {
                 let (w, e) = (omega.row(k), effect.row(k));
@@ -614,7 +864,28 @@ impl PyDetector {
                     for (dst, src) in self.effect.iter_mut().zip(e) {
                         *dst = *src;
                     }
-                    self.step(t[k])?;
+                    let with_force = match &force {
+                        Some(f) if f.row(k).iter().all(|x| x.is_finite()) => {
+                            for i in 0..3 {
+                                self.force[i] = f[(k, i)];
+                            }
+                            true
+                        }
+                        _ => false,
+                    };
+                    let event = self.step(t[k], with_force).map_err(|e| {
+                        Python::attach(|py| {
+                            let kind = e.get_type(py);
+                            PyErr::from_type(kind, format!("row {k}: {}", e.value(py)))
+                        })
+                    })?;
+                    if event != DetectorEvent::None {
+                        let declared = match event {
+                            DetectorEvent::Withdrawn { .. } => self.inner.withdrawn().last().map(|w| w.time),
+                            _ => None,
+                        };
+                        events.push((t[k], event, declared));
+                    }
                 } else {
                     skipped += 1;
                 }
@@ -628,44 +899,70 @@ impl PyDetector {
                     }
                 }
             }
-            Ok((rotor, alpha, factors, skipped))
+            Ok((rotor, alpha, factors, skipped, events))
         });
-        let (rotor, alpha, factors, skipped) = result?;
+        let (rotor, alpha, factors, skipped, events) = result?;
         let out = PyDict::new(py);
-        let declarations = PyList::empty(py);
-        for d in &self.inner.declarations()[before..] {
-            declarations.append(declaration_dict(py, d)?)?;
+        let declarations = declaration_list(py, self.inner.declarations().get(before..).unwrap_or(&[]))?;
+        let event_list = PyList::empty(py);
+        let detector = self.inner.detector();
+        for (time, event, declared) in &events {
+            if let Some(d) = event_dict(py, *time, event, detector)? {
+                if declared.is_some() {
+                    d.set_item("declared", *declared)?;
+                }
+                event_list.append(d)?;
+            }
         }
+        let withdrawn = declaration_list(py, self.inner.withdrawn().get(withdrawn_before..).unwrap_or(&[]))?;
         out.set_item("declarations", declarations)?;
+        out.set_item("events", event_list)?;
+        out.set_item("withdrawn", withdrawn)?;
         out.set_item("fault_rotor", rotor.into_pyarray(py))?;
         out.set_item("alpha", alpha.into_pyarray(py))?;
         out.set_item("factors", factors.into_pyarray(py))?;
         out.set_item("skipped", skipped)?;
+        out.set_item("estimates", estimates_dict(py, self.inner.detector())?)?;
         Ok(out)
     }
 
     /// Forget every row (the settings stay).
     fn reset(&mut self) -> PyResult<()> {
-        self.inner = Self::fresh(&self.airframe, self.config, self.log)?;
+        self.inner = Self::fresh(&self.airframe.inner, self.config, self.log)?;
         self.first_time = None;
+        self.rate_pending = None;
         Ok(())
     }
 
-    /// Every declaration so far (dicts, rotors 1-based).
+    /// Every declaration in force (dicts: rotor 1-based, time, onset, alpha, factor as
+    /// refined since, partner); withdrawn ones are in `withdrawn`.
     #[getter]
     fn declarations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let list = PyList::empty(py);
-        for d in self.inner.declarations() {
-            list.append(declaration_dict(py, d)?)?;
-        }
-        Ok(list)
+        declaration_list(py, self.inner.declarations())
+    }
+
+    /// The declarations withdrawn so far (their refined loss fell below the minimum of
+    /// interest; factor restored, alpha 1).
+    #[getter]
+    fn withdrawn<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        declaration_list(py, self.inner.withdrawn())
+    }
+
+    /// What the detector has estimated (None before the second row): `noise_scale`
+    /// (rad/s), `gain` (3,), `motor_lag_error` (s), `disturbance` (3,) rad/s² (what
+    /// `rotor-ftc identify` prints at the end), `thrust_residual` (level, scale) in N or
+    /// None (when the thrust confirmation runs), `max_statistic`, `refining`,
+    /// `loss_estimates` (n,) and `composite_statistics` (n,) of the last row.
+    #[getter]
+    fn estimates<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        estimates_dict(py, self.inner.detector())
     }
 
     /// Each rotor's believed factor (n,), relative to the healthy airframe (ones before
     /// the second row).
     #[getter]
     fn factors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let f = self.inner.factors().map_or_else(|| vec![1.0; self.airframe.rotor_count()], <[f64]>::to_vec);
+        let f = self.inner.factors().map_or_else(|| vec![1.0; self.airframe.inner.rotor_count()], <[f64]>::to_vec);
         f.into_pyarray(py)
     }
 
@@ -678,6 +975,21 @@ impl PyDetector {
             m.insert("isolate_after".into(), self.log.isolate_after.into());
         }
         from_json(py, &v.to_string())
+    }
+
+    /// Pickle as (airframe, settings): a Detector that has taken no row (fresh or after
+    /// `reset()`); one that has taken rows is refused (its state is not serialised, and
+    /// a silent reset would lose the flight so far).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        if self.first_time.is_some() {
+            return Err(err::<DetectorError>(
+                "a Detector that has taken rows cannot be pickled (its running state is not serialised): \
+                 pickle it before the first row or after reset()",
+            ));
+        }
+        let restore = py.import("rotor_ftc")?.getattr("_restore_detector")?;
+        let airframe = Py::new(py, self.airframe.clone())?;
+        Ok((restore, (airframe, self.settings(py)?)).into_pyobject(py)?.into_any())
     }
 }
 
@@ -863,7 +1175,7 @@ fn toml_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
 
 fn load_scenario(scenario: &str, set: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
     let overrides = overrides(set)?;
-    guard(|| Scenario::load_with_overrides(scenario, &overrides).map_err(err::<ScenarioError>))
+    guard(|| Scenario::load_with_overrides(scenario, &overrides).map_err(py_err::<ScenarioError>))
 }
 
 /// Run a scenario (built-in name or file) in closed loop; `set` overrides keys as
@@ -887,12 +1199,12 @@ fn simulate<'py>(
             let labels = RunLabels { scenario: &sc.name, ftc: on, seed: sc.seed };
             let mut quiet = |_t: f64| {};
             if on {
-                let l = FaultTolerantLoop::for_scenario(&sc).map_err(err::<SimulationError>)?;
-                let mut sim = sc.build(l).map_err(err::<ScenarioError>)?;
-                record::run(&mut sim, &options, &labels, &mut quiet).map_err(err::<SimulationError>)
+                let l = FaultTolerantLoop::for_scenario(&sc).map_err(py_err::<SimulationError>)?;
+                let mut sim = sc.build(l).map_err(py_err::<ScenarioError>)?;
+                record::run(&mut sim, &options, &labels, &mut quiet).map_err(py_err::<SimulationError>)
             } else {
-                let mut sim = sc.build(NoFaultTolerance).map_err(err::<ScenarioError>)?;
-                record::run(&mut sim, &options, &labels, &mut quiet).map_err(err::<SimulationError>)
+                let mut sim = sc.build(NoFaultTolerance).map_err(py_err::<ScenarioError>)?;
+                record::run(&mut sim, &options, &labels, &mut quiet).map_err(py_err::<SimulationError>)
             }
         })
     })?;
@@ -979,7 +1291,7 @@ fn campaign<'py>(
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let rows = py.detach(|| {
         guard(|| {
-            let plan = Campaign::plan(&spec).map_err(err::<CampaignError>)?;
+            let plan = Campaign::plan(&spec).map_err(py_err::<CampaignError>)?;
             let runs: Vec<RunSpec> = plan.grid.runs();
             let keys: Vec<String> = runs.iter().map(|r| plan.key(r)).collect();
             let done = Mutex::new(Vec::with_capacity(runs.len()));
@@ -987,7 +1299,7 @@ fn campaign<'py>(
                 done.lock().map_err(|e| e.to_string())?.push(row);
                 Ok(())
             })
-            .map_err(err::<CampaignError>)?;
+            .map_err(py_err::<CampaignError>)?;
             let mut rows = done.into_inner().map_err(err::<InternalError>)?;
             rows.sort_by_key(|r| keys.iter().position(|k| *k == r.key()).unwrap_or(usize::MAX));
             Ok(rows)
@@ -1030,5 +1342,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("CampaignError", py.get_type::<CampaignError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
+    m.add("RateWarning", py.get_type::<RateWarning>())?;
+    // The package's version (python/Cargo.toml, the same as pyproject.toml's).
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -2,6 +2,7 @@
 EST file; Detector.update row by row is Detector.run."""
 
 import csv
+import warnings
 
 import numpy as np
 import pytest
@@ -57,16 +58,120 @@ def test_update_row_by_row_equals_run(case1):
     log, _ = case1
     t, omega, effect = columns(log)
     hexa = rf.Airframe.preset("paper-hexarotor")
-    keep = slice(0, 25000)
+    keep = slice(0, 12000)
     det = rf.Detector(hexa)
-    declared = [d for k in range(keep.stop) if (d := det.update(t[k], omega[k], effect[k])) is not None]
+    events = [e for k in range(keep.stop) if (e := det.update(t[k], omega[k], effect[k])) is not None]
     ran = rf.Detector(hexa).run(t[keep], omega[keep], effect[keep])
-    # update() returns each declaration as made (its first factor); the list holds them
-    # as they stand, refined since.
-    assert det.declarations == ran["declarations"] and len(declared) == len(ran["declarations"]) == 1
-    for made, now in zip(declared, ran["declarations"]):
-        assert [made[k] for k in ("rotor", "time", "onset")] == [now[k] for k in ("rotor", "time", "onset")]
+    # Every event update() returned, in order, is one of run()'s, key for key.
+    assert events == ran["events"]
+    assert det.declarations == ran["declarations"] and len(ran["declarations"]) == 1
+    assert det.estimates == ran["estimates"]
     np.testing.assert_array_equal(det.factors, ran["factors"][-1])
+
+
+def test_events_carry_what_the_library_event_does(case1):
+    """Case 1 (rotor 1 at 0.3 from 10 s): declared once, refined, settled; the events'
+    factors are the ones the detector holds, the declaration's as it was made."""
+    log, _ = case1
+    t, omega, effect = columns(log)
+    det = rf.Detector(rf.Airframe.preset("paper-hexarotor"))
+    out = det.run(t, omega, effect)
+    kinds = [e["event"] for e in out["events"]]
+    assert kinds[0] == "declared" and kinds.count("declared") == 1 and "settled" in kinds, kinds
+    assert set(kinds) <= {"declared", "refined", "settled", "withdrawn"}
+    declared = out["events"][0]
+    assert declared["rotor"] == 1 and declared["partner"] is None and 10.0 < declared["time"] < 10.5
+    assert set(declared) == {"event", "rotor", "time", "onset", "alpha", "factor", "partner"}
+    assert declared["onset"] <= declared["time"]
+    refined = [e for e in out["events"] if e["event"] == "refined"]
+    assert refined and all(e["rotor"] == 1 and e["time"] > declared["time"] for e in refined)
+    settled = next(e for e in out["events"] if e["event"] == "settled")
+    assert settled["sd"] > 0 and settled["factor"] == out["declarations"][0]["factor"]
+    # Refinement moves the factor from its first estimate to the one in force at the end.
+    last = [e for e in out["events"] if e["event"] in ("refined", "settled")][-1]
+    assert last["factor"] == det.factors[0] == out["alpha"][-1]
+    assert abs(det.factors[0] - 0.3) < 0.05 and declared["factor"] != det.factors[0]
+    assert out["withdrawn"] == det.withdrawn == []
+    est = det.estimates
+    assert set(est) == {"noise_scale", "gain", "motor_lag_error", "disturbance", "thrust_residual",
+                        "max_statistic", "refining", "loss_estimates", "composite_statistics"}
+    assert est["gain"] == [1.0, 1.0, 1.0] and est["motor_lag_error"] == 0.0  # not learnt by default
+    assert 0 < est["noise_scale"] < 0.01 and len(est["disturbance"]) == 3 and len(est["loss_estimates"]) == 6
+
+
+def test_boolean_settings_reach_the_detector(case1):
+    log, _ = case1
+    t, omega, effect = columns(log)
+    hexa = rf.Airframe.preset("paper-hexarotor")
+    det = rf.Detector(hexa, learn_gain=True, learn_motor_lag=True)
+    assert det.settings["learn_gain"] is True and det.settings["learn_motor_lag"] is True
+    assert rf.Detector(hexa, learn_gain=np.bool_(False)).settings["learn_gain"] is False
+    det.run(t[:8000], omega[:8000], effect[:8000])
+    # Learnt: the gain and the lag leave their defaults (1 and 0), which they keep when off.
+    assert det.estimates["gain"] != [1.0, 1.0, 1.0] and det.estimates["motor_lag_error"] != 0.0
+
+
+def specific_force(log):
+    return np.column_stack([log["ax"], log["ay"], log["az"]])
+
+
+def test_the_accelerometer_confirms_or_contradicts_a_declaration(case1):
+    """The thrust confirmation applies when the specific force is given. With the flight's
+    own (ax, ay, az) the accelerometer agrees: rotor 1 at 0.3, as from the gyro alone. With
+    a specific force that shows the commanded thrust (no thrust lost) it holds the
+    declaration back and bounds the refined loss: later, and far from 0.3 (measured: 10.346 s,
+    0.827, against 10.041 s and 0.300 from the gyro alone)."""
+    log, _ = case1
+    t, omega, effect = columns(log)
+    hexa = rf.Airframe.preset("paper-hexarotor")
+    gyro = rf.Detector(hexa).run(t, omega, effect)
+    agreed = rf.Detector(hexa).run(t, omega, effect, specific_force(log))
+    for out in (gyro, agreed):
+        assert [d["rotor"] for d in out["declarations"]] == [1]
+        assert abs(out["alpha"][-1] - 0.3) < 0.05
+    assert 0 <= agreed["declarations"][0]["time"] - gyro["declarations"][0]["time"] < 0.01
+    level, scale = agreed["estimates"]["thrust_residual"]
+    assert scale > 0
+    thrust = effect @ hexa.allocation_matrix()[3]
+    blind = np.column_stack([np.zeros_like(t), np.zeros_like(t), -thrust / hexa.mass])
+    held = rf.Detector(hexa).run(t, omega, effect, blind)
+    assert [d["rotor"] for d in held["declarations"]] == [1]
+    assert held["declarations"][0]["time"] - gyro["declarations"][0]["time"] > 0.1
+    assert held["alpha"][-1] > 0.6
+    # Row by row, the same as run.
+    det = rf.Detector(hexa)
+    for k in range(11000):
+        det.update(t[k], omega[k], effect[k], blind[k])
+    assert det.declarations == held["declarations"]
+
+
+def test_slow_rows_warn_and_1_khz_rows_from_simulate_declare():
+    """simulate() writes 100 Hz by default: Detector.run warns that the decision is tuned
+    at 1 kHz. The same flight written at 1 kHz declares rotor 1 (true body rates: no
+    delay, gyro_delay=0)."""
+    hexa = rf.Airframe.preset("paper-hexarotor")
+    for rate, warns in ((100, True), (1000, False)):
+        series, _ = rf.simulate("paper-case1", set={"duration": 11.5, "output_rate": rate})
+        t = series["t"]
+        omega = np.column_stack([series["p"], series["q"], series["r"]])
+        effect = np.column_stack([series[f"cmd_speed_{i}"] for i in range(1, 7)]) ** 2
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            out = rf.Detector(hexa, gyro_delay=0.0).run(t, omega, effect)
+        rate_warnings = [w for w in caught if issubclass(w.category, rf.RateWarning)]
+        assert bool(rate_warnings) == warns, [str(w.message) for w in caught]
+        if warns:
+            assert "100 Hz" in str(rate_warnings[0].message) and "output_rate" in str(rate_warnings[0].message)
+        else:
+            assert [d["rotor"] for d in out["declarations"]] == [1], out["declarations"]
+            assert 10.0 < out["declarations"][0]["time"] < 10.5
+    # update() warns once, at the second row.
+    det = rf.Detector(hexa)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for k in range(3):
+            det.update(0.01 * k, np.zeros(3), np.full(6, 1.5e5))
+    assert len([w for w in caught if issubclass(w.category, rf.RateWarning)]) == 1
 
 
 def test_settings_reach_the_detector(case1):

@@ -51,21 +51,38 @@ def test_detector_errors():
     raises(rf.SettingsError, "gyro_delay", rf.Detector, HEXA, gyro_delay=5.0)
     raises(rf.SettingsError, "isolate_after", rf.Detector, HEXA, isolate_after=-1.0)
     raises(rf.SettingsError, "expected a number", rf.Detector, HEXA, window="fast")
+    # A setting takes its default's type: booleans for the learn_ flags, numbers elsewhere.
+    raises(rf.SettingsError, "learn_gain.*expected True or False, got 1", rf.Detector, HEXA, learn_gain=1)
+    raises(rf.SettingsError, "threshold.*expected a number, got True", rf.Detector, HEXA, threshold=True)
     det = rf.Detector(HEXA)
     w = np.full(6, 1.5e5)
     det.update(0.0, np.zeros(3), w)
     det.update(0.001, np.zeros(3), w)
     raises(rf.DetectorError, "does not follow", det.update, 0.001, np.zeros(3), w)
+    raises(rf.DetectorError, "a step of 0.499 s", det.update, 0.5, np.zeros(3), w)
     raises(rf.InputError, "omega: expected 3 entries", det.update, 0.002, np.zeros(2), w)
     raises(rf.InputError, "effect: expected 6 entries", det.update, 0.002, np.zeros(3), w[:4])
-    raises(rf.DetectorError, "non-finite", det.update, 0.002, np.array([0, np.nan, 0]), w)
+    raises(rf.InputError, "angular velocity has a non-finite entry", det.update, 0.002, np.array([0, np.nan, 0]), w)
+    bad = w.copy()
+    bad[3] = -1.0
+    raises(rf.InputError, "the effect of rotor 4 is -1 at t = 0.002 s, expected >= 0", det.update, 0.002,
+           np.zeros(3), bad)
+    bad[3] = np.nan
+    raises(rf.InputError, "effect has a non-finite entry", det.update, 0.002, np.zeros(3), bad)
+    # A NaN time is named as such (not as a bad angular velocity), and so is an absurd one.
+    e = raises(rf.InputError, "time NaN s, expected a finite time in seconds", det.update, np.nan, np.zeros(3), w)
+    assert "angular velocity" not in str(e)
+    raises(rf.InputError, "time 1e300 s", det.update, 1e300, np.zeros(3), w)
+    raises(rf.InputError, "specific_force: entry 3 is NaN", det.update, 0.002, np.zeros(3), w, [0, 0, np.nan])
+    # The refused rows changed nothing: the next row follows t = 0.001.
+    assert det.update(0.002, np.zeros(3), w) is None
     raises(rf.InputError, "same number of rows", det.run, np.zeros(3), np.zeros((2, 3)), np.ones((3, 6)))
-    # Without an inertia the detector cannot be built: refused when the step is known.
+    raises(rf.InputError, r"row 1: .*rotor 2 is -5", rf.Detector(HEXA).run, [0.0, 0.001], np.zeros((2, 3)),
+           [[1.0] * 6, [1.0, -5.0, 1, 1, 1, 1]])
+    # Without an inertia the detector cannot be built: refused at construction.
     no_inertia = HEXA.to_dict()
     no_inertia.pop("inertia")
-    det = rf.Detector(rf.Airframe.from_dict(no_inertia))
-    det.update(0.0, np.zeros(3), w)
-    raises(rf.DetectorError, "inertia", det.update, 0.001, np.zeros(3), w)
+    raises(rf.AirframeError, "inertia", rf.Detector, rf.Airframe.from_dict(no_inertia))
 
 
 def test_identify_errors(tmp_path):
@@ -82,8 +99,21 @@ def test_scenario_and_campaign_errors():
     raises(rf.ScenarioError, "velocty", rf.simulate, "paper-case1", set={"noise.velocty": 0.04})
     raises(rf.ScenarioError, "noise.velocity", rf.simulate, "paper-case1", set=["noise.velocity=-1"])
     raises(rf.ScenarioError, "KEY=VALUE", rf.simulate, "paper-case1", set=["duration"])
-    raises(rf.CampaignError, "--alpha", rf.campaign, "paper-case1", alpha=[1.5])
-    raises(rf.CampaignError, "--rotors", rf.campaign, "paper-case1", rotors=[7])
     raises(rf.CampaignError, "A:B", rf.campaign, "paper-case1", seeds=5)
     raises(rf.CampaignError, "range of step 1", rf.campaign, "paper-case1", seeds=range(1, 6, 2))
     raises(rf.CampaignError, "jobs", rf.campaign, "paper-case1", jobs=0)
+
+
+@pytest.mark.parametrize("call, kind, words", [
+    (lambda: rf.simulate("paper-case1", set=["duration=-1"]), rf.ScenarioError, "set duration=-1"),
+    (lambda: rf.simulate("paper-case1", set={"duration": -1}), rf.ScenarioError, "set duration=-1"),
+    (lambda: rf.campaign("paper-case1", alpha=[1.5]), rf.CampaignError, "`alpha`"),
+    (lambda: rf.campaign("paper-case1", rotors=[7]), rf.CampaignError, "`rotors`"),
+    (lambda: rf.campaign("paper-case1", onset=[-1]), rf.CampaignError, "`onset`"),
+    (lambda: rf.campaign("paper-case1", set={"seed": [1, 2]}), rf.CampaignError, "seeds A:B"),
+])
+def test_messages_name_the_python_arguments_not_cli_flags(call, kind, words):
+    with pytest.raises(kind) as e:
+        call()
+    message = str(e.value)
+    assert words in message and "--" not in message, message
