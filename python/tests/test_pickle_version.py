@@ -78,4 +78,8 @@ def test_version_is_the_package_version():
     pyproject = re.search(r'^version = "([^"]+)"', text, re.M).group(1)
     cargo = re.search(r'^version = "([^"]+)"', (REPO / "python" / "Cargo.toml").read_text(), re.M).group(1)
     assert rf.__version__ == pyproject == cargo
-    assert rf.__version__ == importlib.metadata.version("rotor-ftc")
+    try:
+        installed = importlib.metadata.version("rotor-ftc")
+    except importlib.metadata.PackageNotFoundError:
+        installed = None  # the package put on sys.path from a source tree, not installed
+    assert installed in (None, rf.__version__)
