@@ -17,11 +17,11 @@ use rotor_ftc::allocation::AllocationMatrix;
 use rotor_ftc::identification::log::LogReader;
 use rotor_ftc::isolation::detector::{DetectorConfig, SequentialDetector};
 use rotor_ftc::simulation::flight::controller::{Controller, Gains};
-use rotor_ftc::simulation::world::plant::{State, GRAVITY};
 use rotor_ftc::simulation::flight::reduced_attitude::reduced_attitude_torque;
-use rotor_ftc::simulation::scenario::Scenario;
-use rotor_ftc::simulation::world::sensors::{Delays, InertialErrors, Measurement, NoiseLevels, Sensors};
 use rotor_ftc::simulation::flight::trajectory::ReferencePoint;
+use rotor_ftc::simulation::scenario::Scenario;
+use rotor_ftc::simulation::world::plant::{State, GRAVITY};
+use rotor_ftc::simulation::world::sensors::{Delays, InertialErrors, Measurement, NoiseLevels, Sensors};
 use rotor_ftc::simulation::world::wind::{Wind, WindSettings};
 use rotor_ftc::simulation::world::{world_rng, Stream, VehicleDraws};
 

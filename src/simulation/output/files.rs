@@ -13,8 +13,8 @@ use crate::files::{AtomicFile, FilesError, OutputDir};
 
 use super::plots::{self, Panel, PlotError, Series, ZAxis};
 use super::record::{Record, RecordSink};
-use crate::simulation::scenario::Scenario;
 use super::ulog_log::{UlogFlightLog, UlogRates};
+use crate::simulation::scenario::Scenario;
 
 /// Why an output file could not be written.
 #[derive(Debug, Error)]

@@ -2,6 +2,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use super::ulog::UlogRates;
 use super::validate::Checker;
 use super::{FtcSettings, Mismatch, Scenario, ScenarioError};
 use crate::airframe::Airframe;
@@ -14,7 +15,6 @@ use crate::simulation::world::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO
 use crate::simulation::world::plant::{Disturbance, State};
 use crate::simulation::world::sensors::{Delays, InertialErrors, NoiseLevels};
 use crate::simulation::world::wind::WindSettings;
-use super::ulog::UlogRates;
 
 /// Builds a [`Scenario`] in code with the same validation as a file
 /// ([`Scenario::validate`]): a value a file may not hold is refused with the same

@@ -7,6 +7,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::Deserialize;
 
 use super::limits::*;
+use super::ulog::UlogRates;
 use super::validate::Checker;
 use super::WorldPreset;
 use super::{is_rotation, num, v3, FtcSettings, Mismatch, Scenario, ScenarioError, BUILT_IN, V3};
@@ -20,7 +21,6 @@ use crate::simulation::world::motors::{Fault, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO
 use crate::simulation::world::plant::{Disturbance, State};
 use crate::simulation::world::sensors::{Delays, InertialErrors, NoiseLevels};
 use crate::simulation::world::wind::WindSettings;
-use super::ulog::UlogRates;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

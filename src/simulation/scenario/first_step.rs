@@ -8,8 +8,8 @@ use nalgebra::Vector3;
 
 use super::{Scenario, ScenarioError};
 use crate::simulation::flight::controller::Gains;
-use crate::simulation::world::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 use crate::simulation::runner::NoFaultTolerance;
+use crate::simulation::world::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 
 /// A scenario key and how to put it back to its default (a perfect model for the
 /// mismatch factors).
