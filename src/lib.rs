@@ -13,6 +13,7 @@
 //! | [`isolation`] | Algorithm 1: which rotor lost effectiveness and by how much | eqs. (19)–(34) |
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
 //! | [`simulation`] | plant (1), motors, sensors, controller, trajectories, scenarios | eq. (1), §4 |
+//! | [`design`] | the design search: spin pattern, rotor tilt and reversible motors for the best worst-case control after any single loss | — |
 //! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
 //! | [`files`] | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
 //! | `campaign` (feature `campaign`) | fault campaigns: every rotor × α × onset × seed, the rows and their statistics | §4 generalised |
@@ -147,6 +148,7 @@ pub mod allocation;
 #[cfg(feature = "campaign")]
 #[cfg_attr(docsrs, doc(cfg(feature = "campaign")))]
 pub mod campaign;
+pub mod design;
 pub mod files;
 pub mod ftc;
 pub mod geometry;

@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rotor_ftc_cli::{campaign, check, identify, import_px4, isolate, paper, simulate, CliResult};
+use rotor_ftc_cli::{campaign, check, design, identify, import_px4, isolate, paper, simulate, CliResult};
 
 #[path = "cli/mod.rs"]
 mod rotor_ftc_cli;
@@ -21,6 +21,10 @@ enum Command {
     /// Check an airframe's allocation matrix against the paper's assumptions; exit 0
     /// isolable, 1 valid but not isolable, 2 bad input.
     Check(check::CheckArgs),
+    /// Search spin pattern, rotor tilt and reversible motors on a frame's arms for the best
+    /// worst-case control after any single loss; exit 0 when the best design holds yaw
+    /// after every single loss, 1 when none does, 2 bad input.
+    Design(design::DesignArgs),
     /// Isolate a faulty rotor from the commanded effect and the identified wrench
     /// (Algorithm 1); exit 0 with the outcome, 2 bad input.
     Isolate(isolate::IsolateArgs),
@@ -47,6 +51,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: CliResult = match &cli.command {
         Command::Check(a) => check::run(a),
+        Command::Design(a) => design::run(a),
         Command::Isolate(a) => isolate::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Simulate(a) => simulate::run(a),

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// Each top-level module with its layer: a module may use only lower layers.
-const LAYERS: [(&str, u32); 11] = [
+const LAYERS: [(&str, u32); 12] = [
     ("geometry", 0),
     ("files", 0),
     ("allocation", 1),
@@ -17,6 +17,7 @@ const LAYERS: [(&str, u32); 11] = [
     ("isolation", 3),
     ("identification", 3),
     ("simulation", 4),
+    ("design", 4),
     ("ftc", 5),
     ("campaign", 6),
     ("proptest", 6),

@@ -14,6 +14,7 @@ macro_rules! say {
 
 pub mod campaign;
 pub mod check;
+pub mod design;
 pub mod identify;
 pub mod import_px4;
 pub mod isolate;
