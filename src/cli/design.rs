@@ -82,6 +82,9 @@ pub struct DesignArgs {
     /// Skip the local refinement of the best grid points.
     #[arg(long)]
     pub no_refine: bool,
+    /// How many of the best distinct grid points the refinement starts from.
+    #[arg(long, value_name = "N", default_value_t = design::REFINED)]
+    pub refine_starts: usize,
     /// Reversible motors: thrust down to -F times the maximum (0 < F <= 1).
     #[arg(long, value_name = "F")]
     pub reversible: Option<f64>,
@@ -148,9 +151,11 @@ pub fn run(args: &DesignArgs) -> CliResult {
     space.tilt_max_deg = args.tilt_max;
     space.tilt_step_deg = args.tilt_step;
     space.refine = !args.no_refine;
+    space.refine_starts = args.refine_starts;
     space.reversible = args.reversible;
     space.min_efficiency = args.min_efficiency;
     space.keep = args.top;
+    space.validate()?;
     // Refuse a bad folder before the search.
     let inputs: Vec<&str> = if std::path::Path::new(&args.base).exists() { vec![args.base.as_str()] } else { vec![] };
     let mut dir = OutputDir::prepare_for(&args.out, KIND, Inputs::new(&inputs), args.force)?;

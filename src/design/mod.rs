@@ -67,8 +67,8 @@ use crate::isolation::Isolator;
 pub const DEFAULT_TILT_MAX_DEG: f64 = 30.0;
 /// The default grid step of the tilt magnitude, degrees.
 pub const DEFAULT_TILT_STEP_DEG: f64 = 2.5;
-/// How many grid points the local refinement starts from.
-pub const REFINED: usize = 8;
+/// How many of the best distinct grid points the local refinement starts from, by default.
+pub const REFINED: usize = 64;
 /// The refinement's last step, as a fraction of the grid step (`step/2, step/4, …`).
 pub const REFINE_FINEST: f64 = 1.0 / 16.0;
 /// A post-loss ACAI with yaw below this fraction of the healthy one is "at the edge".
@@ -178,6 +178,8 @@ pub struct DesignSpace {
     pub tilt_step_deg: f64,
     /// Refine the best grid points locally.
     pub refine: bool,
+    /// How many of the best distinct grid points the refinement starts from.
+    pub refine_starts: usize,
     /// Reversible motors: thrust down to `−f` × max, `f ∈ (0, 1]`.
     pub reversible: Option<f64>,
     /// The least hover efficiency `η = m g / Σ k_t |W_i|`, in `[0, 1]`.
@@ -198,13 +200,15 @@ impl DesignSpace {
             tilt_max_deg: DEFAULT_TILT_MAX_DEG,
             tilt_step_deg: DEFAULT_TILT_STEP_DEG,
             refine: true,
+            refine_starts: REFINED,
             reversible: None,
             min_efficiency: 0.0,
             keep: DEFAULT_KEEP,
         }
     }
 
-    fn validate(&self) -> Result<(), DesignError> {
+    /// Check every setting and the base (what [`search`] checks first).
+    pub fn validate(&self) -> Result<(), DesignError> {
         let setting = |name, value: f64, expected: &str| {
             Err(DesignError::Setting { name, value: value.to_string(), expected: expected.into() })
         };
@@ -286,7 +290,8 @@ impl DesignSpace {
         };
         let refine = if self.refine {
             format!(
-                "; the best {REFINED} grid points refined by coordinate search down to {:.3} deg",
+                "; the best {} grid points refined by coordinate search down to {:.3} deg",
+                self.refine_starts,
                 self.tilt_step_deg * REFINE_FINEST
             )
         } else {
@@ -865,7 +870,7 @@ pub fn search(space: &DesignSpace, progress: &(dyn Fn(usize, usize) + Sync)) -> 
     };
     rank(&mut all);
     if space.refine && space.tilt_axes != TiltAxes::None {
-        let starts: Vec<Candidate> = distinct(&all, REFINED, ev.g[3]).into_iter().cloned().collect();
+        let starts: Vec<Candidate> = distinct(&all, space.refine_starts, ev.g[3]).into_iter().cloned().collect();
         for s in &starts {
             let r = refine(space, &ev, s, &mut evaluated);
             all.push(r);

@@ -6,9 +6,8 @@ fn flat(n: usize) -> Vec<Tilt> {
 }
 
 /// The paper hexarotor has the 12 symmetries of the regular hexagon; its 64 spin
-/// assignments fall into 8 classes under them and the global reversal (Burnside:
-/// (64 + 2·2 + 2·4 + 8 + 3·8 + 3·16 + reversal terms) / 24 by hand: 8 classes, checked
-/// against the list of patterns by name below).
+/// assignments fall into 8 classes under them (a mirror reversing every spin) and the
+/// global reversal, as counted by hand below.
 #[test]
 fn hexarotor_symmetries_and_spin_classes() {
     let base = presets::paper_hexarotor();
