@@ -216,3 +216,28 @@ fn the_octorotors_best_spin_pattern_under_this_acai_is_pnpnpnpn() {
     let ppnn = objectives(&build_airframe(&base, "t", &spins("PPNNPPNN"), &flat).unwrap(), None).unwrap();
     assert!((ppnn.worst_acai_after_loss - 1.230579).abs() < 1e-6);
 }
+
+/// The constraints and the bound hold: with `--tilt-max 5` every angle is within 5°, and
+/// with `--min-efficiency 0.995` every design makes at most 1/0.995 of its weight in thrust,
+/// at a cost in the worst post-loss ACAI against the unconstrained search.
+#[test]
+fn the_tilt_bound_and_the_efficiency_constraint_hold() {
+    let mut small = DesignSpace::new(presets::paper_hexarotor());
+    small.tilt_max_deg = 5.0;
+    small.tilt_step_deg = 2.5;
+    let r = search(&small, &|_, _| {}).unwrap();
+    for d in r.designs.iter().chain(&r.front) {
+        assert!(d.tilt_arm_deg.iter().chain(&d.tilt_tangent_deg).all(|x| x.abs() <= 5.0 + 1e-9), "{d:?}");
+    }
+    let free = search(&DesignSpace::new(presets::paper_hexarotor()), &|_, _| {}).unwrap();
+    let mut strict = DesignSpace::new(presets::paper_hexarotor());
+    strict.min_efficiency = 0.995;
+    let r = search(&strict, &|_, _| {}).unwrap();
+    assert!(
+        r.designs.iter().chain(&r.front).all(|d| d.objectives.efficiency >= 0.995),
+        "{:?}",
+        r.designs[0].objectives
+    );
+    assert!(r.designs[0].objectives.worst_acai_after_loss < free.designs[0].objectives.worst_acai_after_loss);
+    assert!(free.designs[0].objectives.efficiency < 0.995);
+}
