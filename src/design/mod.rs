@@ -707,7 +707,7 @@ fn grid(space: &DesignSpace, ev: &Evaluator, spins: &[Spin], magnitudes: &[f64])
     let n = spins.len();
     let flat = vec![Tilt::default(); n];
     let mut out = vec![ev.candidate(spins, flat, true)];
-    let alternating: Vec<i32> = (0..n).map(|i| if i % 2 == 0 { 1 } else { -1 }).collect();
+    let alternating: Vec<i32> = (0..n).map(|i| if i.is_multiple_of(2) { 1 } else { -1 }).collect();
     let patterns: Vec<(Vec<i32>, bool)> = match space.tilt_pattern {
         TiltPattern::Alternating => vec![(alternating.clone(), true), (alternating.iter().map(|s| -s).collect(), true)],
         TiltPattern::PerRotor => (0..1u32 << n)
@@ -765,7 +765,7 @@ fn refine(space: &DesignSpace, ev: &Evaluator, start: &Candidate, evaluated: &mu
             vars.extend((0..n).map(|i| (Some(i), arm)));
         }
     }
-    let alt = |i: usize| if i % 2 == 0 { 1.0 } else { -1.0 };
+    let alt = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
     while step >= finest {
         let mut improved = false;
         for &(rotor, arm) in &vars {
