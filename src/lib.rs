@@ -13,6 +13,7 @@
 //! | [`isolation`] | Algorithm 1: which rotor lost effectiveness and by how much | eqs. (19)–(34) |
 //! | [`identification`] | the H∞ identifier of thrust and torque | eqs. (6)–(12) |
 //! | [`simulation`] | the world (plant (1), motors, aero, wind, sensors: the truth), the flight computer (controller, reduced attitude, trajectories: built from the belief), the loop, scenarios, outputs | eq. (1), §4 |
+//! | [`design`] | the design search: spin pattern, rotor tilt and reversible motors for the best worst-case control after any single loss | — |
 //! | [`ftc`] | the fault-tolerant loop of Figure 1; the paper's two cases and their report | Figure 1, §4 |
 //! | [`files`] | safe output files: atomic writes, a folder lock, a manifest, inputs never overwritten | — |
 //! | [`text`] | how numbers are written in messages and tables | — |
@@ -148,6 +149,7 @@ pub mod allocation;
 #[cfg(feature = "campaign")]
 #[cfg_attr(docsrs, doc(cfg(feature = "campaign")))]
 pub mod campaign;
+pub mod design;
 pub mod files;
 pub mod ftc;
 pub mod geometry;

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// Each top-level module with its layer: a module may use only lower layers.
-const LAYERS: [(&str, u32); 12] = [
+const LAYERS: [(&str, u32); 13] = [
     ("geometry", 0),
     ("files", 0),
     ("text", 0),
@@ -18,6 +18,7 @@ const LAYERS: [(&str, u32); 12] = [
     ("isolation", 3),
     ("identification", 3),
     ("simulation", 4),
+    ("design", 4),
     ("ftc", 5),
     ("campaign", 6),
     ("proptest", 6),

@@ -22,6 +22,7 @@ macro_rules! tell {
 
 pub mod campaign;
 pub mod check;
+pub mod design;
 pub mod identify;
 pub mod import_px4;
 pub mod isolate;
