@@ -190,7 +190,7 @@ fn octorotor() -> Airframe {
         })
         .collect();
     let j = Matrix3::from_diagonal(&Vector3::from(presets::INERTIA_KG_M2));
-    Airframe::new("octorotor", "octorotor", Some(presets::MASS_KG), Some(j), rotors).unwrap()
+    Airframe::builder("octorotor").mass(presets::MASS_KG).inertia(j).rotors(rotors).build().unwrap()
 }
 
 /// The octorotor's spin classes (18, by hand with Burnside's lemma over the dihedral group
