@@ -236,8 +236,74 @@ fn bad_px4_parameters() {
     file_rejects(
         "zero_axis.px4",
         "param set-default CA_ROTOR_COUNT 1\nparam set-default CA_ROTOR0_AZ 0\n",
-        &["rotor 1 `axis`", "non-zero length"],
+        &[
+            "rotor 1 (`CA_ROTOR0_AX` = 0 (PX4's default), `CA_ROTOR0_AY` = 0 (PX4's default), `CA_ROTOR0_AZ` = 0 (line 2))",
+            "non-zero length",
+        ],
     );
+}
+
+/// A range error of a PX4 rotor names the PX4 parameter, its value as written and its
+/// line, not the derived TOML field (`thrust_coefficient`) and its value (`-6.5e-5`).
+#[test]
+fn px4_range_errors_name_the_parameter_and_its_line() {
+    let head = "param set-default CA_ROTOR_COUNT 2\nparam set-default CA_ROTOR0_PX 0.5\n";
+    for (name, line, expected) in [
+        (
+            "negative_ct.px4",
+            "param set CA_ROTOR1_CT -6.5\n",
+            &["rotor 2 (`CA_ROTOR1_CT` = -6.5 (line 3))", "CT > 0"][..],
+        ),
+        (
+            "far_py.px4",
+            "param set CA_ROTOR1_PY 2e4\n",
+            &["rotor 2 (`CA_ROTOR1_PY` = 20000 (line 3))", "at most 1e4"][..],
+        ),
+        (
+            "huge_km.px4",
+            "param set CA_ROTOR1_KM 1e300\n",
+            &["rotor 2 (`CA_ROTOR1_KM` = 1e300 (line 3), `CA_ROTOR1_CT` = 6.5 (PX4's default))", "|KM|"][..],
+        ),
+    ] {
+        let path = dir().join(name);
+        std::fs::write(&path, format!("{head}{line}")).unwrap();
+        let stderr = rejects(path.to_str().unwrap(), expected);
+        assert!(!stderr.contains("thrust_coefficient") && !stderr.contains("e-5,"), "{stderr}");
+    }
+}
+
+/// QGroundControl lines of 4 or 6 fields naming a `CA_` parameter are refused, never
+/// skipped (which would leave the rotor at the origin); a UTF-8 byte-order mark before the
+/// first line is read through.
+#[test]
+fn px4_lines_of_the_wrong_shape_are_refused_and_a_byte_order_mark_is_read_through() {
+    let head = "1\t1\tCA_ROTOR_COUNT\t1\t6\n";
+    for (name, line, fields) in
+        [("four.params", "1\t1\tCA_ROTOR0_PX\t0.5\n", "4"), ("six.params", "1\t1\tCA_ROTOR0_PX\t0.5\t9\t0\n", "6")]
+    {
+        file_rejects(
+            name,
+            &format!("{head}{line}"),
+            &["`CA_ROTOR0_PX` (line 2)", "5 fields", &format!("this one has {fields}")],
+        );
+    }
+    let plain = "param set-default CA_ROTOR0_PX 0.5\nparam set-default CA_ROTOR_COUNT 1\n";
+    let import = |name: &str, text: &str| {
+        let path = dir().join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_rotor-ftc")).arg("import-px4").arg(&path).output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+        // The body, without the header comment and the name, which name the file.
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("name ="))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let without = import("plain.px4", plain);
+    let with = import("bom.px4", &format!("\u{feff}{plain}"));
+    assert!(without.contains("position = [0.5, 0.0, 0.0]"), "{without}");
+    assert_eq!(with, without);
 }
 
 /// Random bytes are never a panic: every input is either an airframe or exit 2.

@@ -83,21 +83,27 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
     }
     let get =
         |k: usize, suffix: &str, default: f64| params.get(&format!("CA_ROTOR{k}_{suffix}")).map_or(default, |p| p.0);
-    let rotors = (0..count)
-        .map(|k| {
-            let km = get(k, "KM", 0.05);
-            let kt = get(k, "CT", 6.5) * PX4_CT_TO_SI;
-            Rotor {
-                position: Vector3::new(get(k, "PX", 0.0), get(k, "PY", 0.0), get(k, "PZ", 0.0)),
-                axis: Vector3::new(get(k, "AX", 0.0), get(k, "AY", 0.0), get(k, "AZ", -1.0)),
-                spin: if km < 0.0 { Spin::Cw } else { Spin::Ccw },
-                thrust_coefficient: kt,
-                torque_coefficient: km.abs() * kt,
-                min_speed: 0.0,
-                max_speed: None,
-            }
-        })
-        .collect();
+    let mut rotors = Vec::with_capacity(count);
+    for k in 0..count {
+        let km = get(k, "KM", 0.05);
+        let kt = get(k, "CT", 6.5) * PX4_CT_TO_SI;
+        let rotor = Rotor {
+            position: Vector3::new(get(k, "PX", 0.0), get(k, "PY", 0.0), get(k, "PZ", 0.0)),
+            axis: Vector3::new(get(k, "AX", 0.0), get(k, "AY", 0.0), get(k, "AZ", -1.0)),
+            spin: if km < 0.0 { Spin::Cw } else { Spin::Ccw },
+            thrust_coefficient: kt,
+            torque_coefficient: km.abs() * kt,
+            min_speed: 0.0,
+            max_speed: None,
+        };
+        // The airframe's checks, on a copy (the rotor itself is checked again, unchanged,
+        // by `Airframe::new`), so that a refusal names the PX4 parameters and their lines,
+        // not the derived TOML field and value.
+        if let Err(e) = super::validate_rotor(&mut rotor.clone()) {
+            return Err(px4_rotor_error(origin, &params, k, e.field));
+        }
+        rotors.push(rotor);
+    }
     let name = std::path::Path::new(origin)
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
@@ -105,9 +111,60 @@ pub fn from_px4_str(text: &str, origin: &str) -> Result<Airframe, AirframeError>
     Airframe::new(origin, name, None, None, rotors)
 }
 
-/// Every `CA_*` parameter with its value and 1-based line.
+/// The refusal of PX4 rotor `k` whose derived `field` (a `[[rotor]]` key, as
+/// [`super::validate_rotor`] names it) fails the airframe's checks, in PX4's terms: the
+/// parameters it comes from, each with its value and line (or PX4's default), and what
+/// they must be.
+fn px4_rotor_error(origin: &str, params: &BTreeMap<String, (f64, usize)>, k: usize, field: &str) -> AirframeError {
+    // Large and tiny values in exponent form, as a parameter file would write them.
+    let number = |v: f64| if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") };
+    let shown = |suffix: &str, default: f64| {
+        let name = format!("CA_ROTOR{k}_{suffix}");
+        match params.get(&name) {
+            Some(&(v, line)) => format!("`{name}` = {} (line {line})", number(v)),
+            None => format!("`{name}` = {default} (PX4's default)"),
+        }
+    };
+    let (names, expected) = match field {
+        "position" => {
+            let bad = ["PX", "PY", "PZ"].into_iter().find(|s| {
+                let v = params.get(&format!("CA_ROTOR{k}_{s}")).map_or(0.0, |p| p.0);
+                !(v.is_finite() && v.abs() <= super::MAX_POSITION_M)
+            });
+            (
+                shown(bad.unwrap_or("PX"), 0.0),
+                format!("a position component (m) of magnitude at most {:e}", super::MAX_POSITION_M),
+            )
+        }
+        "axis" => (
+            format!("{}, {}, {}", shown("AX", 0.0), shown("AY", 0.0), shown("AZ", -1.0)),
+            "a thrust axis of non-zero length (AX, AY, AZ not all zero)".to_string(),
+        ),
+        "thrust_coefficient" => (
+            shown("CT", 6.5),
+            format!(
+                "a thrust coefficient CT > 0 with CT x {PX4_CT_TO_SI:e} (the rotor's k_t, N/(rad/s)^2) at most {:e}",
+                super::MAX_COEFFICIENT
+            ),
+        ),
+        _ => (
+            format!("{}, {}", shown("KM", 0.05), shown("CT", 6.5)),
+            format!(
+                "a torque ratio KM with |KM| x CT x {PX4_CT_TO_SI:e} (the rotor's k_d, N m/(rad/s)^2) at most {:e}",
+                super::MAX_COEFFICIENT
+            ),
+        ),
+    };
+    AirframeError::field(origin, format!("rotor {} ({names})", k + 1), expected)
+}
+
+/// Every `CA_*` parameter with its value and 1-based line. A UTF-8 byte-order mark
+/// before the first line is dropped; a line that names a `CA_` parameter in neither
+/// format (a QGroundControl line of 4 or 6 fields) is an error naming it.
 fn parse_params(text: &str, origin: &str) -> Result<BTreeMap<String, (f64, usize)>, AirframeError> {
     let mut out = BTreeMap::new();
+    // Editors on Windows may start a file with a byte-order mark: not part of the first line.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (lineno, line) in text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())) {
         if line.is_empty() || line.starts_with('#') {
             continue;
@@ -123,6 +180,21 @@ fn parse_params(text: &str, origin: &str) -> Result<BTreeMap<String, (f64, usize
                 ))
             }
             [_, _, name, value, _] if !name.is_empty() => (*name, *value),
+            // The start of a QGroundControl line (vehicle and component ids, a `CA_` name)
+            // with a field too few or too many: refused, never read as an absent parameter.
+            [vehicle, component, name, ..]
+                if name.starts_with("CA_")
+                    && [vehicle, component].iter().all(|w| w.bytes().all(|b| b.is_ascii_digit())) =>
+            {
+                return Err(AirframeError::field(
+                    origin,
+                    format!("`{name}` (line {lineno})"),
+                    format!(
+                        "a QGroundControl line of 5 fields (vehicle, component, name, value, type); this one has {}",
+                        words.len()
+                    ),
+                ))
+            }
             _ => continue,
         };
         if !name.starts_with("CA_") {
