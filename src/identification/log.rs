@@ -15,7 +15,12 @@
 //! stopping. Each row is checked: a value that is not a number is an error; an empty,
 //! `NaN` or infinite value makes the row *missing* (skipped and counted, the
 //! estimator waits for the next good row); `R` must be orthonormal to
-//! [`ROTATION_TOLERANCE`] (which also catches degrees or a transposed layout);
+//! [`ROTATION_TOLERANCE`] (which also catches degrees); the transpose of a rotation is
+//! a rotation, so a transposed layout (`r12` holding `R[2][1]`) passes that check and is
+//! caught instead by the kinematics: the attitudes must follow the logged body rates
+//! (`Ṙ = R ω^`), checked over each turn of at least [`TURN_ANGLE`] (module
+//! [`AttitudeCheck`]); `cmd1` and `cmd01` name the same rotor, so a header with both is
+//! refused;
 //! commanded speeds must be in `[0, 1e6]` rad/s ([`MAX_ROTOR_SPEED`]), body rates and
 //! velocities within `±1e6` ([`MAX_RATE_OR_SPEED`]); a number that overflows `f64`
 //! (`1e400`, unlike a spelt-out `inf`) is an error naming its line and column; time
@@ -36,6 +41,22 @@ pub const MAX_ROTOR_SPEED: f64 = 1e6;
 
 /// `max |RᵀR − I|` allowed for a logged attitude.
 pub const ROTATION_TOLERANCE: f64 = 1e-3;
+
+/// The smallest turn, rad, over which [`AttitudeCheck`] compares the logged attitudes
+/// with the integrated body rates (large against the attitude noise of a log, 0.01 rad
+/// in the paper's world, so that a correct log is never refused).
+pub const TURN_ANGLE: f64 = 0.1;
+
+/// The longest a turn of [`TURN_ANGLE`] may take, s: a slower one starts afresh (the
+/// integrated body rates would collect their bias).
+pub const TURN_MAX_S: f64 = 2.0;
+
+/// Turns before [`AttitudeCheck`] may decide.
+pub const TURNS_TO_DECIDE: u32 = 5;
+
+/// How much better the transposed attitudes must follow the body rates than the
+/// attitudes as written, summed over the turns, for the log to be refused.
+pub const TRANSPOSED_RATIO: f64 = 3.0;
 
 /// The required columns, in the order they are stored in [`LogColumns::state`].
 pub const STATE_COLUMNS: [&str; 15] =
@@ -122,6 +143,40 @@ pub enum LogError {
         /// The time found.
         got: f64,
     },
+    /// Two `cmd` columns for one rotor (`cmd1` and `cmd01`).
+    #[error("{path}: columns `{first}` and `{second}` both name rotor {rotor}'s commanded speed; expected one cmd column per rotor")]
+    SameRotor {
+        /// The path.
+        path: String,
+        /// The first column.
+        first: String,
+        /// The second one.
+        second: String,
+        /// The rotor, 1-based.
+        rotor: usize,
+    },
+    /// The attitudes follow the logged body rates only as their transpose (or the body
+    /// rates have the opposite sign).
+    #[error(
+        "{path}: line {line}, columns `r11..r33`: expected the attitude R (body to world) row by row, following the \
+         body rates wx..wz (rad/s, FRD) as dR/dt = R hat(w); over {turns} turns of at least {turn} rad the attitudes \
+         as written disagree with the integrated body rates by {as_written:.3} rad in all, their transposes by \
+         {transposed:.3} rad: the matrix is written column by column (or the body rates have the wrong sign)"
+    )]
+    TransposedRotation {
+        /// The path.
+        path: String,
+        /// 1-based line at which the evidence sufficed.
+        line: u64,
+        /// Turns compared.
+        turns: u32,
+        /// [`TURN_ANGLE`].
+        turn: f64,
+        /// Summed disagreement of the attitudes as written, rad.
+        as_written: f64,
+        /// Summed disagreement of their transposes, rad.
+        transposed: f64,
+    },
     /// The log has a header but no rows.
     #[error("{path}: no data rows after the header; expected at least two samples")]
     Empty {
@@ -198,6 +253,14 @@ impl LogColumns {
         let mut cmds: Vec<(usize, usize)> =
             trimmed.iter().enumerate().filter_map(|(i, h)| cmd_index(h).map(|k| (k, i))).collect();
         cmds.sort_unstable();
+        if let Some(w) = cmds.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(LogError::SameRotor {
+                path: path.into(),
+                first: trimmed[w[0].1].to_string(),
+                second: trimmed[w[1].1].to_string(),
+                rotor: w[0].0,
+            });
+        }
         let commanded: Vec<usize> = cmds.iter().map(|&(_, i)| i).collect();
         if !cmds.is_empty() {
             let highest = cmds.last().map_or(0, |c| c.0);
@@ -248,6 +311,68 @@ pub enum Row {
     },
 }
 
+/// The kinematic check of the logged attitudes: over each turn (the integrated body
+/// rates `P = Π exp(ω̄_k^ Δt_k)` from an anchor row `a` reach [`TURN_ANGLE`]), how far
+/// the attitudes as written, `L_aᵀ L`, and as their transposes, `L_a Lᵀ`, are from `P`
+/// (rotation angles). With the attitudes as written `L = R`, `L_aᵀ L = R_aᵀ R = P` up to
+/// noise, while `L_a Lᵀ = R_a Rᵀ = R_a Pᵀ R_aᵀ`, a rotation by the same angle the other
+/// way about `R_a`'s image of the axis: about twice the turn away unless the vehicle is
+/// upside down. With `L = Rᵀ` the two swap. So the sums over the turns tell the layouts
+/// apart; a log is refused once [`TURNS_TO_DECIDE`] turns are in and the written layout
+/// disagrees [`TRANSPOSED_RATIO`] times more than the transposed one. A skipped row or a
+/// turn slower than [`TURN_MAX_S`] starts a new turn. No allocation.
+#[derive(Debug, Clone, Default)]
+pub struct AttitudeCheck {
+    /// The anchor's attitude, time and body rates, and the last row's.
+    anchor: Option<Matrix3<f64>>,
+    anchor_time: f64,
+    last: Option<(f64, Vector3<f64>)>,
+    /// The integrated body rates since the anchor.
+    turned: Matrix3<f64>,
+    turns: u32,
+    as_written: f64,
+    transposed: f64,
+}
+
+impl AttitudeCheck {
+    /// Start afresh at the next row (after a skipped row).
+    pub fn restart(&mut self) {
+        self.anchor = None;
+        self.last = None;
+    }
+
+    /// Feed one row; `Some((turns, as_written, transposed))` once the attitudes are
+    /// known to be transposed.
+    pub fn update(&mut self, t: f64, omega: &Vector3<f64>, rotation: &Matrix3<f64>) -> Option<(u32, f64, f64)> {
+        use crate::geometry::{exp_so3, rotation_angle};
+        let (Some(anchor), Some((t_last, w_last))) = (self.anchor, self.last) else {
+            self.anchor = Some(*rotation);
+            self.anchor_time = t;
+            self.turned = Matrix3::identity();
+            self.last = Some((t, *omega));
+            return None;
+        };
+        self.turned *= exp_so3(&((w_last + omega) * (0.5 * (t - t_last))));
+        self.last = Some((t, *omega));
+        if rotation_angle(&self.turned) >= TURN_ANGLE {
+            self.as_written += rotation_angle(&(self.turned.transpose() * anchor.transpose() * rotation));
+            self.transposed += rotation_angle(&(self.turned.transpose() * anchor * rotation.transpose()));
+            self.turns += 1;
+            self.anchor = None;
+            self.last = None;
+            // This row anchors the next turn.
+            self.update(t, omega, rotation);
+            if self.turns >= TURNS_TO_DECIDE && self.as_written > TRANSPOSED_RATIO * self.transposed {
+                return Some((self.turns, self.as_written, self.transposed));
+            }
+        } else if t - self.anchor_time > TURN_MAX_S {
+            self.anchor = None;
+            self.update(t, omega, rotation);
+        }
+        None
+    }
+}
+
 /// Reads a log row by row, validating as it goes (module docs).
 pub struct LogReader<R: Read> {
     path: String,
@@ -258,6 +383,7 @@ pub struct LogReader<R: Read> {
     line: u64,
     last_time: Option<f64>,
     commanded: Vec<f64>,
+    attitude: AttitudeCheck,
 }
 
 /// A reader that drops every `\r` just before a `\n`, so that a log written with CRLF
@@ -377,6 +503,7 @@ impl<R: Read> LogReader<R> {
             line: 1,
             last_time: None,
             commanded: vec![0.0; n],
+            attitude: AttitudeCheck::default(),
         })
     }
 
@@ -412,7 +539,7 @@ impl<R: Read> LogReader<R> {
         self.line = self.record.position().map_or(self.line + 1, |p| p.line());
         let t = match self.value(self.columns.time, "a time in s")? {
             Some(t) => t,
-            None => return Ok(Some(Row::Missing { t: f64::NAN, column: "t".into() })),
+            None => return Ok(Some(self.missing(f64::NAN, "t".into()))),
         };
         let mut s = [0.0; 15];
         for k in 0..15 {
@@ -422,7 +549,7 @@ impl<R: Read> LogReader<R> {
                     return Err(self.bad(self.columns.state[k], expected));
                 }
                 Some(v) => s[k] = v,
-                None => return Ok(Some(Row::Missing { t, column: STATE_COLUMNS[k].into() })),
+                None => return Ok(Some(self.missing(t, STATE_COLUMNS[k].into()))),
             }
         }
         for k in 0..self.columns.commanded.len() {
@@ -434,7 +561,7 @@ impl<R: Read> LogReader<R> {
                     return Err(self.bad(self.columns.commanded[k], "a rotor speed of at most 1e6 rad/s"));
                 }
                 Some(v) => self.commanded[k] = v * v,
-                None => return Ok(Some(Row::Missing { t, column: format!("cmd{}", k + 1) })),
+                None => return Ok(Some(self.missing(t, format!("cmd{}", k + 1)))),
             }
         }
         if let Some(previous) = self.last_time {
@@ -452,12 +579,24 @@ impl<R: Read> LogReader<R> {
             ));
         }
         self.last_time = Some(t);
-        Ok(Some(Row::Sample {
-            t,
-            omega: Vector3::new(s[0], s[1], s[2]),
-            velocity: Vector3::new(s[3], s[4], s[5]),
-            rotation,
-        }))
+        let omega = Vector3::new(s[0], s[1], s[2]);
+        if let Some((turns, as_written, transposed)) = self.attitude.update(t, &omega, &rotation) {
+            return Err(LogError::TransposedRotation {
+                path: self.path.clone(),
+                line: self.line,
+                turns,
+                turn: TURN_ANGLE,
+                as_written,
+                transposed,
+            });
+        }
+        Ok(Some(Row::Sample { t, omega, velocity: Vector3::new(s[3], s[4], s[5]), rotation }))
+    }
+
+    /// A skipped row: the attitude check starts a new turn after it.
+    fn missing(&mut self, t: f64, column: String) -> Row {
+        self.attitude.restart();
+        Row::Missing { t, column }
     }
 
     fn bad(&self, index: usize, expected: &'static str) -> LogError {
@@ -597,6 +736,77 @@ mod tests {
         assert_eq!(r.columns().commanded, vec![18, 17]);
     }
 
+    /// A log of `seconds` at 100 Hz turning with varying body rates (roll, pitch and yaw,
+    /// from a 40° heading), the attitude written with a deterministic pseudo-random error of
+    /// up to `noise` rad about each axis (the paper's attitude noise is σ = 0.01 rad), and
+    /// transposed if `transpose`; `negate` flips the sign of the logged body rates.
+    fn turning_log(seconds: f64, noise: f64, transpose: bool, negate: bool) -> String {
+        use crate::geometry::exp_so3;
+        let dt = 0.01;
+        let mut r = exp_so3(&Vector3::new(0.0, 0.0, 40f64.to_radians()));
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut text = format!("{HEADER}\n");
+        for k in 0..(seconds / dt) as usize {
+            let t = k as f64 * dt;
+            let w = Vector3::new(0.4 * (0.9 * t).sin(), 0.3 * (0.6 * t).cos(), 0.25);
+            let logged = r * exp_so3(&Vector3::new(uniform(), uniform(), uniform()).scale(noise));
+            let m = if transpose { logged.transpose() } else { logged };
+            let w_logged = if negate { -w } else { w };
+            text += &format!("{t},{},{},{},0,0,0", w_logged.x, w_logged.y, w_logged.z);
+            for i in 0..3 {
+                for j in 0..3 {
+                    text += &format!(",{}", m[(i, j)]);
+                }
+            }
+            text += "\n";
+            r *= exp_so3(&(w * dt));
+        }
+        text
+    }
+
+    /// Every row of `text`, or the first error.
+    fn read_all(text: &str) -> Result<usize, LogError> {
+        let mut r = reader(text, 0).expect("header");
+        let mut n = 0;
+        while r.next_row()?.is_some() {
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// The transpose of a rotation is a rotation: the kinematic check catches it (and body
+    /// rates of the wrong sign) after a few turns, never a correct log, noisy or not.
+    #[test]
+    fn a_transposed_attitude_is_caught_by_the_kinematics_and_a_correct_one_never() {
+        for noise in [0.0, 0.01, 0.02] {
+            assert_eq!(read_all(&turning_log(30.0, noise, false, false)).expect("a correct log"), 3000);
+            for (transpose, negate) in [(true, false), (false, true)] {
+                match read_all(&turning_log(30.0, noise, transpose, negate)) {
+                    Err(LogError::TransposedRotation { line, turns, as_written, transposed, .. }) => {
+                        assert_eq!(turns, TURNS_TO_DECIDE, "decided as soon as allowed");
+                        assert!(line < 1000, "line {line}");
+                        assert!(as_written > TRANSPOSED_RATIO * transposed, "{as_written} vs {transposed}");
+                    }
+                    other => panic!("noise {noise}, transposed {transpose}, negated {negate}: {other:?}"),
+                }
+            }
+        }
+        // A skipped row restarts the turn: no false alarm across it.
+        let text = turning_log(30.0, 0.01, false, false);
+        let holed: String = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| if i % 37 == 0 && i > 0 { l.replacen(",0,0,0,", ",0,NaN,0,", 1) } else { l.to_string() } + "\n")
+            .collect();
+        assert!(read_all(&holed).is_ok());
+    }
+
     #[test]
     fn rows_are_checked_and_missing_values_skipped() {
         let id = "1,0,0,0,1,0,0,0,1";
@@ -630,6 +840,11 @@ mod tests {
         assert!(
             e.to_string().contains("line 2, column `cmd2`: expected a rotor speed of at most 1e6 rad/s, got `1e200`"),
             "{e}"
+        );
+        let same = reader(&format!("{HEADER},cmd1,cmd2,cmd01\n"), 2).err().unwrap();
+        assert_eq!(
+            same.to_string(),
+            "log.csv: columns `cmd1` and `cmd01` both name rotor 1's commanded speed; expected one cmd column per rotor"
         );
         let degrees = format!("{HEADER}\n0,0,0,0,0,0,0,90,0,0,0,1,0,0,0,1\n");
         let e = reader(&degrees, 6).unwrap().next_row().unwrap_err();
