@@ -3,8 +3,11 @@
 //! `rotor_ftc::isolation::monitor` on its output when the log has commanded speeds.
 //!
 //! EST.csv has one row per log row, `t,tau_x,tau_y,tau_z,thrust,fault_rotor,alpha`:
-//! the wrench estimate after that row (empty for a skipped row), the last declared
-//! rotor (1-based, `0` while none) and its running fault factor (empty while none).
+//! the wrench estimate after that row (empty for a skipped row; `t` empty too when the
+//! row's time did not read), the last declared rotor (1-based, `0` while none; a
+//! parallel pair, whose lost effect is known but not which of the two lost it, as
+//! `6|8`, as the summary and `runs.csv` write it) and its running fault factor (empty
+//! while none).
 //! Rows are written as they are computed into a temporary file beside EST.csv, renamed
 //! into place at the end ([`rotor_ftc::files::AtomicFile`]): a killed run leaves the
 //! previous EST.csv (or none); when a later row turns out to be bad (exit 2) the rows
@@ -16,6 +19,9 @@
 //! `--constant-q` in [0, 1e6]; the log's time step at most [`MAX_LOG_STEP_S`] (a longer
 //! one is a gap the identifier cannot integrate over). Settings that defeat the
 //! decision rule (`--hold-time 0`, `--min-confidence 0`) are accepted with a warning.
+//! An option of the other decision than `--detector` chooses (`--gyro-delay`,
+//! `--gyro-noise`, `--min-loss`, `--learn-motor-lag`, `--learn-gain` are glr's) is
+//! refused (exit 2) under `--detector paper`, never silently ignored.
 
 use std::fs::File;
 use std::io::Write;
@@ -85,7 +91,7 @@ pub struct IdentifyArgs {
     #[arg(long, value_parser = ["paper", "glr"], default_value = "glr")]
     pub detector: String,
     /// glr: the log's gyro delay, s (the paper's: 0.02).
-    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DEFAULT_GYRO_DELAY_S, allow_hyphen_values = true)]
     pub gyro_delay: f64,
     /// glr: the gyro noise told, rad/s per axis and sample: the scale until the online
     /// estimate is warm (half a second of data), and twice its floor after.
@@ -105,6 +111,9 @@ pub struct IdentifyArgs {
     #[arg(long)]
     pub learn_gain: bool,
 }
+
+/// `--gyro-delay`'s default, s (the paper's).
+const DEFAULT_GYRO_DELAY_S: f64 = 0.02;
 
 /// `--smooth`'s default, s.
 const DEFAULT_SMOOTH_S: f64 = 0.1;
@@ -240,6 +249,21 @@ pub fn run(args: &IdentifyArgs) -> CliResult {
         })?;
         Decision::Glr(LogDetector::new(&airframe, config, args.gyro_delay)?)
     } else {
+        let glr_default = DetectorConfig::default();
+        for (option, given) in [
+            ("--gyro-delay", args.gyro_delay.to_bits() != DEFAULT_GYRO_DELAY_S.to_bits()),
+            ("--gyro-noise", args.gyro_noise.to_bits() != glr_default.gyro_noise.to_bits()),
+            ("--min-loss", args.min_loss.to_bits() != glr_default.minimum_loss.to_bits()),
+            ("--learn-motor-lag", args.learn_motor_lag),
+            ("--learn-gain", args.learn_gain),
+        ] {
+            if given {
+                return Err(CliError(format!(
+                    "{option}: applies to --detector glr only; --detector paper has no such setting (drop {option}, or \
+                     use --detector glr)"
+                )));
+            }
+        }
         warn_about_decision_rule(&config);
         Decision::Paper(FaultMonitor::new(&airframe.allocation_matrix(), config).map_err(|e| match e {
             MonitorError::InvalidConfig { name, value, expected } => {
@@ -312,18 +336,19 @@ impl Decision {
         Ok(())
     }
 
-    /// The EST fault columns now: the last declared rotor (1-based, 0 if none) and its
-    /// current factor (empty if none).
-    fn columns(&self) -> (usize, String) {
+    /// The EST fault columns now: the last declared rotor (1-based, 0 if none; a
+    /// parallel pair as `6|8`) and its current factor (empty if none).
+    fn columns(&self) -> (String, String) {
+        let none = || ("0".to_string(), String::new());
         match self {
-            Decision::Off => (0, String::new()),
+            Decision::Off => none(),
             Decision::Paper(m) => match m.declarations().last() {
-                Some(d) => (d.rotor + 1, format!("{}", m.alpha_estimates()[d.rotor])),
-                None => (0, String::new()),
+                Some(d) => ((d.rotor + 1).to_string(), format!("{}", m.alpha_estimates()[d.rotor])),
+                None => none(),
             },
             Decision::Glr(g) => match (g.declarations().last(), g.factors()) {
-                (Some(d), Some(f)) => (d.rotor + 1, format!("{}", f[d.rotor])),
-                _ => (0, String::new()),
+                (Some(d), Some(f)) => (d.rotors_label(), format!("{}", f[d.rotor])),
+                _ => none(),
             },
         }
     }
@@ -354,6 +379,8 @@ fn process(
                     stats.first_skipped = Some((log.line(), column));
                 }
                 let (rotor, alpha) = decision.columns();
+                // A time that did not read is written empty, as the wrench is.
+                let t = if t.is_nan() { String::new() } else { t.to_string() };
                 est.line(format_args!("{t},,,,,{rotor},{alpha}"))?;
             }
             Row::Sample { t, omega, velocity, rotation } => {
