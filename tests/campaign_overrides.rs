@@ -23,7 +23,7 @@ fn an_override_equals_the_file_with_that_value() {
     // The same text edited by hand reads the same.
     let text = include_str!("../scenarios/paper-case1.toml")
         .replace("velocity = 0.02", "velocity = 0.04")
-        .replace("factor = 0.8", "factor = 0.9");
+        .replace("[gains]", "[mismatch]\nfactor = 0.9\n\n[gains]");
     let by_hand = Scenario::from_toml_str(&text, "edited", "paper-case1", std::path::Path::new("")).unwrap();
     assert_eq!(format!("{:?}", s.noise), format!("{:?}", by_hand.noise));
     assert_eq!(s.mismatch, by_hand.mismatch);

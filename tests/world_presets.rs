@@ -21,8 +21,12 @@ fn the_paper_world_is_the_default_and_the_realistic_one_is_as_hard_as_asked() {
     assert_eq!(p.aero, None);
     assert_eq!(p.sensors, InertialErrors::PAPER);
     assert_eq!(with(&[("world", "paper")]).mismatch, p.mismatch);
-    // The file spells `factor = 0.8`: it stays, on top of the realistic world.
+    // The built-in file leaves the mismatch to the world: `--set world=realistic` alone
+    // gives the realistic world's, not the paper's uniform 0.8 on top of it.
+    let alone = with(&[("world", "realistic")]);
+    assert_eq!(alone.mismatch, rotor_ftc::simulation::world::WorldPreset::Realistic.mismatch());
     let r = with(&[("world", "realistic"), ("mismatch.factor", "1.0"), ("mismatch.inertia", "0.85")]);
+    assert_eq!(r.mismatch, alone.mismatch, "the two --set the docs used to need change nothing now");
     let m = r.mismatch;
     assert_eq!((m.mass, m.inertia, m.thrust_coefficient), (1.0, 0.85, 1.0));
     assert_eq!((m.rotor_spread, m.com_offset), (0.02, 0.003));

@@ -355,7 +355,10 @@ impl Scenario {
             accelerometer_delay: sf.accelerometer_delay.unwrap_or(sd.accelerometer_delay),
         });
         let wf = &file.wind;
-        let wd = preset.wind();
+        // The wind acts only through the aerodynamics: without them the preset's wind is
+        // dropped (calm air, which is what the vehicle then flies in), and a wind key set
+        // is refused by `Scenario::validate`.
+        let wd = if file.aero.enabled.unwrap_or(preset.aero()) { preset.wind() } else { WindSettings::CALM };
         b = b.wind(WindSettings {
             mean: wf.mean.unwrap_or(wd.mean),
             direction_deg: wf.direction_deg.unwrap_or(wd.direction_deg),

@@ -64,6 +64,8 @@ pub mod limits {
     pub const MAX_GAIN: f64 = 1e6;
     /// Largest disturbance component, N or N m.
     pub const MAX_DISTURBANCE: f64 = 1e6;
+    /// Shortest gust, in steps: `wind.gust_duration ≥ MIN_GUST_STEPS · step`.
+    pub const MIN_GUST_STEPS: f64 = 10.0;
     /// Longest scenario name, characters.
     pub const MAX_NAME_LEN: usize = 100;
 }
@@ -262,11 +264,40 @@ impl Scenario {
         c.range("wind.altitude", w.altitude, false, MAX_WIND_ALTITUDE_M, " m")?;
         c.range("wind.gust_amplitude", w.gust_amplitude, true, MAX_WIND, " m/s")?;
         c.range("wind.gust_duration", w.gust_duration, false, MAX_DURATION_S, " s")?;
+        // A gust shorter than a few steps is not a `1 − cos` but a spike (or nothing, if
+        // it falls between two steps).
+        if w.gust_duration < MIN_GUST_STEPS * step {
+            return Err(c.err(
+                "wind.gust_duration",
+                format!(
+                    "at least {MIN_GUST_STEPS} steps ({} s at step = {} s), so that the 1 - cos gust is sampled, got {} s",
+                    num(MIN_GUST_STEPS * step),
+                    num(step),
+                    num(w.gust_duration)
+                ),
+            ));
+        }
         c.range("wind.gust_interval", w.gust_interval, false, MAX_DURATION_S, " s")?;
         c.range("battery.sag", self.battery.sag, true, MAX_BATTERY_SAG, "")?;
         c.range("battery.over", self.battery.over, false, MAX_DURATION_S, " s")?;
         if let Some(a) = &self.aero {
             a.check().map_err(|(key, e)| c.err(format!("aero.{key}"), e))?;
+        } else if !w.is_calm() {
+            // The wind acts on the vehicle only through the aerodynamics (the air speed of
+            // the drag, lift and flapping terms): without them it would be reported and
+            // change nothing.
+            let (key, v) = [("mean", w.mean), ("turbulence", w.turbulence), ("gust_amplitude", w.gust_amplitude)]
+                .into_iter()
+                .find(|&(_, v)| v != 0.0)
+                .unwrap_or(("mean", w.mean));
+            return Err(c.err(
+                format!("wind.{key}"),
+                format!(
+                    "0 without the aerodynamics: the wind acts on the vehicle only through `[aero]` (set \
+                     `aero.enabled = true`, or `world = \"realistic\"`), got {}",
+                    num(v)
+                ),
+            ));
         }
         c.range("motor.two_zeta", self.motor_two_zeta, false, MAX_TWO_ZETA, "")?;
         c.range("motor.natural_frequency", self.motor_natural_frequency, false, MAX_NATURAL_FREQUENCY, " rad/s")?;
