@@ -384,7 +384,20 @@ fn keep_runs_writes_each_runs_files_and_the_same_rows() {
 
 /// A one-second campaign of one run (and its fault-free run) into `out`.
 fn tiny_campaign(out: &Path) -> Output {
-    let args = ["campaign", "paper-case1", "--set", "duration=1", "--rotors", "1", "--alpha", "0.5", "--onset", "0.5"];
+    let args = [
+        "campaign",
+        "paper-case1",
+        "--set",
+        "duration=1",
+        "--set",
+        "ftc.start_time=0.2",
+        "--rotors",
+        "1",
+        "--alpha",
+        "0.5",
+        "--onset",
+        "0.5",
+    ];
     bin().args(args).arg("--out").arg(out).output().unwrap()
 }
 

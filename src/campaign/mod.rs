@@ -98,7 +98,12 @@ pub fn check_sweeps(sweeps: &[(String, Vec<String>)]) -> Result<(), CampaignErro
     let refuse = |message: String| Err(CampaignError::Argument { argument: "--set", message });
     let mut keys = std::collections::HashSet::new();
     for (key, values) in sweeps {
-        if let Some((_, instead)) = GRID_KEYS.iter().find(|(k, _)| k == key) {
+        // `fault[1].alpha`, `fault[2].time` are parts of `fault`: the grid replaces every
+        // run's faults, so such a key would be written into the settings column and ignored.
+        let part_of = |k: &str| {
+            key == k || key.strip_prefix(k).is_some_and(|rest| rest.starts_with('[') || rest.starts_with('.'))
+        };
+        if let Some((_, instead)) = GRID_KEYS.iter().find(|(k, _)| part_of(k)) {
             return refuse(format!("`{key}` is set by the campaign for every run: use {instead} instead"));
         }
         if !keys.insert(key.as_str()) {
@@ -190,6 +195,27 @@ impl Campaign {
                     grid::shown(shortest)
                 ),
             });
+        }
+        // A loss of interest before the loop's start is never declared (the decision needs
+        // the healthy vehicle first): such an onset would only add misses. A smaller loss
+        // (a rotor weak from take-off) is a nuisance to fly with, and is flown.
+        let of_interest = alphas.iter().any(|&a| crate::isolation::detector::is_loss_of_interest(a));
+        if spec.ftc && of_interest {
+            for sc in scenarios.iter().filter(|s| s.ftc.enabled) {
+                if let Some(&t) = onsets.iter().find(|&&t| t < sc.ftc.start_time) {
+                    return Err(CampaignError::Argument {
+                        argument: "--onset",
+                        message: format!(
+                            "{} s is before `ftc.start_time` = {} s of {}: the fault decision starts then and a loss \
+                             of 0.1 or more already there is never declared (give onsets at or after it, factors \
+                             above 0.9 only, or --no-ftc)",
+                            grid::shown(t),
+                            grid::shown(sc.ftc.start_time),
+                            sc.origin
+                        ),
+                    });
+                }
+            }
         }
         for (s, sc) in settings.iter().zip(&scenarios) {
             run::check_buildable(sc, spec.ftc)

@@ -232,7 +232,10 @@ pub enum RunError {
 /// combination before it starts rather than in every run.
 pub fn check_buildable(base: &Scenario, ftc: bool) -> Result<(), RunError> {
     if ftc && base.ftc.enabled {
-        let hook = FaultTolerantLoop::for_scenario(base).map_err(|e| RunError::Ftc(e.to_string()))?;
+        // The grid replaces the scenario's own faults (their onsets are checked in the plan).
+        let mut probe = base.clone();
+        probe.faults.clear();
+        let hook = FaultTolerantLoop::for_scenario(&probe).map_err(|e| RunError::Ftc(e.to_string()))?;
         base.build(hook)?;
     } else {
         base.build(NoFaultTolerance)?;

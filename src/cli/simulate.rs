@@ -63,7 +63,9 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
     let mut dir = prepare_output(&out, &scenario_args::scenario_inputs(&args.scenario), args.force)?;
     let summary = if scenario.ftc.enabled && !args.no_ftc {
-        run_scenario(&scenario, FaultTolerantLoop::for_scenario(&scenario)?, true, &mut dir)?
+        let hook =
+            FaultTolerantLoop::for_scenario(&scenario).map_err(|e| CliError(format!("{}: {e}", scenario.origin)))?;
+        run_scenario(&scenario, hook, true, &mut dir)?
     } else {
         run_scenario(&scenario, NoFaultTolerance, false, &mut dir)?
     };

@@ -174,6 +174,23 @@ pub enum FtcError {
     /// The motor model is invalid.
     #[error("fault-tolerant loop: motor model: {0}")]
     Motor(#[from] MotorError),
+    /// A loss of interest (at least [`MINIMUM_LOSS`](crate::isolation::detector::MINIMUM_LOSS))
+    /// starts before the loop decides: it would never be declared (the decision needs the
+    /// healthy vehicle first).
+    #[error(
+        "fault-tolerant loop: `fault[{fault}].time` is {time} s, expected an onset at or after `ftc.start_time` = \
+         {start} s for a loss of 0.1 or more (the fault decision starts then and needs the healthy vehicle first: a \
+         loss already there is never declared; a smaller one, a rotor weak from take-off, is flown; --no-ftc flies any \
+         without the loop)"
+    )]
+    FaultBeforeStart {
+        /// The fault, 1-based as the scenario file numbers them.
+        fault: usize,
+        /// Its onset, s.
+        time: f64,
+        /// The loop's start, s.
+        start: f64,
+    },
     /// A setting is out of range.
     #[error("fault-tolerant loop: `{name}` is {value}, expected {expected}")]
     Setting {
@@ -551,7 +568,16 @@ impl FaultTolerantLoop {
     }
 
     /// The loop for `scenario` with explicit settings (built from [`Scenario::belief`] only).
+    ///
+    /// A loss of the scenario of at least [`MINIMUM_LOSS`](crate::isolation::detector::MINIMUM_LOSS)
+    /// before `settings.start_time` is refused ([`FtcError::FaultBeforeStart`]).
     pub fn for_scenario_with(scenario: &Scenario, settings: LoopSettings) -> Result<Self, FtcError> {
+        let early = |f: &&crate::simulation::motors::Fault| {
+            f.time < settings.start_time && crate::isolation::detector::is_loss_of_interest(f.alpha)
+        };
+        if let Some((k, f)) = scenario.faults.iter().enumerate().find(|(_, f)| early(f)) {
+            return Err(FtcError::FaultBeforeStart { fault: k + 1, time: f.time, start: settings.start_time });
+        }
         Self::new(&scenario.belief(), settings)
     }
 

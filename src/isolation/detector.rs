@@ -214,6 +214,15 @@ pub const BIAS_LAG_STEPS: usize = 50;
 /// ten times a rotor 1 % weaker than the model.
 pub const MINIMUM_LOSS: f64 = 0.1;
 
+/// Whether a fault factor `alpha` is a loss of interest, `α ≤ 1 −` [`MINIMUM_LOSS`]: one
+/// the decision is meant to declare. A loss of interest before the loop starts would never
+/// be declared (`simulate` and `campaign` refuse it); a smaller one (a rotor a few per cent
+/// weak from take-off) is a nuisance the loop must fly with.
+pub fn is_loss_of_interest(alpha: f64) -> bool {
+    // `α ≤ 0.9`, not `1 − α ≥ 0.1`: in floating point 1 − 0.9 is below 0.1.
+    alpha <= 1.0 - MINIMUM_LOSS
+}
+
 /// The accelerometer's loss estimate must be this many of its standard deviations above
 /// zero to confirm a declaration (module docs, "Thrust confirmation").
 pub const THRUST_SIGNIFICANCE: f64 = 3.0;
