@@ -146,16 +146,39 @@ pub fn parse_row(record: &csv::StringRecord, path: &Path, line: u64) -> Result<R
         "false" => Ok(false),
         _ => Err(err(k, "true or false")),
     };
+    let max_rotors = crate::airframe::MAX_ROTORS;
     let rotor = uint(0)? as usize;
+    if rotor > max_rotors {
+        return Err(err(0, &format!("a rotor number from 0 (fault-free) to {max_rotors}")));
+    }
     let fault = if rotor == 0 {
         None
     } else {
         let alpha = opt_float(1)?.ok_or_else(|| err(1, "a fault factor (the rotor is not 0)"))?;
+        if !(0.0..=1.0).contains(&alpha) {
+            return Err(err(1, "a fault factor in [0, 1]"));
+        }
         let onset = opt_float(2)?.ok_or_else(|| err(2, "an onset (the rotor is not 0)"))?;
+        if !(onset.is_finite() && onset >= 0.0) {
+            return Err(err(2, "a finite onset >= 0 s"));
+        }
         Some(GridFault { rotor: rotor - 1, alpha, onset })
     };
     // `0`, a rotor, or a parallel pair `6|8` (both 1-based).
-    let one_based = |text: &str| text.parse::<usize>().map_err(|_| err(4, "a rotor number, 0, or a pair as 6|8"));
+    let one_based = |text: &str| match text.parse::<usize>() {
+        Ok(r) if r <= max_rotors => Ok(r),
+        _ => Err(err(4, &format!("a rotor number up to {max_rotors}, 0, or a pair as 6|8"))),
+    };
+    // What a run writes: a finite estimate, a latency >= 0 (a declaration before the onset
+    // is a false alarm, never a latency).
+    let alpha_hat = opt_float(5)?;
+    if alpha_hat.is_some_and(|a| !a.is_finite()) {
+        return Err(err(5, "a finite fault-factor estimate, or empty"));
+    }
+    let latency_s = opt_float(6)?;
+    if latency_s.is_some_and(|l| !(l.is_finite() && l >= 0.0)) {
+        return Err(err(6, "a finite latency >= 0 s, or empty"));
+    }
     let (isolated, partner) = match s(4).split_once('|') {
         Some((a, b)) => (one_based(a)?, Some(one_based(b)?)),
         None => (one_based(s(4))?, None),
@@ -169,8 +192,8 @@ pub fn parse_row(record: &csv::StringRecord, path: &Path, line: u64) -> Result<R
         verdict: Verdict {
             isolated_rotor: isolated.checked_sub(1),
             isolated_partner: partner.and_then(|p| p.checked_sub(1)),
-            alpha_hat: opt_float(5)?,
-            latency_s: opt_float(6)?,
+            alpha_hat,
+            latency_s,
             false_alarm: boolean(7)?,
             wrong_declarations: uint(8)? as usize,
             declarations: uint(9)? as usize,

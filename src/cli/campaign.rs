@@ -426,6 +426,70 @@ fn print_report(stats: &rotor_ftc::campaign::stats::CampaignStats, written: &[Pa
     Ok(ExitCode::SUCCESS)
 }
 
+/// What a campaign was flown from, as its manifest records it: the text of each input
+/// file (paths aside: a copy elsewhere is the same scenario), or, for a built-in scenario,
+/// its name and the rotor-ftc version (built-ins are part of it).
+fn manifest_inputs(m: &serde_json::Value) -> String {
+    let mut texts: Vec<String> = m
+        .get("input_files")
+        .and_then(|f| f.as_array())
+        .map(|files| files.iter().map(|f| f.get("text").map_or(String::new(), |t| t.to_string())).collect())
+        .unwrap_or_default();
+    texts.sort();
+    if texts.is_empty() {
+        let get = |k: &str| m.get(k).map_or(String::new(), |v| v.to_string());
+        texts = vec![get("scenario"), get("rotor_ftc_version")];
+    }
+    texts.join("\n")
+}
+
+/// Every row of `path` must be a run of the grid its folder's `campaign.json` records:
+/// a rotor among its `rotors`, an `alpha` and an onset among its values, a seed within its
+/// range. A row outside it (edited by hand, or from another campaign) is refused, naming
+/// its line.
+fn check_rows_against_manifest(path: &Path, rows: &[RunRow], m: &serde_json::Value) -> Result<(), CliError> {
+    let list = |k: &str| m.get(k).and_then(|v| v.as_array()).cloned();
+    let (Some(rotors), Some(alphas), Some(onsets)) = (list("rotors"), list("alpha"), list("onset_s")) else {
+        return Ok(());
+    };
+    let seeds: Vec<u64> = list("seeds").unwrap_or_default().iter().filter_map(|s| s.as_u64()).collect();
+    let rotors: Vec<u64> = rotors.iter().filter_map(|r| r.as_u64()).collect();
+    let texts = |v: &[serde_json::Value]| v.iter().filter_map(|x| x.as_str().map(str::to_string)).collect::<Vec<_>>();
+    let (alphas, onsets) = (texts(&alphas), texts(&onsets));
+    for (k, row) in rows.iter().enumerate() {
+        let line = k + 2;
+        let outside = |what: String| {
+            CliError(format!(
+                "{}: line {line}: {what}, which is not in the campaign's grid ({}: rotors {:?}, alpha {:?}, onsets {:?} s, \
+                 seeds {:?}); the row was not written by this campaign",
+                path.display(),
+                path.with_file_name("campaign.json").display(),
+                rotors,
+                alphas,
+                onsets,
+                seeds
+            ))
+        };
+        if let [first, last] = seeds[..] {
+            if !(first..=last).contains(&row.seed) {
+                return Err(outside(format!("seed {}", row.seed)));
+            }
+        }
+        if let Some(f) = row.fault {
+            if !rotors.contains(&(f.rotor as u64 + 1)) {
+                return Err(outside(format!("rotor {}", f.rotor + 1)));
+            }
+            if !alphas.contains(&f.alpha.to_string()) {
+                return Err(outside(format!("alpha {}", f.alpha)));
+            }
+            if !onsets.contains(&f.onset.to_string()) {
+                return Err(outside(format!("onset {} s", f.onset)));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Run `campaign-report`.
 pub fn run_report(args: &CampaignReportArgs) -> CliResult {
     let mut merged: Vec<RunRow> = Vec::new();
@@ -433,6 +497,9 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
     let mut sources = Vec::new();
     // The shards seen of each sharded campaign (its manifest without `shard` and `runs`).
     let mut shards: HashMap<String, (usize, Vec<usize>)> = HashMap::new();
+    // Each scenario name's inputs (the text of its files, or the built-in's name and the
+    // version) and the folder they were first seen in: one name, one scenario.
+    let mut scenario_inputs: HashMap<String, (String, PathBuf)> = HashMap::new();
     for dir in &args.dirs {
         let path = dir.join("runs.csv");
         if !path.exists() {
@@ -443,6 +510,25 @@ pub fn run_report(args: &CampaignReportArgs) -> CliResult {
             eprintln!("{}: the last line is cut off (an unfinished run); left out", path.display());
         }
         if let Ok(m) = files::read_manifest(&dir.join("campaign.json")) {
+            check_rows_against_manifest(&path, &rows, &m)?;
+            let inputs = manifest_inputs(&m);
+            for name in rows.iter().map(|r| r.scenario.as_str()).collect::<HashSet<_>>() {
+                match scenario_inputs.get(name) {
+                    Some((other, first)) if *other != inputs => {
+                        return Err(CliError(format!(
+                            "{} and {} both hold runs of scenario `{name}`, flown from different scenario or airframe \
+                             files (their campaign.json differ in `input_files`): the report would pool them into one \
+                             group; report them apart, or fly one again under another name (`--set name=...`)",
+                            first.display(),
+                            dir.display()
+                        )));
+                    }
+                    Some(_) => {}
+                    None => {
+                        scenario_inputs.insert(name.to_string(), (inputs.clone(), dir.clone()));
+                    }
+                }
+            }
             if let Some(n) = m.get("runs").and_then(|n| n.as_u64()) {
                 if (rows.len() as u64) < n {
                     eprintln!(
