@@ -15,6 +15,8 @@ use rotor_ftc::simulation::sensors::NoiseLevels;
 fn the_true_wrench_columns_are_a_true_times_the_true_effect() {
     let mut s = Scenario::load("paper-case1").unwrap();
     s.faults[0].time = 0.5;
+    // The loop refuses a loss before it starts deciding (5 s in case 1).
+    s.ftc.start_time = 0.0;
     let n = s.airframe.rotor_count();
     let a = s.airframe.allocation_matrix();
     let mut sim = s.build(FaultTolerantLoop::for_scenario(&s).unwrap()).unwrap();
