@@ -24,7 +24,7 @@ fn the_paper_world_is_the_default_and_the_realistic_one_is_as_hard_as_asked() {
     // The built-in file leaves the mismatch to the world: `--set world=realistic` alone
     // gives the realistic world's, not the paper's uniform 0.8 on top of it.
     let alone = with(&[("world", "realistic")]);
-    assert_eq!(alone.mismatch, rotor_ftc::simulation::world::WorldPreset::Realistic.mismatch());
+    assert_eq!(alone.mismatch, rotor_ftc::simulation::scenario::WorldPreset::Realistic.mismatch());
     let r = with(&[("world", "realistic"), ("mismatch.factor", "1.0"), ("mismatch.inertia", "0.85")]);
     assert_eq!(r.mismatch, alone.mismatch, "the two --set the docs used to need change nothing now");
     let m = r.mismatch;

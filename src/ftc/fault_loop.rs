@@ -572,7 +572,7 @@ impl FaultTolerantLoop {
     /// A loss of the scenario of at least [`MINIMUM_LOSS`](crate::isolation::detector::MINIMUM_LOSS)
     /// before `settings.start_time` is refused ([`FtcError::FaultBeforeStart`]).
     pub fn for_scenario_with(scenario: &Scenario, settings: LoopSettings) -> Result<Self, FtcError> {
-        let early = |f: &&crate::simulation::motors::Fault| {
+        let early = |f: &&crate::simulation::world::motors::Fault| {
             f.time < settings.start_time && crate::isolation::detector::is_loss_of_interest(f.alpha)
         };
         if let Some((k, f)) = scenario.faults.iter().enumerate().find(|(_, f)| early(f)) {
