@@ -165,6 +165,32 @@ fn without_deprecated_shims(code: &str) -> String {
     out
 }
 
+/// `code` with the paths inside its inline modules (`mod writer { … }`) written as the
+/// file's own: there `super::` is the file's module, so it becomes `self::` (one level of
+/// nesting, the only one the crate has outside its tests).
+fn inline_modules_flattened(code: &str) -> String {
+    let mut out = String::new();
+    let mut inline_depth: Option<i32> = None; // brace depth inside an inline module
+    for line in code.lines() {
+        let t = line.trim_start();
+        let t = t.strip_prefix("pub ").or_else(|| t.strip_prefix("pub(crate) ")).unwrap_or(t);
+        let opens = t.starts_with("mod ") && t.trim_end().ends_with('{');
+        let mut l = line.to_string();
+        if let Some(depth) = inline_depth.as_mut() {
+            l = l.replace("super::", "self::");
+            *depth += line.matches('{').count() as i32 - line.matches('}').count() as i32;
+            if *depth <= 0 {
+                inline_depth = None;
+            }
+        } else if opens {
+            inline_depth = Some(1);
+        }
+        out.push_str(&l);
+        out.push('\n');
+    }
+    out
+}
+
 /// The paths of one `use` tree (`a::{b, c::{d, self}}` → `a::b`, `a::c::d`, `a::c`).
 fn expand_use_tree(tree: &str, prefix: &str, out: &mut Vec<String>) {
     let tree = tree.trim();
@@ -284,7 +310,7 @@ struct FileReading {
 fn read_file(src: &Path, file: &str) -> FileReading {
     let me = module_of(file);
     let text = std::fs::read_to_string(src.join(file)).expect("a source file");
-    let code = without_deprecated_shims(&non_test_code(&text));
+    let code = inline_modules_flattened(&without_deprecated_shims(&non_test_code(&text)));
     let children: BTreeSet<String> = code
         .lines()
         .filter_map(|l| {
@@ -495,4 +521,8 @@ fn the_file_reader_expands_groups_and_skips_facades_and_shims() {
     assert_eq!(absolute("child::X", &me, &children), Some(vec!["m".into(), "child".into(), "X".into()]));
     assert_eq!(absolute("super::y", &me, &children), Some(vec!["y".into()]));
     assert_eq!(absolute("nalgebra::Vector3", &me, &children), None);
+    let flat = inline_modules_flattened(
+        "use super::a;\nmod inner {\n    use super::B;\n    fn f() { g(); }\n}\nuse super::c;\n",
+    );
+    assert_eq!(flat, "use super::a;\nmod inner {\n    use self::B;\n    fn f() { g(); }\n}\nuse super::c;\n");
 }
