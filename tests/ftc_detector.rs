@@ -113,6 +113,42 @@ fn hexarotor_detector(config: DetectorConfig) -> (SequentialDetector, Stream) {
     (SequentialDetector::new(&a, &j, config).unwrap(), Stream::new(&a, j, config.gyro_noise, 7))
 }
 
+/// Feed `det` `samples` samples of `stream` at the steps `step()` gives, and check that
+/// past the first `warm` each `z_i` has mean 0 and variance 1 (to 0.1: `z` is
+/// autocorrelated over the 30 ms window, thousands of independent samples); `seen` gets
+/// every checked step's statistics.
+fn check_standard_normal(
+    det: &mut SequentialDetector,
+    stream: &mut Stream,
+    (samples, warm): (usize, usize),
+    mut step: impl FnMut() -> f64,
+    mut seen: impl FnMut(&[f64]),
+) {
+    let n = det.statistics().len();
+    let (mut sum, mut sum_sq, mut count) = (vec![0.0; n], vec![0.0; n], 0usize);
+    for k in 0..samples {
+        let (t, w, e) = stream.next(step());
+        det.update(t, &w, &e).unwrap();
+        if k < warm {
+            continue;
+        }
+        let z = det.statistics();
+        for i in 0..n {
+            sum[i] += z[i];
+            sum_sq[i] += z[i] * z[i];
+        }
+        count += 1;
+        seen(z);
+    }
+    for i in 0..n {
+        let mean = sum[i] / count as f64;
+        let var = sum_sq[i] / count as f64 - mean * mean;
+        assert!(mean.abs() < 0.1, "rotor {}: mean {mean}", i + 1);
+        assert!((var - 1.0).abs() < 0.1, "rotor {}: variance {var}", i + 1);
+    }
+    assert!(det.declarations().is_empty());
+}
+
 /// `proofs/detector_false_alarm_bound.md`: without a fault each `z_i` is standard normal
 /// at every step, and the fraction of steps at which some `z_i` exceeds `h` is at most
 /// `n Φ̄(h)`.
@@ -125,37 +161,44 @@ fn without_a_fault_the_statistic_is_standard_normal_and_the_union_bound_holds() 
     let (mut det, mut stream) = hexarotor_detector(config);
     det.arm(false);
     let n = 6;
-    let (mut sum, mut sum_sq, mut count) = (vec![0.0; n], vec![0.0; n], 0usize);
-    let (h, mut exceed) = (2.5, 0usize);
-    for k in 0..60_000 {
-        let (t, w, e) = stream.next(1e-3);
-        det.update(t, &w, &e).unwrap();
-        if k < 200 {
-            continue;
-        }
-        let z = det.statistics();
-        for i in 0..n {
-            sum[i] += z[i];
-            sum_sq[i] += z[i] * z[i];
-        }
-        count += 1;
-        if z.iter().any(|&x| x > h) {
-            exceed += 1;
-        }
-    }
-    for i in 0..n {
-        let mean = sum[i] / count as f64;
-        let var = sum_sq[i] / count as f64 - mean * mean;
-        // z is autocorrelated over the 30 ms window: ≈ 2000 independent samples.
-        assert!(mean.abs() < 0.1, "rotor {}: mean {mean}", i + 1);
-        assert!((var - 1.0).abs() < 0.1, "rotor {}: variance {var}", i + 1);
-    }
+    let (h, mut exceed, mut count) = (2.5, 0usize, 0usize);
+    check_standard_normal(
+        &mut det,
+        &mut stream,
+        (60_000, 200),
+        || 1e-3,
+        |z| {
+            count += 1;
+            if z.iter().any(|&x| x > h) {
+                exceed += 1;
+            }
+        },
+    );
     let fraction = exceed as f64 / count as f64;
     let bound = n as f64 * normal_tail(h);
     assert!(fraction <= bound, "fraction {fraction} above the union bound {bound}");
     // ... and not vacuous: the exceedances happen (the bound is within a factor 10).
     assert!(fraction > bound / 10.0, "fraction {fraction}, bound {bound}");
-    assert!(det.declarations().is_empty());
+}
+
+/// Part 7 of `proofs/detector_false_alarm_bound.md`: with uneven steps (1–10 ms, drawn
+/// independently of the noise, the rates of real logs) the weights are `e^{−(t_k − t_m)/T}`
+/// and each `z_i` is still standard normal at every step.
+#[test]
+fn with_uneven_steps_the_statistic_is_still_standard_normal() {
+    // As above, the disturbance estimate off; and the noise scale's window as long in
+    // samples as at 1 kHz (part 2 is of the statistic at the true scale: the online
+    // scale, the largest of three axes' estimates, is biased upwards by their spread when
+    // its window holds fewer samples — z's variance 0.90 at a fixed 10 ms step with the
+    // default 1 s window, measured: conservative, part 5).
+    let mut config = DetectorConfig::default();
+    config.bias_window = 1e6;
+    config.scale_window = 10.0;
+    let (mut det, mut stream) = hexarotor_detector(config);
+    det.arm(false);
+    let mut steps = StdRng::seed_from_u64(99);
+    let uniform = rand_distr::Uniform::new(1e-3, 1e-2).unwrap();
+    check_standard_normal(&mut det, &mut stream, (40_000, 100), || uniform.sample(&mut steps), |_| {});
 }
 
 /// On the synthetic stream a loss is declared within 0.1 s, on the right rotor, with its

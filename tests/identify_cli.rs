@@ -23,6 +23,10 @@ use rotor_ftc::identification::GRAVITY;
 
 const COMMITTED: &str = "tests/data/hexarotor_rotor2_half.csv";
 
+#[path = "support/quadrotor.rs"]
+mod quadrotor;
+use quadrotor::quad_toml;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
 }
@@ -182,17 +186,6 @@ fn skipped_rows_leave_the_estimate_as_if_they_were_not_in_the_log() {
     assert!(identify("paper-hexarotor", &log, &b, &[]).status.success());
     let kept: Vec<Vec<String>> = read_est(&a).into_iter().filter(|r| !r[1].is_empty()).collect();
     assert_eq!(kept, read_est(&b));
-}
-
-fn quad_toml() -> String {
-    let mut s = String::from(
-        "name = \"test quadrotor\"\nmass = 1.5\ninertia = [0.02, 0.02, 0.04]\nthrust_coefficient = 6.5e-6\n\
-         torque_coefficient = 1.0e-7\nmax_speed = 1500.0\n",
-    );
-    for (x, y, spin) in [(0.18, 0.18, "ccw"), (-0.18, 0.18, "cw"), (-0.18, -0.18, "ccw"), (0.18, -0.18, "cw")] {
-        s += &format!("[[rotor]]\nposition = [{x}, {y}, 0.0]\nspin = \"{spin}\"\n");
-    }
-    s
 }
 
 #[test]

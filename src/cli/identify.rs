@@ -16,6 +16,15 @@
 //! `--constant-q` in [0, 1e6]; the log's time step at most [`MAX_LOG_STEP_S`] (a longer
 //! one is a gap the identifier cannot integrate over). Settings that defeat the
 //! decision rule (`--hold-time 0`, `--min-confidence 0`) are accepted with a warning.
+//!
+//! Rates: each row's own step is used (logs from 100 Hz to 1 kHz, uneven steps). The glr
+//! decision is not made across a step longer than
+//! [`rotor_ftc::ftc::log_detector::MAX_DECISION_STEP`] (15 ms): such steps are counted and
+//! reported with a warning, and a log whose every step is longer is reported as too slow
+//! for the decision. A gyro flat at its range ([`rotor_ftc::ftc::clipping`]) is reported
+//! as intervals; no decision is made from its rows (glr: neither tested nor learnt;
+//! paper: the fault monitor is not fed from the clipped rows until `--isolate-after`
+//! seconds after each interval, the identifier's transient).
 
 use std::fs::File;
 use std::io::Write;
@@ -27,7 +36,8 @@ use clap::Args;
 use super::{CliError, CliResult};
 use rotor_ftc::airframe::Airframe;
 use rotor_ftc::files::{AtomicFile, Inputs};
-use rotor_ftc::ftc::log_detector::{LogDetector, MAX_GYRO_DELAY_S};
+use rotor_ftc::ftc::clipping::FlatTop;
+use rotor_ftc::ftc::log_detector::{LogDetector, MAX_DECISION_STEP, MAX_GYRO_DELAY_S};
 use rotor_ftc::identification::log::{LogReader, Row};
 use rotor_ftc::identification::riccati::{PAPER_KKT, PAPER_Q0};
 use rotor_ftc::identification::{ChiWeight, IdentificationError, Identifier, RiccatiError, RiccatiParams};
@@ -289,7 +299,9 @@ enum Decision {
 }
 
 impl Decision {
-    /// Feed one used row; `armed` once `--isolate-after` has passed.
+    /// Feed one used row; `armed` once `--isolate-after` has passed; `held` while the
+    /// gyro is clipped or the identifier settles after it (the paper's monitor is not fed;
+    /// the glr detector recognises the clipping itself).
     fn update(
         &mut self,
         t: f64,
@@ -297,11 +309,12 @@ impl Decision {
         omega: &nalgebra::Vector3<f64>,
         commanded: &[f64],
         armed: bool,
+        held: bool,
     ) -> Result<(), CliError> {
         match self {
             Decision::Off => {}
             Decision::Paper(m) => {
-                if armed {
+                if armed && !held {
                     m.update(t, wrench, commanded).map_err(|e| CliError(e.to_string()))?;
                 }
             }
@@ -330,6 +343,8 @@ impl Decision {
 }
 
 struct Stats {
+    /// The gyro's flat tops (clipping).
+    clip: FlatTop,
     samples: u64,
     skipped: u64,
     first_skipped: Option<(u64, String)>,
@@ -344,7 +359,14 @@ fn process(
     decision: &mut Decision,
     est: &mut Est,
 ) -> Result<Stats, CliError> {
-    let mut stats = Stats { samples: 0, skipped: 0, first_skipped: None, first_time: f64::NAN, last_time: f64::NAN };
+    let mut stats = Stats {
+        clip: FlatTop::gyro(),
+        samples: 0,
+        skipped: 0,
+        first_skipped: None,
+        first_time: f64::NAN,
+        last_time: f64::NAN,
+    };
     let mut previous: Option<f64> = None;
     while let Some(row) = log.next_row()? {
         match row {
@@ -390,8 +412,12 @@ fn process(
                 stats.samples += 1;
                 stats.last_time = t;
                 let armed = t - stats.first_time >= args.isolate_after;
+                let clipped = stats.clip.update(t, &omega);
+                // Held while clipped and for --isolate-after after each flat top (the
+                // identifier's transient on the clipped rows).
+                let held = clipped || stats.clip.intervals().last().is_some_and(|c| t - c.end < args.isolate_after);
                 decision
-                    .update(t, &wrench, &omega, log.commanded_effect(), armed)
+                    .update(t, &wrench, &omega, log.commanded_effect(), armed, held)
                     .map_err(|e| CliError(format!("{}: line {} (t = {t} s): {}", args.log, log.line(), e.0)))?;
                 let (rotor, alpha) = decision.columns();
                 let [tx, ty, tz, th] = wrench;
@@ -425,6 +451,16 @@ fn summary(
     if let Some((line, column)) = &stats.first_skipped {
         say!("skipped rows: no finite value in a used column (first: line {line}, column `{column}`)");
     }
+    for c in stats.clip.intervals() {
+        say!(
+            "clipped: the gyro is flat at {} rad/s on axis {} from t = {} to {} s ({} rows): no fault is declared or refined from them",
+            c.level,
+            c.axes_label(),
+            c.start,
+            c.end,
+            c.samples
+        );
+    }
     let w = identifier.wrench();
     say!("final wrench: tau = ({:.6}, {:.6}, {:.6}) N m, thrust = {:.6} N", w[0], w[1], w[2], w[3]);
     let factors = |f: &[f64]| f.iter().map(|a| format!("{a:.4}")).collect::<Vec<_>>().join(", ");
@@ -456,6 +492,30 @@ fn summary(
         }
         Decision::Glr(g) => {
             say!("decision: glr (the sequential detector on the gyro)");
+            let steps = g.steps();
+            let limit = MAX_DECISION_STEP * 1e3;
+            if steps.all_gaps() {
+                let message = format!(
+                    "glr: this log is too slow for the decision: its shortest step is {:.3} ms ({:.1} Hz), and the \
+                     decision supports steps up to {limit} ms (logs of 100 Hz to 1 kHz); it made no decision \
+                     (try --detector paper)",
+                    steps.shortest * 1e3,
+                    1.0 / steps.shortest
+                );
+                eprintln!("warning: {message}");
+                say!("{message}");
+            } else if steps.gaps > 0 {
+                let message = format!(
+                    "glr: {} of {} steps are longer than {limit} ms (the longest {:.3} ms, {:.1} Hz): the decision \
+                     supports steps up to {limit} ms and was not made across them",
+                    steps.gaps,
+                    steps.count,
+                    steps.longest * 1e3,
+                    1.0 / steps.longest
+                );
+                eprintln!("warning: {message}");
+                say!("{message}");
+            }
             for d in g.declarations() {
                 match d.partner {
                     None => say!("fault: rotor {} declared at t = {} s, factor = {:.4}", d.rotor + 1, d.time, d.factor),

@@ -317,7 +317,7 @@ pub struct GyroChannel {
 
 /// Every rotor's top speed, rad/s: the motor replicas saturate, so a rotor without one is
 /// refused like a bad setting.
-fn top_speeds(model: &Airframe) -> Result<Vec<f64>, FtcError> {
+pub(crate) fn top_speeds(model: &Airframe) -> Result<Vec<f64>, FtcError> {
     model.rotors().iter().map(|r| r.max_speed).collect::<Option<Vec<f64>>>().ok_or(FtcError::Setting {
         name: "max_speed",
         value: f64::NAN,
@@ -325,21 +325,28 @@ fn top_speeds(model: &Airframe) -> Result<Vec<f64>, FtcError> {
     })
 }
 
+/// The sequential detector for a vehicle whose model is `model` (allocation, inertia,
+/// and the thrust confirmation when it has a mass), with `config`.
+pub(crate) fn model_detector(model: &Airframe, config: DetectorConfig) -> Result<SequentialDetector, FtcError> {
+    let inertia = model.inertia().ok_or(FtcError::Setting {
+        name: "inertia",
+        value: f64::NAN,
+        expected: "an airframe with an inertia",
+    })?;
+    let a = model.allocation_matrix();
+    let mut detector = SequentialDetector::new(&a, &inertia, config)?;
+    if let Some(mass) = model.mass() {
+        detector = detector.with_thrust_confirmation(&a, mass);
+    }
+    Ok(detector)
+}
+
 impl GyroChannel {
     /// The channel for a vehicle whose model is `model` (allocation and inertia), with
     /// `timing` (step, gyro delay, motor model) and the detector's `config`.
     pub fn new(model: &Airframe, timing: Timing, config: DetectorConfig) -> Result<Self, FtcError> {
-        let inertia = model.inertia().ok_or(FtcError::Setting {
-            name: "inertia",
-            value: f64::NAN,
-            expected: "an airframe with an inertia",
-        })?;
         let n = model.rotor_count();
-        let a = model.allocation_matrix();
-        let mut detector = SequentialDetector::new(&a, &inertia, config)?;
-        if let Some(mass) = model.mass() {
-            detector = detector.with_thrust_confirmation(&a, mass);
-        }
+        let detector = model_detector(model, config)?;
         let min: Vec<f64> = model.rotors().iter().map(|r| r.min_speed).collect();
         let max = top_speeds(model)?;
         let motors =

@@ -2,29 +2,38 @@
 //! a log's rows (and `rotor_ftc.Detector` in Python), one row at a time.
 //!
 //! A log row holds the gyro's rate at `t` and the effect commanded at `t`, which drives
-//! the motors until the next row; so row `k`'s rate is fed to the [`GyroChannel`] with
-//! row `k − 1`'s command. The channel (nominal motor model and gyro delay line) is built
-//! at the second row, when the log's step `t₁ − t₀` is known, and replays the first row
-//! (unarmed) before the second.
+//! the motors until the next row; so row `k`'s rate is tested against the nominal motor
+//! model driven by row `k − 1`'s command over the row's own step `t_k − t_{k−1}` (exact
+//! zero-order hold at each step, so uneven steps are taken as they come), and the
+//! modelled effect delayed by the gyro's delay in time (linear interpolation between the
+//! rows around `t − d_ω`, a row's own value when `t − d_ω` falls on it, the first row's
+//! before the log covers the delay). The first row is replayed (unarmed) at the second.
+//!
+//! Rows the decision cannot use are left out and counted: a step longer than
+//! [`MAX_DECISION_STEP`] is a gap (no residual is formed across it; a log slower than
+//! 100 Hz is all gaps, [`LogDetector::steps`] says so), and a gyro sample flat at its
+//! range ([`crate::ftc::clipping`]) is neither tested nor learnt from
+//! ([`LogDetector::clipped`]).
+
+use std::collections::VecDeque;
 
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use super::fault_loop::{FtcError, GyroChannel};
+use super::clipping::{ClipInterval, FlatTop};
+use super::fault_loop::FtcError;
 use crate::airframe::Airframe;
+pub use crate::isolation::detector::MAX_DECISION_STEP;
 use crate::isolation::detector::{DetectorConfig, DetectorError, DetectorEvent, SequentialDetector};
 use crate::isolation::monitor::Declaration;
-use crate::simulation::motors::{MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
-use crate::simulation::sensors::Delays;
-use crate::simulation::world::Timing;
+use crate::simulation::motors::{Motors, MOTOR_NATURAL_FREQUENCY, MOTOR_TWO_ZETA};
 
 /// Why a [`LogDetector`] could not be built or could not take a row.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum LogDetectorError {
     /// A setting is out of range, or the airframe cannot carry the detector (no
-    /// inertia, a rotor without a top speed): at construction or at the second row, when
-    /// the log's step is known.
+    /// inertia, a rotor without a top speed).
     #[error(transparent)]
     Build(#[from] FtcError),
     /// The row was refused (non-finite, time not increasing, wrong effect length).
@@ -35,17 +44,50 @@ pub enum LogDetectorError {
 /// The longest gyro delay a log may be given, s.
 pub const MAX_GYRO_DELAY_S: f64 = 1.0;
 
+/// The steps of the rows seen so far ([`LogDetector::steps`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepStats {
+    /// Steps seen (rows after the first).
+    pub count: u64,
+    /// The shortest and the longest, s (NaN before the second row).
+    pub shortest: f64,
+    /// See `shortest`.
+    pub longest: f64,
+    /// Steps longer than [`MAX_DECISION_STEP`]: gaps the decision is not made across.
+    pub gaps: u64,
+}
+
+impl StepStats {
+    /// True when the log has steps and every one is a gap: the decision could use none
+    /// (a log slower than the rates it supports).
+    pub fn all_gaps(&self) -> bool {
+        self.count > 0 && self.gaps == self.count
+    }
+}
+
 /// The sequential detector fed row by row from a flight log (module docs).
 #[derive(Debug, Clone)]
 pub struct LogDetector {
-    airframe: Airframe,
     config: DetectorConfig,
     gyro_delay: f64,
-    channel: Option<GyroChannel>,
+    detector: SequentialDetector,
+    motors: Motors,
+    /// The step the motor replica's transition is for (NaN before the second row).
+    motor_step: f64,
+    speeds: Vec<f64>,
+    effect: Vec<f64>,
+    /// The modelled effect at each recent row: times, and `n` entries per row.
+    history_t: VecDeque<f64>,
+    history_w: VecDeque<f64>,
+    /// The modelled effect at `t − d_ω` (one buffer, reused row after row).
+    delayed: Vec<f64>,
+    started: bool,
     /// The previous row's time and rate (None before the first row).
     previous: Option<(f64, Vector3<f64>)>,
     /// The previous row's commanded effect (one buffer, reused row after row).
     previous_commanded: Vec<f64>,
+    gyro_clip: FlatTop,
+    steps: StepStats,
 }
 
 impl LogDetector {
@@ -57,13 +99,29 @@ impl LogDetector {
             return Err(FtcError::Setting { name: "gyro_delay", value: gyro_delay, expected }.into());
         }
         config.validate().map_err(FtcError::from)?;
+        let n = airframe.rotor_count();
+        let detector = super::fault_loop::model_detector(airframe, config)?;
+        let min: Vec<f64> = airframe.rotors().iter().map(|r| r.min_speed).collect();
+        let max = super::fault_loop::top_speeds(airframe)?;
+        // The step is set at each row (`Motors::set_step`); 1 ms until then.
+        let motors =
+            Motors::new(min, max, 1e-3, MOTOR_TWO_ZETA, MOTOR_NATURAL_FREQUENCY, Vec::new()).map_err(FtcError::from)?;
         Ok(LogDetector {
-            airframe: airframe.clone(),
             config,
             gyro_delay,
-            channel: None,
+            detector,
+            motors,
+            motor_step: f64::NAN,
+            speeds: vec![0.0; n],
+            effect: vec![0.0; n],
+            history_t: VecDeque::new(),
+            history_w: VecDeque::new(),
+            delayed: vec![0.0; n],
+            started: false,
             previous: None,
-            previous_commanded: Vec::with_capacity(airframe.rotor_count()),
+            previous_commanded: Vec::with_capacity(n),
+            gyro_clip: FlatTop::gyro(),
+            steps: StepStats { count: 0, shortest: f64::NAN, longest: f64::NAN, gaps: 0 },
         })
     }
 
@@ -76,7 +134,7 @@ impl LogDetector {
         commanded: &[f64],
         armed: bool,
     ) -> Result<Option<Declaration>, LogDetectorError> {
-        let n = self.airframe.rotor_count();
+        let n = self.speeds.len();
         if commanded.len() != n {
             return Err(DetectorError::EffectLength { expected: n, got: commanded.len() }.into());
         }
@@ -84,28 +142,96 @@ impl LogDetector {
             return Err(DetectorError::NotFinite { input: "angular velocity", time: t }.into());
         }
         let Some((t0, omega0)) = self.previous else {
+            self.gyro_clip.update(t, omega);
             self.remember(t, omega, commanded);
             return Ok(None);
         };
-        if self.channel.is_none() {
-            let timing = Timing {
-                step: t - t0,
-                delays: Delays { angular_velocity: self.gyro_delay, ..Delays::NONE },
-                motor_two_zeta: MOTOR_TWO_ZETA,
-                motor_natural_frequency: MOTOR_NATURAL_FREQUENCY,
-            };
-            let mut channel = GyroChannel::new(&self.airframe, timing, self.config)?;
-            channel.update(t0, &omega0, &self.previous_commanded, None, false)?;
-            self.channel = Some(channel);
+        if !(t > t0) {
+            return Err(DetectorError::TimeNotIncreasing { previous: t0, got: t }.into());
         }
-        // Invariant: set just above.
-        let Some(channel) = self.channel.as_mut() else { return Ok(None) };
-        let event = channel.update(t, omega, &self.previous_commanded, None, armed)?;
+        let clipped = self.gyro_clip.update(t, omega);
+        let h = t - t0;
+        self.count_step(h);
+        for (s, w) in self.speeds.iter_mut().zip(&self.previous_commanded) {
+            *s = w.max(0.0).sqrt();
+        }
+        if !self.started {
+            // The first row, replayed unarmed: the motors at rest at its command.
+            self.motors.set_steady(&self.speeds);
+            self.motors.effect(&mut self.effect);
+            self.push_history(t0);
+            self.delay_to(t0, h);
+            self.detector.arm(false);
+            self.detector.update(t0, &omega0, &self.delayed)?;
+            self.started = true;
+        }
+        // The motor replica over this row's own step (a new transition only when the step
+        // changes by more than rounding, as the detector's forgetting factors).
+        if !((h - self.motor_step).abs() <= 1e-9 * self.motor_step) {
+            self.motors.set_step(h, MOTOR_TWO_ZETA, MOTOR_NATURAL_FREQUENCY).map_err(FtcError::from)?;
+            self.motor_step = h;
+        }
+        self.motors.step(&self.speeds, t);
+        self.motors.effect(&mut self.effect);
+        self.push_history(t);
+        self.delay_to(t, h);
+        self.detector.arm(armed);
+        let event = if clipped {
+            // A flat-topped gyro (module docs): nothing is tested or learnt from it.
+            self.detector.skip();
+            DetectorEvent::None
+        } else {
+            self.detector.update(t, omega, &self.delayed)?
+        };
         self.remember(t, omega, commanded);
         Ok(match event {
             DetectorEvent::Declared(d) => Some(d),
             _ => None,
         })
+    }
+
+    fn count_step(&mut self, h: f64) {
+        let s = &mut self.steps;
+        s.count += 1;
+        s.shortest = if s.shortest.is_nan() { h } else { s.shortest.min(h) };
+        s.longest = if s.longest.is_nan() { h } else { s.longest.max(h) };
+        if h > MAX_DECISION_STEP {
+            s.gaps += 1;
+        }
+    }
+
+    /// Keep the modelled effect at `t`.
+    fn push_history(&mut self, t: f64) {
+        self.history_t.push_back(t);
+        self.history_w.extend(self.effect.iter().copied());
+    }
+
+    /// `delayed` ← the modelled effect at `t − d_ω` (module docs), dropping the rows no
+    /// later time needs; `h` the current step sets the tolerance of "falls on a row".
+    fn delay_to(&mut self, t: f64, h: f64) {
+        let n = self.effect.len();
+        let at = t - self.gyro_delay;
+        let tolerance = 1e-6 * h;
+        while self.history_t.len() > 1 && self.history_t[1] <= at + tolerance {
+            self.history_t.pop_front();
+            self.history_w.drain(..n);
+        }
+        let t_first = self.history_t[0];
+        let next = self.history_t.get(1).copied();
+        match next {
+            Some(t_next) if at > t_first + tolerance => {
+                let u = (at - t_first) / (t_next - t_first);
+                for (k, d) in self.delayed.iter_mut().enumerate() {
+                    let (a, b) = (self.history_w[k], self.history_w[n + k]);
+                    *d = a + (b - a) * u;
+                }
+            }
+            _ => {
+                for (k, d) in self.delayed.iter_mut().enumerate() {
+                    *d = self.history_w[k];
+                }
+            }
+        }
     }
 
     fn remember(&mut self, t: f64, omega: &Vector3<f64>, commanded: &[f64]) {
@@ -116,23 +242,43 @@ impl LogDetector {
 
     /// Every declaration so far (rotors 0-based).
     pub fn declarations(&self) -> &[Declaration] {
-        self.channel.as_ref().map_or(&[], |c| c.detector().declarations())
+        if self.started {
+            self.detector.declarations()
+        } else {
+            &[]
+        }
     }
 
     /// The declarations withdrawn so far (later evidence contradicted them).
     pub fn withdrawn(&self) -> &[Declaration] {
-        self.channel.as_ref().map_or(&[], |c| c.detector().withdrawn())
+        if self.started {
+            self.detector.withdrawn()
+        } else {
+            &[]
+        }
     }
 
     /// Each rotor's believed factor relative to the healthy airframe (None before the
     /// second row).
     pub fn factors(&self) -> Option<&[f64]> {
-        self.channel.as_ref().map(|c| c.detector().factors())
+        self.started.then(|| self.detector.factors())
     }
 
     /// The sequential detector (None before the second row).
     pub fn detector(&self) -> Option<&SequentialDetector> {
-        self.channel.as_ref().map(GyroChannel::detector)
+        self.started.then_some(&self.detector)
+    }
+
+    /// The intervals in which the gyro was flat at its range (module docs): no row in
+    /// them was tested or learnt from, except each one's first.
+    pub fn clipped(&self) -> &[ClipInterval] {
+        self.gyro_clip.intervals()
+    }
+
+    /// The steps of the rows so far, and how many were gaps the decision was not made
+    /// across (module docs).
+    pub fn steps(&self) -> StepStats {
+        self.steps
     }
 
     /// The settings.

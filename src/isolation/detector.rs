@@ -56,7 +56,7 @@
 //! (`proofs/ftc_mismatch_consistency.md`, part 2). `κ̂` is fitted per axis (exponential
 //! weights of [`DetectorConfig::nuisance_window`], prior `1 ±`
 //! [`DetectorConfig::nuisance_prior_sd`], soft-thresholded at [`NUISANCE_SIGNIFICANCE`]
-//! standard deviations) from samples [`NUISANCE_LAG_STEPS`] old, on the healthy vehicle
+//! standard deviations) from samples [`NUISANCE_LAG`] (0.1 s) old, on the healthy vehicle
 //! only (frozen at the first declaration), and applied to the prediction and to every
 //! fault direction. **Off by default** ([`DetectorConfig::learn_gain`]): the fit is of
 //! closed-loop data, where the command answers the disturbance torque, so a disturbance
@@ -132,7 +132,7 @@
 //! - **A slowly varying disturbance** `b̂` (rad/s² per axis: wind torque, aerodynamic
 //!   moments, a weak rotor, a centre-of-mass offset): the exponentially weighted mean of
 //!   the residual angular acceleration, window [`DetectorConfig::bias_window`], from
-//!   samples [`BIAS_LAG_STEPS`] old; removed from every step's residual. The test is of
+//!   samples [`BIAS_LAG`] (0.05 s) old; removed from every step's residual. The test is of
 //!   the jump, not the level: a loss is a step, `b̂` follows only what was there before.
 //! - **A motor-lag error** `Δτ̂`: the model's motor response shifted by `Δτ`
 //!   (`W(t + Δτ) ≈ W + Δτ Ẇ`) leaves `Δτ Δu` in each step; one scalar, learnt on the
@@ -148,6 +148,19 @@
 //! All these learn from samples lagged by a queue, not while a change is being isolated
 //! or refined, and their queues are emptied at a detection, so that a loss's first
 //! samples never enter them.
+//!
+//! ## Rates and uneven steps
+//! Every constant is a time, never a count of steps: the weights are `e^{−h_k/T}` with
+//! each update's own step `h_k = t_k − t_{k−1}`; the lags ([`NUISANCE_LAG`],
+//! [`BIAS_LAG`]) are ages in seconds (a sample is learnt once it is at least the lag old,
+//! to half a step, each with its own step's weight); the warm-ups compare a weighted time
+//! `Σ w h` (which levels off at the window at every step) with half the window; the
+//! thrust confirmation needs [`THRUST_MIN_TIME`] of isolation (and two samples). At a
+//! fixed 1 ms step this is the same decision as counting 100, 50 and 500 steps, bit for
+//! bit (the paper's reproduction and its fixtures). Steps up to [`MAX_DECISION_STEP`] are
+//! used (100 Hz logs with their jitter); a longer one is a gap the caller
+//! [`SequentialDetector::skip`]s. The white-noise argument holds for any step sequence
+//! that does not depend on the noise (`proofs/detector_false_alarm_bound.md`, part 7).
 //!
 //! Per step nothing is allocated.
 
@@ -194,20 +207,29 @@ impl DetectorKind {
 /// The names of [`DetectorKind`], for messages.
 pub const DETECTOR_NAMES: &str = "paper, glr";
 
-/// The step the nuisance's warm-up is counted in, s (the loop's 1 kHz).
-const NOMINAL_STEP: f64 = 1e-3;
-
 /// The nuisance gain's error is used only beyond this many of its standard deviations.
 pub const NUISANCE_SIGNIFICANCE: f64 = 4.0;
 
-/// How many steps old the samples are that the nuisance gain, the disturbance `b̂` and
-/// the noise scale `σ̂` learn from (module docs).
-pub const NUISANCE_LAG_STEPS: usize = 100;
+/// How old the samples are that the nuisance gain, the motor-lag error and the noise
+/// scale `σ̂` learn from, s (module docs; 100 steps at 1 kHz).
+pub const NUISANCE_LAG: f64 = 0.1;
 
-/// How many steps old the samples are that the disturbance `b̂` learns from (module
-/// docs): the detection window's few time constants, so that a loss's first 50 ms never
-/// enter it.
-pub const BIAS_LAG_STEPS: usize = 50;
+/// How old the samples are that the disturbance `b̂` and the thrust residual's level
+/// learn from, s (module docs): the detection window's few time constants, so that a
+/// loss's first 50 ms never enter them (50 steps at 1 kHz).
+pub const BIAS_LAG: f64 = 0.05;
+
+/// The shortest step the lag queues hold a whole lag of, s: each is sized for
+/// `lag / LAG_QUEUE_STEP` samples, and at shorter steps its oldest sample is learnt
+/// early, when the queue is full (at the scenario's shortest step, 10 µs, the lags are
+/// a tenth of [`NUISANCE_LAG`] and [`BIAS_LAG`]).
+pub const LAG_QUEUE_STEP: f64 = 1e-4;
+
+/// The longest step the decision is made across, s: a longer one is a gap (the next
+/// sample starts a new step, [`SequentialDetector::skip`]). The detection window
+/// [`DetectorConfig::window`] (0.03 s) holds three such steps; logs from 100 Hz to
+/// 1 kHz with their uneven steps (a 100 Hz log's up to about 13 ms) are within it.
+pub const MAX_DECISION_STEP: f64 = 0.015;
 
 /// The default minimum loss of interest `β_min` (module docs, "The decision in the real
 /// sky"): 0.1 of a rotor's effect, half the smallest loss the goals test (`α = 0.8`) and
@@ -218,8 +240,31 @@ pub const MINIMUM_LOSS: f64 = 0.1;
 /// zero to confirm a declaration (module docs, "Thrust confirmation").
 pub const THRUST_SIGNIFICANCE: f64 = 3.0;
 
-/// Isolation samples the thrust confirmation needs at least.
-const THRUST_MIN_SAMPLES: f64 = 5.0;
+/// Isolation time the thrust confirmation needs at least, s (five samples at 1 kHz)…
+pub const THRUST_MIN_TIME: f64 = 0.005;
+
+/// … and isolation samples at least (two at a log's 100 Hz).
+pub const THRUST_MIN_SAMPLES: f64 = 2.0;
+
+/// Two steps within this relative difference are the same step (module docs of
+/// `Forgetting`): times such as `k · 0.001` give steps that differ in their last bits.
+const SAME_STEP: f64 = 1e-9;
+
+/// A lagged sample's step `h_old`, or the current step `h` when the two are the same step
+/// (to [`SAME_STEP`]): at a fixed rate every sample is divided by the same number.
+fn same_step(h_old: f64, h: f64) -> f64 {
+    if (h_old - h).abs() <= SAME_STEP * h {
+        h
+    } else {
+        h_old
+    }
+}
+
+/// Whether `elapsed` seconds reach `needed` (to a millionth: a sum of steps of 1 ms
+/// rounds to either side of a whole number of them).
+fn reached(elapsed: f64, needed: f64) -> bool {
+    elapsed >= needed * (1.0 - 1e-6)
+}
 
 /// `√(π/2)`: for `x` normal of standard deviation `σ`, `E|x| = σ √(2/π)`.
 const MEAN_ABS_TO_SD: f64 = 1.253_314_137_315_500_3;
@@ -557,25 +602,30 @@ struct Nuisance {
     /// `σ² / prior_sd²`: the prior's weight, in the units of `D`.
     ridge: f64,
     sigma: f64,
-    /// The gain stays 1 until the weights sum to this (half the window's samples).
-    min_weight: f64,
+    /// The weighted time behind the fit, `Σ w h` (s): levels off at the window, whatever
+    /// the step.
+    time: f64,
+    /// The gain stays 1 until `time` reaches this (half the window), s.
+    min_time: f64,
     gain: Vector3<f64>,
 }
 
 impl Nuisance {
-    fn new(sigma: f64, prior_sd: f64, min_weight: f64) -> Self {
+    fn new(sigma: f64, prior_sd: f64, min_time: f64) -> Self {
         let ridge = (sigma / prior_sd).powi(2);
-        Nuisance { regression: AxisRegression::default(), ridge, sigma, min_weight, gain: Vector3::repeat(1.0) }
+        let regression = AxisRegression::default();
+        Nuisance { regression, ridge, sigma, time: 0.0, min_time, gain: Vector3::repeat(1.0) }
     }
 
     fn gain(&self) -> Vector3<f64> {
         self.gain
     }
 
-    /// Add a step: raw residual `dy`, regressor increment `du = h u`, forgetting `λ`.
-    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64) {
+    /// Add a step `h`: raw residual `dy`, regressor increment `du = h u`, forgetting `λ`.
+    fn add(&mut self, dy: &Vector3<f64>, du: &Vector3<f64>, lambda: f64, h: f64) {
         let (moments_n, moments_d) = self.regression.add(dy, du, lambda);
-        if self.regression.s0 < self.min_weight {
+        self.time = self.time * lambda + h;
+        if !reached(self.time, self.min_time) {
             return;
         }
         for a in 0..3 {
@@ -630,6 +680,16 @@ impl WeightedMean {
         self.weight = self.weight * lambda + 1.0;
     }
 
+    /// Add `x` with weight `weight` (1: as [`Self::add`], bit for bit).
+    fn add_weighted(&mut self, x: &Vector3<f64>, weight: f64, lambda: f64) {
+        if weight == 1.0 {
+            self.add(x, lambda);
+        } else {
+            self.sum = self.sum * lambda + x * weight;
+            self.weight = self.weight * lambda + weight;
+        }
+    }
+
     fn mean(&self) -> Vector3<f64> {
         if self.weight > 0.0 {
             self.sum / self.weight
@@ -640,7 +700,8 @@ impl WeightedMean {
 }
 
 /// A fixed-capacity FIFO of samples, preallocated: `push` returns the sample that falls
-/// out once it is full.
+/// out once it is full, `pop_older` the oldest once it is old enough. Each sample's
+/// first entry is its time, the second its step (the lag queues of the module docs).
 #[derive(Debug, Clone)]
 struct Queue<const N: usize> {
     slots: Vec<[f64; N]>,
@@ -666,10 +727,34 @@ impl<const N: usize> Queue<N> {
         Some(out)
     }
 
+    /// The oldest sample, if it is at least `age` seconds older than `t` (its entry 0
+    /// the time it was taken).
+    fn pop_older(&mut self, t: f64, age: f64) -> Option<[f64; N]> {
+        if self.len == 0 || t - self.slots[self.head][0] < age {
+            return None;
+        }
+        let out = self.slots[self.head];
+        self.head = (self.head + 1) % self.slots.len();
+        self.len -= 1;
+        Some(out)
+    }
+
+    /// The next sample to learn from after a `push` that returned `overflow`: the one
+    /// that fell out, else the oldest at least `age` old.
+    fn next_lagged(&mut self, overflow: &mut Option<[f64; N]>, t: f64, age: f64) -> Option<[f64; N]> {
+        overflow.take().or_else(|| self.pop_older(t, age))
+    }
+
     fn clear(&mut self) {
         self.len = 0;
         self.head = 0;
     }
+}
+
+/// The capacity of a queue that holds `lag` seconds of samples down to
+/// [`LAG_QUEUE_STEP`].
+fn lag_capacity(lag: f64) -> usize {
+    (lag / LAG_QUEUE_STEP).ceil() as usize + 1
 }
 
 /// `(N, D, V)` of one hypothesis (module docs).
@@ -729,9 +814,12 @@ struct ThrustCheck {
     /// The level `ē_T` (x) and mean absolute deviation (y) of the residual, N.
     level: WeightedMean,
     spread: WeightedMean,
-    queue: Queue<1>,
-    /// Over the isolation samples: their count and `Σ e_T` (N), and `Σ a_{T,i} W_i` per hypothesis.
+    /// Lagged samples `[t, h, e_T]`.
+    queue: Queue<3>,
+    /// Over the isolation samples: their count, their time `Σ h` (s) and `Σ e_T` (N),
+    /// and `Σ a_{T,i} W_i` per hypothesis.
     count: f64,
+    span: f64,
     sum: f64,
     direction: Vec<f64>,
 }
@@ -740,7 +828,8 @@ impl ThrustCheck {
     /// `(β_acc, sd)` of hypothesis `i` over the isolation samples, if any can be formed.
     fn estimate(&self, i: usize) -> Option<(f64, f64)> {
         let d = self.direction[i];
-        if self.count < THRUST_MIN_SAMPLES || !(d > 0.0) || self.level.weight <= 0.0 {
+        let enough = self.count >= THRUST_MIN_SAMPLES && reached(self.span, THRUST_MIN_TIME);
+        if !enough || !(d > 0.0) || self.level.weight <= 0.0 {
             return None;
         }
         let level = self.level.mean().x;
@@ -781,7 +870,7 @@ impl Forgetting {
 
     /// The factors for the step `h` under the settings `c` (recomputed when `h` differs).
     fn for_step(&mut self, h: f64, c: &DetectorConfig) -> Forgetting {
-        if !((h - self.step).abs() <= 1e-9 * self.step) {
+        if !((h - self.step).abs() <= SAME_STEP * self.step) {
             *self = Forgetting {
                 step: h,
                 window: (-h / c.window).exp(),
@@ -800,6 +889,8 @@ impl Forgetting {
 pub struct SequentialDetector {
     config: DetectorConfig,
     forgetting: Forgetting,
+    /// The forgetting factors of the lagged samples' own steps (module docs).
+    lagged: Forgetting,
     inertia: Matrix3<f64>,
     inertia_inverse: Matrix3<f64>,
     /// `M⁻¹ a_j` (torque part of column `j`, through the inverse inertia).
@@ -832,14 +923,18 @@ pub struct SequentialDetector {
     previous_effect: Vec<f64>,
     refinement: Option<Refinement>,
     nuisance: Nuisance,
-    nuisance_queue: Queue<9>,
+    /// Lagged samples `[t, h, raw residual, h u, Δu]` (module docs).
+    nuisance_queue: Queue<11>,
     /// The slowly varying disturbance `b̂`: the weighted mean of the residual angular
     /// acceleration, rad/s² per axis (module docs).
     bias: WeightedMean,
     disturbance: Vector3<f64>,
-    bias_queue: Queue<9>,
+    bias_queue: Queue<11>,
     /// The mean absolute residual per step, rad/s per axis, behind `σ̂`.
     spread: WeightedMean,
+    /// The weighted time behind `spread`, `Σ w h` (s): it levels off at
+    /// [`DetectorConfig::scale_window`] whatever the step.
+    spread_time: f64,
     /// The motor-lag error `Δτ̂` (module docs).
     lag: Lag,
     /// Declarations withdrawn (module docs, "The decision in the real sky").
@@ -855,6 +950,10 @@ pub struct SequentialDetector {
     /// Start of the current run of positive `z` of the leading rotor (the onset estimate).
     lead: Option<(usize, f64)>,
     max_z: f64,
+    /// Steps longer than [`MAX_DECISION_STEP`] seen (gaps).
+    gaps: u64,
+    /// The first step seen (NaN before): the unit of the disturbance's sample weights.
+    first_step: f64,
 }
 
 impl SequentialDetector {
@@ -874,6 +973,7 @@ impl SequentialDetector {
         Ok(SequentialDetector {
             config,
             forgetting: Forgetting::NONE,
+            lagged: Forgetting::NONE,
             inertia: *inertia,
             inertia_inverse,
             directions,
@@ -894,16 +994,13 @@ impl SequentialDetector {
             previous: None,
             previous_effect: vec![0.0; n],
             refinement: None,
-            nuisance: Nuisance::new(
-                config.gyro_noise,
-                config.nuisance_prior_sd,
-                0.5 * config.nuisance_window / NOMINAL_STEP,
-            ),
-            nuisance_queue: Queue::new(NUISANCE_LAG_STEPS),
+            nuisance: Nuisance::new(config.gyro_noise, config.nuisance_prior_sd, 0.5 * config.nuisance_window),
+            nuisance_queue: Queue::new(lag_capacity(NUISANCE_LAG)),
             bias: WeightedMean::default(),
             disturbance: Vector3::zeros(),
-            bias_queue: Queue::new(BIAS_LAG_STEPS),
+            bias_queue: Queue::new(lag_capacity(BIAS_LAG)),
             spread: WeightedMean::default(),
+            spread_time: 0.0,
             lag: Lag::default(),
             withdrawn: Vec::with_capacity(2 * n),
             thrust: None,
@@ -914,6 +1011,8 @@ impl SequentialDetector {
             declarations: Vec::with_capacity(2 * n),
             lead: None,
             max_z: 0.0,
+            gaps: 0,
+            first_step: f64::NAN,
         })
     }
 
@@ -942,6 +1041,17 @@ impl SequentialDetector {
             return Err(DetectorError::TimeNotIncreasing { previous: t0, got: t });
         }
         let h = t - t0;
+        if self.first_step.is_nan() {
+            self.first_step = h;
+        }
+        if h > MAX_DECISION_STEP {
+            // A gap (module docs, "Rates and uneven steps"): no residual across it.
+            self.gaps += 1;
+            self.break_continuity();
+            self.previous = Some((t, *omega));
+            self.previous_effect.copy_from_slice(effect);
+            return Ok(DetectorEvent::None);
+        }
         let lambdas = self.forgetting.for_step(h, &self.config);
         self.effect_weight = self.effect_weight * lambdas.window + 1.0;
         let new_weight = 1.0 / self.effect_weight;
@@ -981,7 +1091,7 @@ impl SequentialDetector {
         let one = Vector3::repeat(1.0);
         let dy = raw - (gain - one).component_mul(&u) * h - self.disturbance * h - du_lag * self.lag.lag;
         if self.isolating.is_none() && self.refinement.is_none() {
-            // The nuisances learn from samples `NUISANCE_LAG_STEPS` old, so that the
+            // The nuisances learn from samples `NUISANCE_LAG` old, so that the
             // start of a fault (dropped from the queue at its detection) never enters
             // them, and not while a change is being isolated or refined. The gain learns
             // on the healthy vehicle only: it is frozen at the first declaration (after
@@ -989,32 +1099,28 @@ impl SequentialDetector {
             // mismatch it estimates has not changed); the disturbance and the scale
             // go on learning.
             let du = u * h;
-            let sample = [raw.x, raw.y, raw.z, du.x, du.y, du.z, du_lag.x, du_lag.y, du_lag.z];
-            if let Some(old) = self.nuisance_queue.push(sample) {
-                let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
-                let d_lag = Vector3::new(old[6], old[7], old[8]);
-                if self.declarations.is_empty() && self.config.learn_gain {
-                    // The gain learns from the residual after the disturbance: a steady
-                    // torque the controller answers with a steady command would otherwise
-                    // read as a gain error of −100 % on its axis (a rotor 1 % weak from
-                    // take-off drove κ̂ to 0, and every rotor was then declared).
-                    let after_disturbance = r - self.disturbance * h;
-                    self.nuisance.add(&after_disturbance, &d, lambdas.nuisance);
-                }
-                let after_gain = r - (gain - one).component_mul(&d);
-                if self.declarations.is_empty() && self.config.learn_motor_lag {
-                    // Like the gain, the motor lag is learnt on the healthy vehicle only.
-                    let sigma = self.noise_scale();
-                    self.lag.add(&after_gain, &d_lag, lambdas.lag, sigma);
-                }
-                let deviation = after_gain - d_lag * self.lag.lag - self.disturbance * h;
-                self.spread.add(&deviation.abs(), lambdas.scale);
+            let sample = [t, h, raw.x, raw.y, raw.z, du.x, du.y, du.z, du_lag.x, du_lag.y, du_lag.z];
+            // Every sample at least NUISANCE_LAG old (to half the step: one per step at
+            // a fixed rate, the 100th before at 1 kHz), each with its own step.
+            let mut overflow = self.nuisance_queue.push(sample);
+            while let Some(old) = self.nuisance_queue.next_lagged(&mut overflow, t, NUISANCE_LAG - 0.5 * h) {
+                self.learn_nuisances(&old, h, &gain);
             }
-            if let Some(old) = self.bias_queue.push(sample) {
-                let (r, d) = (Vector3::new(old[0], old[1], old[2]), Vector3::new(old[3], old[4], old[5]));
-                let d_lag = Vector3::new(old[6], old[7], old[8]);
+            let mut overflow = self.bias_queue.push(sample);
+            while let Some(old) = self.bias_queue.next_lagged(&mut overflow, t, BIAS_LAG - 0.5 * h) {
+                let lambdas = self.lagged.for_step(old[1], &self.config);
+                let (r, d) = (Vector3::new(old[2], old[3], old[4]), Vector3::new(old[5], old[6], old[7]));
+                let d_lag = Vector3::new(old[8], old[9], old[10]);
                 let e = r - (gain - one).component_mul(&d) - d_lag * self.lag.lag;
-                self.bias.add(&(e / h), lambdas.bias);
+                // Weighted by its step (relative to the first step; exactly 1 at a fixed
+                // rate): b̂ = Σ w e / Σ w h, whose noise telescopes at uneven steps too.
+                let step = same_step(old[1], h);
+                let weight = if (step - self.first_step).abs() <= SAME_STEP * self.first_step {
+                    1.0
+                } else {
+                    step / self.first_step
+                };
+                self.bias.add_weighted(&(e / step), weight, lambdas.bias);
                 self.disturbance = self.bias.mean();
             }
         }
@@ -1034,8 +1140,9 @@ impl SequentialDetector {
                     e -= (before - self.factors[i]) * d;
                 }
                 if learning {
-                    if let Some([old]) = c.queue.push([e]) {
-                        let lambda = lambdas.bias;
+                    let mut overflow = c.queue.push([t, h, e]);
+                    while let Some([_, old_h, old]) = c.queue.next_lagged(&mut overflow, t, BIAS_LAG - 0.5 * h) {
+                        let lambda = self.lagged.for_step(old_h, &self.config).bias;
                         let deviation = (old - c.level.mean().x).abs();
                         if c.level.weight > 0.0 {
                             c.spread.add(&Vector3::new(deviation, 0.0, 0.0), lambda);
@@ -1044,6 +1151,7 @@ impl SequentialDetector {
                     }
                 } else {
                     c.count += 1.0;
+                    c.span += h;
                     c.sum += e;
                     for i in 0..n {
                         let mut d = c.row[i] * effect[i];
@@ -1099,6 +1207,7 @@ impl SequentialDetector {
             if let Some(c) = self.thrust.as_mut() {
                 c.queue.clear();
                 c.count = 0.0;
+                c.span = 0.0;
                 c.sum = 0.0;
                 c.direction.iter_mut().for_each(|d| *d = 0.0);
             }
@@ -1106,6 +1215,34 @@ impl SequentialDetector {
             self.iso_sums.iter_mut().for_each(|s| *s = Sums::default());
         }
         Ok(DetectorEvent::None)
+    }
+
+    /// Learn the nuisance gain, the motor-lag error and the noise scale from one lagged
+    /// sample `old` (`[t, h, raw residual, h u, Δu]`), the current step `h`, the gain `κ̂`
+    /// in use (module docs).
+    fn learn_nuisances(&mut self, old: &[f64; 11], h: f64, gain: &Vector3<f64>) {
+        let one = Vector3::repeat(1.0);
+        let lambdas = self.lagged.for_step(old[1], &self.config);
+        let step = same_step(old[1], h);
+        let (r, d) = (Vector3::new(old[2], old[3], old[4]), Vector3::new(old[5], old[6], old[7]));
+        let d_lag = Vector3::new(old[8], old[9], old[10]);
+        if self.declarations.is_empty() && self.config.learn_gain {
+            // The gain learns from the residual after the disturbance: a steady
+            // torque the controller answers with a steady command would otherwise
+            // read as a gain error of −100 % on its axis (a rotor 1 % weak from
+            // take-off drove κ̂ to 0, and every rotor was then declared).
+            let after_disturbance = r - self.disturbance * step;
+            self.nuisance.add(&after_disturbance, &d, lambdas.nuisance, step);
+        }
+        let after_gain = r - (gain - one).component_mul(&d);
+        if self.declarations.is_empty() && self.config.learn_motor_lag {
+            // Like the gain, the motor lag is learnt on the healthy vehicle only.
+            let sigma = self.noise_scale();
+            self.lag.add(&after_gain, &d_lag, lambdas.lag, sigma);
+        }
+        let deviation = after_gain - d_lag * self.lag.lag - self.disturbance * step;
+        self.spread.add(&deviation.abs(), lambdas.scale);
+        self.spread_time = self.spread_time * lambdas.scale + step;
     }
 
     /// One step of the isolation fit: unweighted least squares of every hypothesis over
@@ -1277,8 +1414,9 @@ impl SequentialDetector {
                 pending: None,
                 level: WeightedMean::default(),
                 spread: WeightedMean::default(),
-                queue: Queue::new(BIAS_LAG_STEPS),
+                queue: Queue::new(lag_capacity(BIAS_LAG)),
                 count: 0.0,
+                span: 0.0,
                 sum: 0.0,
                 direction: vec![0.0; n],
             });
@@ -1365,6 +1503,12 @@ impl SequentialDetector {
         self.max_z
     }
 
+    /// How many steps were longer than [`MAX_DECISION_STEP`]: gaps no residual was formed
+    /// across (module docs, "Rates and uneven steps").
+    pub fn gaps(&self) -> u64 {
+        self.gaps
+    }
+
     /// True while a declared rotor's factor is being refined.
     pub fn refining(&self) -> bool {
         self.refinement.is_some()
@@ -1383,10 +1527,36 @@ impl SequentialDetector {
         estimate.max(SCALE_FLOOR_FRACTION * told)
     }
 
-    /// True once the online scale has half a window of samples behind it; nothing is
-    /// declared before.
+    /// True once the online scale has half a window of time behind it (its weighted time
+    /// `Σ w h` levels off at the window, at every step); nothing is declared before.
     fn scale_ready(&self) -> bool {
-        self.spread.weight >= 0.5 * self.config.scale_window / NOMINAL_STEP
+        reached(self.spread_time, 0.5 * self.config.scale_window)
+    }
+
+    /// True once the online noise scale `σ̂` is warm (about `ln 2 ·`
+    /// [`DetectorConfig::scale_window`] of learning, after [`NUISANCE_LAG`]): nothing is
+    /// declared before.
+    pub fn ready(&self) -> bool {
+        self.scale_ready()
+    }
+
+    /// Drop a sample that must not be used (a clipped sensor): nothing is learnt or
+    /// tested from it, and the next [`Self::update`] starts a new step from its own sample
+    /// (its residual is not formed across the dropped ones; a step longer than
+    /// [`MAX_DECISION_STEP`] is treated the same way by `update` itself). A refinement in
+    /// progress goes on with the later samples; a detection or an isolation in progress restarts from the next
+    /// samples (`proofs/detector_false_alarm_bound.md`, part 7: a window across the
+    /// dropped samples would carry their noise as a level shift).
+    pub fn skip(&mut self) {
+        self.previous = None;
+        self.break_continuity();
+    }
+
+    /// The detection window and any isolation restart at the next sample (a gap or a
+    /// dropped sample, [`Self::skip`]); a refinement goes on.
+    fn break_continuity(&mut self) {
+        self.isolating = None;
+        self.restart_detection();
     }
 
     /// The slowly varying disturbance `b̂` removed from the residual, rad/s² per axis
@@ -1500,6 +1670,80 @@ mod tests {
                 assert!((rd - d).abs() <= 1e-9 * d, "lambda {lambda}: D {rd} vs {d}");
                 assert!((rv - v).abs() <= 1e-9 * v, "lambda {lambda}: V {rv} vs {v}");
             }
+        }
+    }
+
+    /// Part 7 of `proofs/detector_false_alarm_bound.md`: with a forgetting factor per step
+    /// (`λ_k = e^{−h_k/T}`, uneven steps), the recursive sums are the literal sums with
+    /// the weights `w_m = Π_{l>m} λ_l = e^{−(t_k − t_m)/T}`.
+    #[test]
+    fn recursive_sums_with_a_factor_per_step_equal_the_literal_weighted_sums() {
+        let mut seed = 777u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let (mut shared, mut sums) = (Shared::default(), vec![Sums::default(); 1]);
+        let (mut c, mut y, mut t) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+        let mut history: Vec<(f64, Vector3<f64>, Vector3<f64>)> = Vec::new();
+        let window = 0.03;
+        for _ in 0..400 {
+            // Steps of 1–10 ms.
+            let h = 0.0055 + 0.009 * rand();
+            t += h;
+            let g = [Vector3::new(rand(), rand(), rand()) * 0.02];
+            let dy = Vector3::new(rand(), rand(), rand()) * 0.01;
+            accumulate(&mut shared, &mut sums, &g, &dy, (-h / window).exp());
+            c += g[0];
+            y += dy;
+            history.push((t, c, y));
+        }
+        let w = |m: usize| (-(t - history[m].0) / window).exp();
+        let k = history.len();
+        let s0: f64 = (0..k).map(w).sum();
+        let mean_c: Vector3<f64> = (0..k).map(|m| history[m].1 * w(m)).sum::<Vector3<f64>>() / s0;
+        let mean_y: Vector3<f64> = (0..k).map(|m| history[m].2 * w(m)).sum::<Vector3<f64>>() / s0;
+        let n: f64 = (0..k).map(|m| w(m) * (history[m].1 - mean_c).dot(&(history[m].2 - mean_y))).sum();
+        let d: f64 = (0..k).map(|m| w(m) * (history[m].1 - mean_c).norm_squared()).sum();
+        let v: f64 = (0..k).map(|m| w(m) * w(m) * (history[m].1 - mean_c).norm_squared()).sum();
+        let (rn, rd, rv) = fit(&shared, &sums[0]);
+        assert!((rn - n).abs() <= 1e-9 * n.abs().max(d.sqrt()), "N {rn} vs {n}");
+        assert!((rd - d).abs() <= 1e-9 * d, "D {rd} vs {d}");
+        assert!((rv - v).abs() <= 1e-9 * v, "V {rv} vs {v}");
+    }
+
+    /// The warm-up and the lags are times: at 1 ms and at 10 ms steps the noise scale is
+    /// ready after the same time (`NUISANCE_LAG` plus `ln 2 ·` the scale window, to a
+    /// step), and a gap or a skipped sample restarts the detection.
+    #[test]
+    fn the_warm_up_is_a_time_at_every_step_and_a_gap_restarts_the_detection() {
+        let a = crate::airframe::presets::paper_hexarotor().allocation_matrix();
+        let j = Matrix3::identity() * 0.2;
+        let c = DetectorConfig::default();
+        let expected = NUISANCE_LAG + std::f64::consts::LN_2 * c.scale_window;
+        for h in [1e-3, 4e-3, 1e-2] {
+            let mut d = SequentialDetector::new(&a, &j, c).unwrap();
+            let mut k = 0;
+            let ready_at = loop {
+                let t = k as f64 * h;
+                d.update(t, &Vector3::new(1e-3 * (k % 3) as f64, 0.0, 0.0), &[1e5; 6]).unwrap();
+                if d.ready() {
+                    break t;
+                }
+                k += 1;
+                assert!(k < 100_000, "step {h}: never ready");
+            };
+            assert!((ready_at - expected).abs() <= 1.5 * h, "step {h}: ready at {ready_at} s, expected {expected} s");
+            // A step beyond MAX_DECISION_STEP is a gap: counted, nothing formed across it.
+            let t = k as f64 * h + 2.0 * MAX_DECISION_STEP;
+            d.update(t, &Vector3::zeros(), &[1e5; 6]).unwrap();
+            assert_eq!(d.gaps(), 1, "step {h}");
+            assert_eq!(d.shared.s0, 0.0, "step {h}: the detection restarts at a gap");
+            d.update(t + h, &Vector3::zeros(), &[1e5; 6]).unwrap();
+            assert_eq!(d.shared.s0, 1.0, "step {h}: one step since the gap");
+            d.skip();
+            d.update(t + 2.0 * h, &Vector3::zeros(), &[1e5; 6]).unwrap();
+            assert_eq!(d.shared.s0, 0.0, "step {h}: the sample after a skipped one starts a new step");
         }
     }
 

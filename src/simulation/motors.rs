@@ -72,6 +72,15 @@ pub struct Motors {
     battery: BatterySag,
 }
 
+/// The exact zero-order-hold transition `(Φ, Γ)` of one step `h` of the motor model:
+/// the exponential of the augmented `[[F, G], [0, 0]] h`, `F = [[0, 1], [−ω_n², −2ζω_n]]`,
+/// `G = [0, ω_n²]ᵀ`.
+fn zoh(h: f64, two_zeta: f64, wn: f64) -> ([[f64; 2]; 2], [f64; 2]) {
+    let aug = Matrix3::new(0.0, 1.0, 0.0, -wn * wn, -two_zeta * wn, wn * wn, 0.0, 0.0, 0.0) * h;
+    let e = aug.exp();
+    ([[e[(0, 0)], e[(0, 1)]], [e[(1, 0)], e[(1, 1)]]], [e[(0, 2)], e[(1, 2)]])
+}
+
 impl Motors {
     /// A bank of `min_speed.len()` motors with time step `h`, `2ζ` and `ω_n`, and the
     /// given faults (applied in time order; a later fault on the same rotor replaces the
@@ -103,10 +112,7 @@ impl Motors {
             }
         }
         faults.sort_by(|a, b| a.time.total_cmp(&b.time));
-        let wn = natural_frequency;
-        // Augmented [[F, G], [0, 0]] h, F = [[0, 1], [−ωn², −2ζωn]], G = [0, ωn²]ᵀ.
-        let aug = Matrix3::new(0.0, 1.0, 0.0, -wn * wn, -two_zeta * wn, wn * wn, 0.0, 0.0, 0.0) * h;
-        let e = aug.exp();
+        let (phi, gamma) = zoh(h, two_zeta, natural_frequency);
         Ok(Motors {
             speed: min_speed.clone(),
             rate: vec![0.0; n],
@@ -114,8 +120,8 @@ impl Motors {
             min_speed,
             factors: vec![1.0; n],
             faults,
-            phi: [[e[(0, 0)], e[(0, 1)]], [e[(1, 0)], e[(1, 1)]]],
-            gamma: [e[(0, 2)], e[(1, 2)]],
+            phi,
+            gamma,
             battery: BatterySag::NONE,
         })
     }
@@ -131,6 +137,17 @@ impl Motors {
         }
         self.battery = battery;
         Ok(self)
+    }
+
+    /// Use the time step `h` (s, finite and `> 0`, else [`MotorError::BadModel`]) from the
+    /// next [`Motors::step`] on, with `2ζ` and `ω_n` as given to [`Motors::new`]: for a
+    /// replica stepped at a log's uneven steps.
+    pub fn set_step(&mut self, h: f64, two_zeta: f64, natural_frequency: f64) -> Result<(), MotorError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(MotorError::BadModel(format!("step must be finite and > 0, got {h}")));
+        }
+        (self.phi, self.gamma) = zoh(h, two_zeta, natural_frequency);
+        Ok(())
     }
 
     /// The battery sag.
