@@ -127,8 +127,8 @@ fn stdout(o: &Output) -> String {
 /// The rates of the tests: (label, rows apart lo..=hi, seed).
 const RATES: [(&str, u64, u64, u64); 3] = [("100 Hz", 7, 13, 11), ("250 Hz", 3, 5, 12), ("1000 Hz", 1, 2, 13)];
 
-/// The 1 kHz pattern drops a row now and then (steps of 1 or 2 ms); the others jitter by
-/// ±30 % around their period.
+/// The 1 kHz pattern drops rows at random (steps of 1 or 2 ms, mean 1.5 ms); the others
+/// jitter by ±30 % around their period.
 #[test]
 fn the_default_decision_names_the_rotor_within_a_tenth_of_a_second_at_each_rate() {
     for (label, lo, hi, seed) in RATES {
@@ -180,7 +180,7 @@ fn one_extra_row_a_microsecond_after_the_first_changes_nothing() {
 
 /// A 50 Hz log (steps of 20 ms, longer than the 15 ms the decision supports): exit 0, the
 /// identifier's wrench, and a warning naming the log's rate and the limit; a 100 Hz log
-/// with a few steps of 30 ms says how many it was not made across.
+/// with a few steps of 20 ms says how many it was not made across.
 #[test]
 fn a_log_too_slow_for_the_decision_says_so() {
     let slow = resample(faulty_log(), 20, 20, 0, false);
@@ -190,15 +190,12 @@ fn a_log_too_slow_for_the_decision_says_so() {
     assert!(err.contains("20.000 ms (50.0 Hz)") && err.contains("up to 15 ms"), "{err}");
     assert_eq!(declarations(&o), vec![], "{}", stdout(&o));
     assert!(stdout(&o).contains("too slow"), "{}", stdout(&o));
-    // A gap of 30 ms now and then in a 100 Hz log.
+    // A step of 20 ms now and then in a 100 Hz log (every 50th row dropped).
     let mut text = String::new();
     for (k, line) in resample(healthy_log(), 10, 10, 0, false).lines().enumerate() {
         if k == 0 || k % 50 != 0 {
             text += line;
             text.push('\n');
-        }
-        if k % 50 == 1 && k > 1 {
-            // (the row after each dropped pair)
         }
     }
     let o = identify("gaps", "x8-octorotor", &text, &[]);
