@@ -214,7 +214,11 @@ fn identify_names_the_true_cause() {
     let o = identify(Path::new(LOG), &["--detector", "glr", "--hold-time", "0"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning: --hold-time applies to --detector paper only"), "{}", stderr(&o));
+    // By default the only warning is the true one: the log's three NaN rows leave steps of
+    // 20 ms between used rows, which the glr decision is not made across.
     let o = identify(Path::new(LOG), &[]);
-    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let warnings: Vec<String> = stderr(&o).lines().filter(|l| l.contains("warning")).map(str::to_string).collect();
+    assert_eq!(warnings.len(), 1, "{}", stderr(&o));
+    assert!(warnings[0].starts_with("warning: glr: 3 of 597 steps are longer than 15 ms"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
