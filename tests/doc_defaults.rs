@@ -173,7 +173,7 @@ fn the_doc_reader_finds_each_form() {
 use rotor_ftc::airframe::{presets, Airframe};
 use rotor_ftc::allocation::acai::hover_wrench;
 use rotor_ftc::isolation::detector::{
-    expected_false_alarms, SequentialDetector, MINIMUM_LOSS, NUISANCE_LAG_STEPS, NUISANCE_SIGNIFICANCE,
+    expected_false_alarms, SequentialDetector, MINIMUM_LOSS, NUISANCE_LAG, NUISANCE_SIGNIFICANCE,
 };
 use rotor_ftc::isolation::Isolator;
 
@@ -289,7 +289,7 @@ fn the_detector_page_states_the_defaults_of_the_code() {
     assert_guide_states(page, "It is estimated as a nuisance (", c.nuisance_window);
     assert_guide_states(page, "exponentially weighted fit per axis, prior 1 ±", c.nuisance_prior_sd);
     assert_guide_states(page, "soft-thresholded at", NUISANCE_SIGNIFICANCE);
-    assert_guide_states(page, "learned from samples", NUISANCE_LAG_STEPS as f64 * 1e-3);
+    assert_guide_states(page, "learned from samples", NUISANCE_LAG);
     assert_guide_states(page, "`--gyro-noise`, default", c.gyro_noise);
 }
 

@@ -1,7 +1,8 @@
 //! `simulate` writes `flight_log.ulg` beside `flight_log.csv` (a scenario's `[ulog]`
 //! table); the reader gives back the CSV's values at the same instants, at 1000, 250 and
-//! 100 Hz with jittered steps; and `identify` on the ULog at 1 kHz names the faulty rotor
-//! within 0.1 s, and nothing on the flight without the fault.
+//! 100 Hz with jittered steps; and `identify` on the ULog at 1 kHz, 250 Hz and 100 Hz
+//! (steps jittered by ±30 %) names the faulty rotor within 0.1 s, and nothing on the
+//! flight without the fault.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -189,6 +190,30 @@ fn identify_on_a_1khz_ulog_names_the_rotor_within_0_1_s_and_nothing_without_a_fa
     assert!(rows.iter().all(|r| r.1 == 0), "a fault was declared on a healthy flight: {stdout}");
     assert!(stdout.contains("fault: none declared"), "{stdout}");
     let _ = std::fs::remove_dir_all(out.parent().unwrap());
+}
+
+/// The rates real logs have: PX4 logs `vehicle_angular_velocity` at 100–250 Hz with uneven
+/// steps. The same flights as at 1 kHz, logged at 250 Hz (2.8–4.5 ms steps) and 100 Hz
+/// (7–13 ms).
+#[test]
+fn identify_on_250_and_100_hz_ulogs_names_the_rotor_within_0_1_s_and_nothing_without_a_fault() {
+    for rate in [250.0, 100.0] {
+        let ulog = format!(
+            "rate = {rate:?}\nattitude_rate = {rate:?}\nvelocity_rate = 50.0\nmotor_rate = {rate:?}\njitter = 0.3\n"
+        );
+        let out = simulate(&format!("hz{rate}-fault"), 0.0005, 4.0, &ulog, Some(3.0));
+        let (rows, stdout) = identify("x8-octorotor", &out.join("flight_log.ulg"), &out.join("est.csv"));
+        let first = rows.iter().find(|r| r.1 != 0).unwrap_or_else(|| panic!("{rate} Hz: nothing declared: {stdout}"));
+        assert_eq!(first.1, 1, "{rate} Hz: rotor 1 is the faulty one: {stdout}");
+        assert!(first.0 > 3.0 && first.0 <= 3.1, "{rate} Hz: declared at {} s", first.0);
+        assert!(rows.iter().all(|r| r.1 == 0 || r.1 == 1), "{rate} Hz: a healthy rotor was declared: {stdout}");
+        let _ = std::fs::remove_dir_all(out.parent().unwrap());
+        let out = simulate(&format!("hz{rate}-healthy"), 0.0005, 4.0, &ulog, None);
+        let (rows, stdout) = identify("x8-octorotor", &out.join("flight_log.ulg"), &out.join("est.csv"));
+        assert!(rows.iter().all(|r| r.1 == 0), "{rate} Hz: a fault was declared on a healthy flight: {stdout}");
+        assert!(stdout.contains("fault: none declared"), "{rate} Hz: {stdout}");
+        let _ = std::fs::remove_dir_all(out.parent().unwrap());
+    }
 }
 
 #[test]
