@@ -581,6 +581,15 @@ fn load_airframe(name: &str, dir: &Path) -> Result<Airframe, AirframeError> {
     Airframe::load(&resolved.to_string_lossy())
 }
 
+/// Case 1's reference ([`trajectory::paper_case1`]), solved once per process: its
+/// time-allocation search costs tens of milliseconds, a flight of case 1 not many more, and
+/// [`Scenario::load_with_overrides`] reads the file twice (on its own, then with the
+/// overrides). The solution depends on constants only, so every copy is the same.
+fn paper_case1_once() -> Trajectory {
+    static CASE1: std::sync::OnceLock<Trajectory> = std::sync::OnceLock::new();
+    CASE1.get_or_init(trajectory::paper_case1).clone()
+}
+
 fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, ScenarioError> {
     let allowed: &[&str] = match t.kind.as_str() {
         "hover" => &["position", "yaw_deg"],
@@ -671,7 +680,7 @@ fn build_trajectory(c: &Checker<'_>, t: &TrajectoryFile) -> Result<Trajectory, S
             };
             Ok(Trajectory::MinimumSnap(path.with_yaw(yaw)))
         }
-        "paper-case1" => Ok(trajectory::paper_case1()),
+        "paper-case1" => Ok(paper_case1_once()),
         _ => Ok(trajectory::paper_case2()),
     }
 }
