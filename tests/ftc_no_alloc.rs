@@ -19,15 +19,17 @@ static GLOBAL: Counting = Counting;
 /// counter is global, so no other test may run beside it).
 #[test]
 fn steps_with_the_loop_on_do_not_allocate_until_a_declaration() {
-    for kind in [DetectorKind::Glr, DetectorKind::Paper] {
-        steps_do_not_allocate_until_a_declaration(kind);
+    for (kind, unread) in [(DetectorKind::Glr, false), (DetectorKind::Paper, false), (DetectorKind::Glr, true)] {
+        steps_do_not_allocate_until_a_declaration(kind, unread);
     }
 }
 
-fn steps_do_not_allocate_until_a_declaration(kind: DetectorKind) {
+/// `unread`: the loop of a campaign run ([`FaultTolerantLoop::without_unread_identifier`]).
+fn steps_do_not_allocate_until_a_declaration(kind: DetectorKind, unread: bool) {
     let s = Scenario::load("paper-case1").unwrap();
     let settings = FaultTolerantLoop::scenario_settings(&s, kind);
-    let mut sim = s.build(FaultTolerantLoop::for_scenario_with(&s, settings).unwrap()).unwrap();
+    let hook = FaultTolerantLoop::for_scenario_with(&s, settings).unwrap();
+    let mut sim = s.build(if unread { hook.without_unread_identifier() } else { hook }).unwrap();
     for _ in 0..100 {
         sim.step().unwrap();
     }

@@ -169,6 +169,8 @@ pub fn run_one_recorded(
     let ftc_on = ftc && scenario.ftc.enabled;
     let (flown, declarations, installed, loop_failure) = if ftc_on {
         let hook = FaultTolerantLoop::for_scenario(&scenario).map_err(|e| RunError::Ftc(e.to_string()))?;
+        // Without kept files nothing reads the identifier under the sequential detector.
+        let hook = if keep { hook } else { hook.without_unread_identifier() };
         let (flown, hook) = fly(&scenario, hook, ftc_on, keep)?;
         let d: Vec<Declared> = hook.declarations().iter().map(|d| (d.time, d.rotor, d.partner)).collect();
         (flown, d, hook.installed_factors().to_vec(), hook.failure().map(|f| f.to_string()))

@@ -41,8 +41,9 @@
 //!
 //! With [`DetectorKind::Glr`] (the scenarios' default, `LoopSettings::detector`) the
 //! decision is instead [`crate::isolation::detector`]'s sequential detector on the gyro:
-//! the identifier still runs (for the logs), the modelled effect is delayed like the gyro
-//! (`d_ω`) rather than the whole wrench, the detector learns from the first sample and
+//! the identifier still runs for the logs (not when nothing reads them:
+//! [`FaultTolerantLoop::without_unread_identifier`], a campaign's runs), the modelled
+//! effect is delayed like the gyro (`d_ω`) rather than the whole wrench, the detector learns from the first sample and
 //! decides from the FTC start time, and the allocation is reinstalled at its declaration,
 //! while its refinement moves the factor and when it settles.
 //!
@@ -433,6 +434,9 @@ pub struct FaultTolerantLoop {
     installed: Vec<f64>,
     installed_at: f64,
     detector: Option<GyroChannel>,
+    /// Whether the identifier runs when the sequential detector decides (it then only
+    /// feeds the logs: [`FaultTolerantLoop::without_unread_identifier`]).
+    identify: bool,
     /// The model's effect limits and hover wrench, for the attitude-mode rule.
     mode_rule: Option<(Vec<[f64; 2]>, [f64; 4])>,
     mode: AttitudeMode,
@@ -518,6 +522,7 @@ impl FaultTolerantLoop {
             installed: vec![1.0; n],
             installed_at: f64::NEG_INFINITY,
             detector,
+            identify: true,
             mode_rule: model.effect_limits().ok().zip(model.mass().map(hover_wrench)),
             mode: AttitudeMode::Full,
         })
@@ -553,6 +558,19 @@ impl FaultTolerantLoop {
     /// The loop for `scenario` with explicit settings (built from [`Scenario::belief`] only).
     pub fn for_scenario_with(scenario: &Scenario, settings: LoopSettings) -> Result<Self, FtcError> {
         Self::new(&scenario.belief(), settings)
+    }
+
+    /// The loop without the identifier when nothing reads it: with [`DetectorKind::Glr`]
+    /// the decision never reads `χ̂` (module docs), which then only feeds the logs
+    /// ([`FaultTolerance::identified_wrench`], here `None`) and
+    /// [`FaultTolerantLoop::aligned_wrench`] (left at 0). The declarations, installed
+    /// factors and allocations are those of the loop with it, except after an identifier
+    /// failure, which no longer stops the loop. For runs whose time series nobody keeps (a
+    /// campaign's rows); with [`DetectorKind::Paper`] the identifier feeds the decision and
+    /// keeps running.
+    pub fn without_unread_identifier(mut self) -> Self {
+        self.identify = self.detector.is_none();
+        self
     }
 
     /// Accumulate [`SampleStatistics`] from time `from` on (e.g. the last 5 s of a run).
@@ -656,6 +674,9 @@ impl FaultTolerantLoop {
     fn step(&mut self, t: f64, m: &Measurement, commanded: &[f64]) -> Result<Option<AllocationUpdate>, LoopFailure> {
         let dt = self.last_time.map_or(0.0, |p| t - p);
         self.last_time = Some(t);
+        if !self.identify {
+            return self.sequential_step(t, &m.angular_velocity, &m.specific_force, commanded);
+        }
         // 1. R read at the same instant as v (translational channel).
         let r = m.attitude;
         let r_flat =
@@ -825,7 +846,7 @@ impl FaultTolerance for FaultTolerantLoop {
     }
 
     fn identified_wrench(&self) -> Option<[f64; 4]> {
-        Some(*self.identifier.wrench())
+        self.identify.then(|| *self.identifier.wrench())
     }
 
     fn fault_factors(&self) -> Option<&[f64]> {
