@@ -64,21 +64,41 @@ fn write_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
     writeln!(w, "{}", columns.join(","))
 }
 
-fn write_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+/// One CSV line of `row` appended to `line` (cleared first), each number as `{}`
+/// (`Display`) writes it, into memory: one write per line to the file instead of one per
+/// number and comma.
+fn format_row(line: &mut String, row: &[f64]) {
+    use std::fmt::Write as _;
+    line.clear();
     for (i, v) in row.iter().enumerate() {
         if i > 0 {
-            w.write_all(b",")?;
+            line.push(',');
         }
-        write!(w, "{v}")?;
+        // Invariant: writing into a String cannot fail.
+        let _ = write!(line, "{v}");
     }
-    w.write_all(b"\n")
+    line.push('\n');
+}
+
+/// A reusable line buffer for [`format_row`].
+#[derive(Debug, Default)]
+struct RowText {
+    line: String,
+}
+
+impl RowText {
+    fn write(&mut self, w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+        format_row(&mut self.line, row);
+        w.write_all(self.line.as_bytes())
+    }
 }
 
 /// Write `columns` and the row-major `data` as CSV to `w`.
 pub fn write_csv(w: &mut impl Write, columns: &[String], data: &[f64]) -> std::io::Result<()> {
     write_header(w, columns)?;
+    let mut text = RowText::default();
     for row in data.chunks_exact(columns.len().max(1)) {
-        write_row(w, row)?;
+        text.write(w, row)?;
     }
     w.flush()
 }
@@ -90,6 +110,7 @@ pub fn write_csv(w: &mut impl Write, columns: &[String], data: &[f64]) -> std::i
 pub struct StreamedFiles {
     timeseries: AtomicFile,
     flight_log: Option<AtomicFile>,
+    text: RowText,
 }
 
 impl StreamedFiles {
@@ -110,7 +131,7 @@ impl StreamedFiles {
             }
             None => None,
         };
-        Ok(StreamedFiles { timeseries, flight_log })
+        Ok(StreamedFiles { timeseries, flight_log, text: RowText::default() })
     }
 
     /// Write `summary.json` and the plots from `record` (its decimated time series),
@@ -131,12 +152,12 @@ impl StreamedFiles {
 
 impl RecordSink for StreamedFiles {
     fn timeseries_row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        write_row(&mut self.timeseries, row)
+        self.text.write(&mut self.timeseries, row)
     }
 
     fn flight_log_row(&mut self, row: &[f64]) -> std::io::Result<()> {
         match &mut self.flight_log {
-            Some(f) => write_row(f, row),
+            Some(f) => self.text.write(f, row),
             None => Ok(()),
         }
     }
@@ -266,4 +287,18 @@ fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Resu
     plots::stacked_line_charts_marked(&p, &format!("{name}: spin and thrust axis"), "t (s)", &panels, &marks)?;
     written.push(f);
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_is_display_numbers_comma_separated_with_a_newline() {
+        let mut line = String::new();
+        format_row(&mut line, &[1.0, -0.25, f64::NAN, 1e-7, -0.0, 922142227234673.25, f64::INFINITY]);
+        assert_eq!(line, "1,-0.25,NaN,0.0000001,-0,922142227234673.3,inf\n");
+        format_row(&mut line, &[2.5]);
+        assert_eq!(line, "2.5\n", "the buffer is cleared between rows");
+    }
 }
