@@ -13,6 +13,7 @@ use crate::files::{AtomicFile, FilesError, OutputDir};
 
 use super::plots::{self, Panel, PlotError, Series, ZAxis};
 use super::record::{Record, RecordSink};
+use super::shortest::push_display;
 use crate::simulation::scenario::Scenario;
 
 /// Why an output file could not be written.
@@ -65,31 +66,36 @@ fn write_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
 }
 
 /// One CSV line of `row` appended to `line` (cleared first), each number as `{}`
-/// (`Display`) writes it, into memory: one write per line to the file instead of one per
-/// number and comma.
-fn format_row(line: &mut String, row: &[f64]) {
-    use std::fmt::Write as _;
+/// (`Display`) writes it ([`super::shortest`], several times faster than `core::fmt`),
+/// into memory: one write per line to the file instead of one per number and comma.
+fn format_row(line: &mut Vec<u8>, row: &[f64], digits: &mut ryu::Buffer) {
     line.clear();
-    for (i, v) in row.iter().enumerate() {
+    for (i, &v) in row.iter().enumerate() {
         if i > 0 {
-            line.push(',');
+            line.push(b',');
         }
-        // Invariant: writing into a String cannot fail.
-        let _ = write!(line, "{v}");
+        push_display(line, v, digits);
     }
-    line.push('\n');
+    line.push(b'\n');
 }
 
 /// A reusable line buffer for [`format_row`].
-#[derive(Debug, Default)]
+#[derive(Default)]
 struct RowText {
-    line: String,
+    line: Vec<u8>,
+    digits: ryu::Buffer,
+}
+
+impl std::fmt::Debug for RowText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("RowText")
+    }
 }
 
 impl RowText {
     fn write(&mut self, w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
-        format_row(&mut self.line, row);
-        w.write_all(self.line.as_bytes())
+        format_row(&mut self.line, row, &mut self.digits);
+        w.write_all(&self.line)
     }
 }
 
@@ -295,10 +301,11 @@ mod tests {
 
     #[test]
     fn a_row_is_display_numbers_comma_separated_with_a_newline() {
-        let mut line = String::new();
-        format_row(&mut line, &[1.0, -0.25, f64::NAN, 1e-7, -0.0, 922142227234673.25, f64::INFINITY]);
-        assert_eq!(line, "1,-0.25,NaN,0.0000001,-0,922142227234673.3,inf\n");
-        format_row(&mut line, &[2.5]);
-        assert_eq!(line, "2.5\n", "the buffer is cleared between rows");
+        let mut line = Vec::new();
+        let row = [1.0, -0.25, f64::NAN, 1e-7, -0.0, 922142227234673.25, f64::INFINITY];
+        format_row(&mut line, &row, &mut ryu::Buffer::new());
+        assert_eq!(line, b"1,-0.25,NaN,0.0000001,-0,922142227234673.3,inf\n");
+        format_row(&mut line, &[2.5], &mut ryu::Buffer::new());
+        assert_eq!(line, b"2.5\n", "the buffer is cleared between rows");
     }
 }

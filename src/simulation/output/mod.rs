@@ -12,6 +12,8 @@ pub mod files;
 #[cfg_attr(docsrs, doc(cfg(feature = "plots")))]
 pub mod plots;
 pub mod record;
+#[cfg(all(feature = "formats", feature = "plots"))]
+mod shortest;
 
 #[cfg(all(feature = "formats", feature = "plots"))]
 pub use files::*;
