@@ -32,18 +32,17 @@ pub(crate) fn push_display(out: &mut Vec<u8>, v: f64, digits: &mut ryu::Buffer) 
         Some(e) => (&text[..e], parse_exponent(&text[e + 1..])),
         None => (text, 0),
     };
+    // At most 17 significant digits, a leading `0.`, up to 4 zeros and `.0`: 24 bytes.
     let mut buf = [0u8; 32];
-    let mut len = 0;
-    let mut point = None;
-    for &c in mantissa {
-        if c == b'.' {
-            point = Some(len);
-        } else if len < buf.len() {
-            buf[len] = c;
-            len += 1;
-        }
-    }
-    let mut point = point.unwrap_or(len) as i64 + exponent;
+    let (int, frac) = match mantissa.iter().position(|&c| c == b'.') {
+        Some(p) => (&mantissa[..p], &mantissa[p + 1..]),
+        None => (mantissa, &mantissa[..0]),
+    };
+    let len = (int.len() + frac.len()).min(buf.len());
+    let split = int.len().min(len);
+    buf[..split].copy_from_slice(&int[..split]);
+    buf[split..len].copy_from_slice(&frac[..len - split]);
+    let mut point = int.len() as i64 + exponent;
     let (mut start, mut end) = (0, len);
     while start < end && buf[start] == b'0' {
         start += 1;
