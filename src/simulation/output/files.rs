@@ -296,6 +296,8 @@ fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Resu
 }
 
 #[cfg(test)]
+// The long literals are exact values (ties, neighbours of powers of two) on purpose.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 

@@ -116,6 +116,8 @@ fn is_upper_tie(v: f64, digits: &[u8], e: i64) -> bool {
 }
 
 #[cfg(test)]
+// The long literals are exact values (ties, neighbours of powers of two) on purpose.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 
