@@ -13,6 +13,7 @@ use crate::files::{AtomicFile, FilesError, OutputDir};
 
 use super::plots::{self, Panel, PlotError, Series, ZAxis};
 use super::record::{Record, RecordSink};
+use super::shortest::push_display;
 use super::ulog_log::{UlogFlightLog, UlogRates};
 use crate::simulation::scenario::Scenario;
 
@@ -65,21 +66,46 @@ fn write_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
     writeln!(w, "{}", columns.join(","))
 }
 
-fn write_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
-    for (i, v) in row.iter().enumerate() {
+/// One CSV line of `row` appended to `line` (cleared first), each number as `{}`
+/// (`Display`) writes it ([`super::shortest`], several times faster than `core::fmt`),
+/// into memory: one write per line to the file instead of one per number and comma.
+fn format_row(line: &mut Vec<u8>, row: &[f64], digits: &mut ryu::Buffer) {
+    line.clear();
+    for (i, &v) in row.iter().enumerate() {
         if i > 0 {
-            w.write_all(b",")?;
+            line.push(b',');
         }
-        write!(w, "{v}")?;
+        push_display(line, v, digits);
     }
-    w.write_all(b"\n")
+    line.push(b'\n');
+}
+
+/// A reusable line buffer for [`format_row`].
+#[derive(Default)]
+struct RowText {
+    line: Vec<u8>,
+    digits: ryu::Buffer,
+}
+
+impl std::fmt::Debug for RowText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("RowText")
+    }
+}
+
+impl RowText {
+    fn write(&mut self, w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+        format_row(&mut self.line, row, &mut self.digits);
+        w.write_all(&self.line)
+    }
 }
 
 /// Write `columns` and the row-major `data` as CSV to `w`.
 pub fn write_csv(w: &mut impl Write, columns: &[String], data: &[f64]) -> std::io::Result<()> {
     write_header(w, columns)?;
+    let mut text = RowText::default();
     for row in data.chunks_exact(columns.len().max(1)) {
-        write_row(w, row)?;
+        text.write(w, row)?;
     }
     w.flush()
 }
@@ -92,6 +118,7 @@ pub struct StreamedFiles {
     timeseries: AtomicFile,
     flight_log: Option<AtomicFile>,
     ulog: Option<UlogFlightLog<AtomicFile>>,
+    text: RowText,
 }
 
 impl std::fmt::Debug for UlogFlightLog<AtomicFile> {
@@ -118,7 +145,7 @@ impl StreamedFiles {
             }
             None => None,
         };
-        Ok(StreamedFiles { timeseries, flight_log, ulog: None })
+        Ok(StreamedFiles { timeseries, flight_log, ulog: None, text: RowText::default() })
     }
 
     /// Also write the flight log as `flight_log.ulg` ([`super::ulog_log`]) at `rates`
@@ -158,7 +185,7 @@ impl StreamedFiles {
 
 impl RecordSink for StreamedFiles {
     fn timeseries_row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        write_row(&mut self.timeseries, row)
+        self.text.write(&mut self.timeseries, row)
     }
 
     fn flight_log_row(&mut self, row: &[f64]) -> std::io::Result<()> {
@@ -166,7 +193,7 @@ impl RecordSink for StreamedFiles {
             u.row(row)?;
         }
         match &mut self.flight_log {
-            Some(f) => write_row(f, row),
+            Some(f) => self.text.write(f, row),
             None => Ok(()),
         }
     }
@@ -296,4 +323,21 @@ fn plot_files(dir: &mut OutputDir, record: &Record, scenario: &Scenario) -> Resu
     plots::stacked_line_charts_marked(&p, &format!("{name}: spin and thrust axis"), "t (s)", &panels, &marks)?;
     written.push(f);
     Ok(written)
+}
+
+#[cfg(test)]
+// The long literals are exact values (ties, neighbours of powers of two) on purpose.
+#[allow(clippy::excessive_precision)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_is_display_numbers_comma_separated_with_a_newline() {
+        let mut line = Vec::new();
+        let row = [1.0, -0.25, f64::NAN, 1e-7, -0.0, 922142227234673.25, f64::INFINITY];
+        format_row(&mut line, &row, &mut ryu::Buffer::new());
+        assert_eq!(line, b"1,-0.25,NaN,0.0000001,-0,922142227234673.3,inf\n");
+        format_row(&mut line, &[2.5], &mut ryu::Buffer::new());
+        assert_eq!(line, b"2.5\n", "the buffer is cleared between rows");
+    }
 }

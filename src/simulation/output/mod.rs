@@ -13,6 +13,8 @@ pub mod files;
 #[cfg_attr(docsrs, doc(cfg(feature = "plots")))]
 pub mod plots;
 pub mod record;
+#[cfg(all(feature = "formats", feature = "plots"))]
+mod shortest;
 pub mod ulog_log;
 
 #[cfg(all(feature = "formats", feature = "plots"))]
