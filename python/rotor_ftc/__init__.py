@@ -3,8 +3,8 @@
 Python bindings of the Rust crate rotor-ftc (Yu & Dong 2019): the design review of an
 airframe (``check``), fault isolation by Algorithm 1 (``isolate``, ``isolate_batch``),
 the sequential fault detector on the gyro (``Detector``), the H-infinity identifier over a
-flight log (``identify``), the closed-loop simulator (``simulate``) and fault campaigns
-(``campaign``). Arrays are numpy float64; rotors are numbered 1..n as on the command
+flight log, CSV or PX4 ULog (``identify``), the closed-loop simulator (``simulate``), fault
+campaigns (``campaign``) and the design search (``design``). Arrays are numpy float64; rotors are numbered 1..n as on the command
 line; every error is a ``RotorFtcError`` (a ``ValueError``) subclass naming its cause.
 
 Example::
@@ -37,6 +37,7 @@ from ._core import (
     SimulationError,
     __version__,
     check,
+    design,
     identify,
     isolate,
     isolate_batch,
@@ -63,6 +64,7 @@ __all__ = [
     "SimulationError",
     "campaign",
     "check",
+    "design",
     "identify",
     "isolate",
     "isolate_batch",

@@ -129,8 +129,29 @@ class Detector:
 def identify(
     airframe: Airframe, log: Union[str, PathLike[str], Mapping[str, ArrayLike]], **settings: float
 ) -> Dict[str, npt.NDArray[Any]]:
-    """The identifier (and the detector when the log has cmd columns) over a flight log:
-    the EST columns t, tau_x, tau_y, tau_z, thrust, fault_rotor, alpha as arrays."""
+    """The identifier (and the detector when the log has cmd columns, or a ULog's motor
+    outputs) over a flight log (a CSV path, a dict of arrays or a PX4 ULog .ulg path): the
+    EST columns t, tau_x, tau_y, tau_z, thrust, fault_rotor, alpha as arrays."""
+
+def design(
+    base: Union[str, PathLike[str], Airframe],
+    *,
+    spins: str = "all",
+    tilt: str = "both",
+    tilt_pattern: str = "per-rotor",
+    tilt_max: float = 30.0,
+    tilt_step: float = 2.5,
+    no_refine: bool = False,
+    refine_starts: int = 64,
+    reversible: Optional[float] = None,
+    min_efficiency: float = 0.0,
+    top: int = 10,
+    jobs: Optional[int] = None,
+) -> List[Dict[str, Any]]:
+    """The design search of `rotor-ftc design` on base (a preset name, an airframe file or an
+    Airframe), the command's options as keywords: the ranked designs, best first, each a
+    dict with the keys of a design in its --json output plus rank, worst_rotor (1-based)
+    and toml (the airframe file that check reads)."""
 
 def simulate(
     scenario: str, set: Optional[Union[Mapping[str, Any], Sequence[str]]] = None, ftc: bool = True

@@ -22,9 +22,12 @@ use pyo3::types::{PyDict, PyList, PyString};
 use rotor_ftc::airframe::{file as airframe_file, presets, Airframe};
 use rotor_ftc::campaign::grid::RunSpec;
 use rotor_ftc::campaign::{files as campaign_files, parallel, Campaign, CampaignSpec};
+use rotor_ftc::design::{self, DesignError, DesignSpace, SpinSearch, TiltAxes, TiltPattern};
 use rotor_ftc::ftc::log_detector::{LogDetector, LogDetectorError};
 use rotor_ftc::ftc::{FaultTolerantLoop, FtcError};
 use rotor_ftc::identification::log::{LogReader, Row};
+use rotor_ftc::identification::px4_log::{read_px4_log, Px4Flight};
+use rotor_ftc::identification::ulog;
 use rotor_ftc::identification::{Identifier, RiccatiParams};
 use rotor_ftc::isolation::detector::{
     DetectorConfig, DetectorError as LibDetectorError, DetectorEvent, SequentialDetector,
@@ -1019,9 +1022,19 @@ fn fill(dst: &mut [f64], value: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
 /// The longest time step between two used log rows, s (as `rotor-ftc identify`).
 const MAX_LOG_STEP_S: f64 = 0.1;
 
-/// A log as CSV text: a path's contents, or a dict of equal-length arrays written with
-/// the shortest round-trip form of each number (read back exactly).
-fn log_text(log: &Bound<'_, PyAny>) -> PyResult<(String, String)> {
+/// Where `identify`'s rows come from: CSV text (a dict of arrays written as CSV, or a
+/// CSV file), or a PX4 ULog read and aligned by [`read_px4_log`].
+enum LogSource {
+    /// The origin (path or `log`) and the text.
+    Csv(String, String),
+    /// The path of a ULog file.
+    Ulog(String),
+}
+
+/// A log: a dict of equal-length arrays (written as CSV with the shortest round-trip form
+/// of each number, read back exactly), or a path to a CSV file or a ULog (by its magic
+/// bytes, or a `.ulg` name, as `rotor-ftc identify` tells them apart).
+fn log_source(log: &Bound<'_, PyAny>) -> PyResult<LogSource> {
     if let Ok(d) = log.cast::<PyDict>() {
         let mut names = Vec::new();
         let mut columns = Vec::new();
@@ -1044,21 +1057,92 @@ fn log_text(log: &Bound<'_, PyAny>) -> PyResult<(String, String)> {
             text.push_str(&line.join(","));
             text.push('\n');
         }
-        return Ok(("log".into(), text));
+        return Ok(LogSource::Csv("log".into(), text));
     }
     let path: String = log
         .py()
         .import("os")?
         .call_method1("fspath", (log,))
-        .map_err(|_| err::<LogError>("log: expected a dict of arrays or a CSV path"))?
+        .map_err(|_| err::<LogError>("log: expected a dict of arrays or a CSV path, or a ULog (.ulg) path"))?
         .extract()?;
-    let text = std::fs::read_to_string(&path).map_err(|e| err::<LogError>(format!("{path}: cannot read: {e}")))?;
-    Ok((path, text))
+    let bytes = std::fs::read(&path).map_err(|e| err::<LogError>(format!("{path}: cannot read: {e}")))?;
+    if ulog::has_magic(&bytes) || path.ends_with(".ulg") {
+        return Ok(LogSource::Ulog(path));
+    }
+    let text = String::from_utf8(bytes).map_err(|_| {
+        err::<LogError>(format!("{path}: neither a ULog (no ULog magic bytes) nor a CSV log (not UTF-8 text)"))
+    })?;
+    Ok(LogSource::Csv(path, text))
 }
 
-/// The identifier over a flight log (dict of arrays or CSV path, the columns of
-/// `rotor-ftc identify`), and the fault decision when the log has `cmd` columns: a dict
-/// of arrays, the EST columns `t, tau_x, tau_y, tau_z, thrust, fault_rotor, alpha`.
+/// `identify`'s rows, from CSV text or an aligned PX4 flight (as `rotor-ftc identify`).
+enum Rows<'a> {
+    Csv(LogReader<Cursor<&'a [u8]>>),
+    Px4 {
+        flight: Px4Flight,
+        /// The next row.
+        next: usize,
+        /// `W̄ = ω²` of the last row.
+        commanded: Vec<f64>,
+    },
+}
+
+impl Rows<'_> {
+    fn has_commands(&self) -> bool {
+        match self {
+            Rows::Csv(r) => r.has_commands(),
+            Rows::Px4 { flight, .. } => !flight.speeds.is_empty(),
+        }
+    }
+
+    fn commanded_effect(&self) -> &[f64] {
+        match self {
+            Rows::Csv(r) => r.commanded_effect(),
+            Rows::Px4 { commanded, .. } => commanded,
+        }
+    }
+
+    /// The last row, for messages: `line 12` of a CSV, `row 12` of a ULog (1-based).
+    fn place(&self) -> String {
+        match self {
+            Rows::Csv(r) => format!("line {}", r.line()),
+            Rows::Px4 { flight, next, .. } => format!("row {next} (a `{}` sample)", flight.rate_topic),
+        }
+    }
+
+    fn next_row(&mut self) -> PyResult<Option<Row>> {
+        let (flight, next, commanded) = match self {
+            Rows::Csv(r) => return r.next_row().map_err(err::<LogError>),
+            Rows::Px4 { flight, next, commanded } => (flight, next, commanded),
+        };
+        let Some(row) = flight.rows.get(*next) else { return Ok(None) };
+        let n = commanded.len();
+        if let Some(s) = flight.speeds.get(*next * n..(*next + 1) * n) {
+            for (c, s) in commanded.iter_mut().zip(s) {
+                *c = s * s;
+            }
+        }
+        *next += 1;
+        let missing = if !row.omega.iter().all(|x| x.is_finite()) {
+            Some(format!("{}.xyz", flight.rate_topic))
+        } else if !row.velocity.iter().all(|x| x.is_finite()) {
+            Some("vehicle_local_position.vx".into())
+        } else if !row.rotation.iter().all(|x| x.is_finite()) {
+            Some("vehicle_attitude.q".into())
+        } else {
+            None
+        };
+        Ok(Some(match missing {
+            Some(column) => Row::Missing { t: row.t, column },
+            None => Row::Sample { t: row.t, omega: row.omega, velocity: row.velocity, rotation: row.rotation },
+        }))
+    }
+}
+
+/// The identifier over a flight log (a dict of arrays or a CSV path, the columns of
+/// `rotor-ftc identify`, or a PX4 ULog path, `.ulg`), and the fault decision when the log
+/// has `cmd` columns (a ULog: motor outputs): a dict of arrays, the EST columns
+/// `t, tau_x, tau_y, tau_z, thrust, fault_rotor, alpha`.
 #[pyfunction]
 #[pyo3(signature = (airframe, log, **settings))]
 fn identify<'py>(
@@ -1068,14 +1152,23 @@ fn identify<'py>(
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (config, log_settings) = detector_settings(settings)?;
-    let (origin, text) = log_text(log)?;
+    let source = log_source(log)?;
     let a = &airframe.inner;
     let n = a.rotor_count();
     let columns = py.detach(|| {
         guard(|| {
             let mut identifier = Identifier::from_airframe(a, RiccatiParams::default())
                 .map_err(|e| err::<IdentificationError>(format!("{}: {e}", airframe.source)))?;
-            let mut reader = LogReader::new(&origin, Cursor::new(text.as_bytes()), n).map_err(err::<LogError>)?;
+            let (origin, mut reader) = match &source {
+                LogSource::Csv(origin, text) => (
+                    origin.as_str(),
+                    Rows::Csv(LogReader::new(origin, Cursor::new(text.as_bytes()), n).map_err(err::<LogError>)?),
+                ),
+                LogSource::Ulog(path) => {
+                    let flight = read_px4_log(path, a).map_err(err::<LogError>)?;
+                    (path.as_str(), Rows::Px4 { flight, next: 0, commanded: vec![0.0; n] })
+                }
+            };
             let mut detector = if reader.has_commands() {
                 Some(LogDetector::new(a, config, log_settings.gyro_delay).map_err(err::<SettingsError>)?)
             } else {
@@ -1083,34 +1176,35 @@ fn identify<'py>(
             };
             let mut cols: [Vec<f64>; 7] = Default::default();
             let (mut previous, mut first): (Option<f64>, Option<f64>) = (None, None);
-            while let Some(row) = reader.next_row().map_err(err::<LogError>)? {
+            while let Some(row) = reader.next_row()? {
                 let (t, wrench) = match row {
                     Row::Missing { t, .. } => (t, [f64::NAN; 4]),
                     Row::Sample { t, omega, velocity, rotation } => {
                         let dt = previous.map_or(0.0, |p| t - p);
                         if dt > MAX_LOG_STEP_S {
                             return Err(err::<LogError>(format!(
-                                "{origin}: line {}: a time step of {dt} s; expected at most {MAX_LOG_STEP_S} s between rows",
-                                reader.line()
+                                "{origin}: {}: a time step of {dt} s; expected at most {MAX_LOG_STEP_S} s between rows",
+                                reader.place()
                             )));
                         }
                         let wrench = *identifier.step(dt, &omega, &velocity, &rotation).map_err(|e| {
-                            err::<IdentificationError>(format!("{origin}: line {} (t = {t} s): {e}", reader.line()))
+                            err::<IdentificationError>(format!("{origin}: {} (t = {t} s): {e}", reader.place()))
                         })?;
                         previous = Some(t);
                         let armed = t - *first.get_or_insert(t) >= log_settings.isolate_after;
                         if let Some(d) = detector.as_mut() {
                             d.update(t, &omega, reader.commanded_effect(), armed).map_err(|e| {
-                                err::<DetectorError>(format!("{origin}: line {} (t = {t} s): {e}", reader.line()))
+                                err::<DetectorError>(format!("{origin}: {} (t = {t} s): {e}", reader.place()))
                             })?;
                         }
                         (t, wrench)
                     }
                 };
-                let (rotor, alpha) = match detector.as_ref().and_then(|d| Some((d.declarations().last()?, d.factors()?))) {
-                    Some((d, f)) => ((d.rotor + 1) as f64, f[d.rotor]),
-                    None => (0.0, f64::NAN),
-                };
+                let (rotor, alpha) =
+                    match detector.as_ref().and_then(|d| Some((d.declarations().last()?, d.factors()?))) {
+                        Some((d, f)) => ((d.rotor + 1) as f64, f[d.rotor]),
+                        None => (0.0, f64::NAN),
+                    };
                 for (c, x) in cols.iter_mut().zip([t, wrench[0], wrench[1], wrench[2], wrench[3], rotor, alpha]) {
                     c.push(x);
                 }
@@ -1316,6 +1410,118 @@ fn campaign<'py>(
     Ok(list)
 }
 
+/// One of `choices` (the CLI's value names) for the argument `what`, or `InputError`
+/// naming the argument and the choices.
+fn choice<T: Copy>(value: &str, what: &str, choices: &[(&str, T)]) -> PyResult<T> {
+    choices.iter().find(|(name, _)| *name == value).map(|(_, v)| *v).ok_or_else(|| {
+        let names: Vec<&str> = choices.iter().map(|(name, _)| *name).collect();
+        err::<InputError>(format!("{what}: expected one of {}, got {value:?}", names.join(", ")))
+    })
+}
+
+/// A design-search error in Python's words: a setting by its argument name
+/// (`tilt-max` → `tilt_max`, the space's `keep` → `top`) as `SettingsError`, a base the
+/// search cannot take as `AirframeError`.
+fn design_error(e: DesignError) -> PyErr {
+    match e {
+        DesignError::Setting { name, value, expected } => {
+            let name = if name == "keep" { "top".to_string() } else { name.replace('-', "_") };
+            err::<SettingsError>(format!("{name}: is {value}, expected {}", expected.replace("tilt-max", "tilt_max")))
+        }
+        e @ (DesignError::Base { .. } | DesignError::Airframe(_)) => py_err::<AirframeError>(e),
+        other => py_err::<RotorFtcError>(other),
+    }
+}
+
+/// The design search of `rotor-ftc design` (`rotor_ftc::design::search`): spin pattern,
+/// rotor tilt and reversible motors on the arms of `base` (a preset name, an airframe
+/// file or an `Airframe`) for the best worst-case control after any single loss. The
+/// keyword arguments are the command's options with its defaults (`tilt_max` for
+/// `--tilt-max`, …). Returns the ranked designs, best first: each a dict with the keys of
+/// a design in `rotor-ftc design BASE --json` (`spins`, `tilt_arm_deg`, `tilt_tangent_deg`,
+/// `reversible`, `objectives`), plus `rank` (1-based), `worst_rotor` (the 1-based rotor
+/// whose loss leaves the least ACAI with yaw) and `toml` (the airframe file, as
+/// `design-K.toml`, which `Airframe.from_file` and `check` read).
+#[pyfunction(name = "design")]
+#[pyo3(signature = (
+    base, *, spins="all", tilt="both", tilt_pattern="per-rotor", tilt_max=design::DEFAULT_TILT_MAX_DEG,
+    tilt_step=design::DEFAULT_TILT_STEP_DEG, no_refine=false, refine_starts=design::REFINED, reversible=None,
+    min_efficiency=0.0, top=design::DEFAULT_KEEP, jobs=None
+))]
+#[allow(clippy::too_many_arguments)]
+fn design_search<'py>(
+    py: Python<'py>,
+    base: &Bound<'py, PyAny>,
+    spins: &str,
+    tilt: &str,
+    tilt_pattern: &str,
+    tilt_max: f64,
+    tilt_step: f64,
+    no_refine: bool,
+    refine_starts: usize,
+    reversible: Option<f64>,
+    min_efficiency: f64,
+    top: usize,
+    jobs: Option<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let base: Airframe =
+        if let Ok(a) = base.cast::<PyAirframe>() {
+            a.get().inner.clone()
+        } else {
+            let name: String =
+                base.py().import("os")?.call_method1("fspath", (base,)).and_then(|p| p.extract()).map_err(|_| {
+                    err::<InputError>("base: expected a preset name, an airframe file path or an Airframe")
+                })?;
+            guard(|| Airframe::load(&name).map_err(|e| err::<AirframeError>(format!("base: {e}"))))?
+        };
+    let mut space = DesignSpace::new(base);
+    space.spins = choice(spins, "spins", &[("all", SpinSearch::All), ("keep", SpinSearch::Keep)])?;
+    space.tilt_axes = choice(
+        tilt,
+        "tilt",
+        &[("none", TiltAxes::None), ("arm", TiltAxes::Arm), ("tangent", TiltAxes::Tangent), ("both", TiltAxes::Both)],
+    )?;
+    space.tilt_pattern = choice(
+        tilt_pattern,
+        "tilt_pattern",
+        &[("alternating", TiltPattern::Alternating), ("per-rotor", TiltPattern::PerRotor)],
+    )?;
+    space.tilt_max_deg = tilt_max;
+    space.tilt_step_deg = tilt_step;
+    space.refine = !no_refine;
+    space.refine_starts = refine_starts;
+    space.reversible = reversible;
+    space.min_efficiency = min_efficiency;
+    space.keep = top;
+    space.validate().map_err(design_error)?;
+    let jobs = match jobs {
+        Some(0) => return Err(err::<SettingsError>("jobs: expected at least 1 thread, got 0")),
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let report = py.detach(|| {
+        guard(|| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(jobs)
+                .build()
+                .map_err(|e| err::<SettingsError>(format!("jobs: cannot start {jobs} threads: {e}")))?;
+            pool.install(|| design::search(&space, &|_, _| {})).map_err(design_error)
+        })
+    })?;
+    let list = PyList::empty(py);
+    for (k, d) in report.designs.iter().enumerate() {
+        let json = serde_json::to_string(d).map_err(err::<InternalError>)?;
+        let item = from_json(py, &json)?;
+        let o = &d.objectives;
+        let worst = o.acai_after_loss.iter().position(|a| a.to_bits() == o.worst_acai_after_loss.to_bits());
+        item.set_item("rank", k + 1)?;
+        item.set_item("worst_rotor", worst.map(|i| i + 1))?;
+        item.set_item("toml", airframe_file::to_toml_string(&d.airframe))?;
+        list.append(item)?;
+    }
+    Ok(list)
+}
+
 /// The Python module `rotor_ftc._core`.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1328,6 +1534,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(design_search, m)?)?;
     m.add("OUTCOMES", OUTCOMES.to_vec())?;
     m.add("PRESETS", presets::NAMES.to_vec())?;
     m.add("RotorFtcError", py.get_type::<RotorFtcError>())?;
