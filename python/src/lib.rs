@@ -1115,27 +1115,9 @@ impl Rows<'_> {
             Rows::Csv(r) => return r.next_row().map_err(err::<LogError>),
             Rows::Px4 { flight, next, commanded } => (flight, next, commanded),
         };
-        let Some(row) = flight.rows.get(*next) else { return Ok(None) };
-        let n = commanded.len();
-        if let Some(s) = flight.speeds.get(*next * n..(*next + 1) * n) {
-            for (c, s) in commanded.iter_mut().zip(s) {
-                *c = s * s;
-            }
-        }
+        let row = flight.log_row(*next, commanded);
         *next += 1;
-        let missing = if !row.omega.iter().all(|x| x.is_finite()) {
-            Some(format!("{}.xyz", flight.rate_topic))
-        } else if !row.velocity.iter().all(|x| x.is_finite()) {
-            Some("vehicle_local_position.vx".into())
-        } else if !row.rotation.iter().all(|x| x.is_finite()) {
-            Some("vehicle_attitude.q".into())
-        } else {
-            None
-        };
-        Ok(Some(match missing {
-            Some(column) => Row::Missing { t: row.t, column },
-            None => Row::Sample { t: row.t, omega: row.omega, velocity: row.velocity, rotation: row.rotation },
-        }))
+        Ok(row)
     }
 }
 

@@ -599,30 +599,9 @@ impl FlightSource {
         match self {
             FlightSource::Csv(r) => Ok(r.next_row()?),
             FlightSource::Px4 { flight, next, commanded } => {
-                let Some(row) = flight.rows.get(*next) else { return Ok(None) };
-                let n = commanded.len();
-                if let Some(s) = flight.speeds.get(*next * n..(*next + 1) * n) {
-                    for (c, s) in commanded.iter_mut().zip(s) {
-                        *c = s * s;
-                    }
-                }
+                let row = flight.log_row(*next, commanded);
                 *next += 1;
-                let missing = |column: &str| Some(Row::Missing { t: row.t, column: column.into() });
-                let column = if !row.omega.iter().all(|x| x.is_finite()) {
-                    missing(&format!("{}.xyz", flight.rate_topic))
-                } else if !row.velocity.iter().all(|x| x.is_finite()) {
-                    missing("vehicle_local_position.vx")
-                } else if !row.rotation.iter().all(|x| x.is_finite()) {
-                    missing("vehicle_attitude.q")
-                } else {
-                    None
-                };
-                Ok(Some(column.unwrap_or(Row::Sample {
-                    t: row.t,
-                    omega: row.omega,
-                    velocity: row.velocity,
-                    rotation: row.rotation,
-                })))
+                Ok(row)
             }
         }
     }

@@ -34,6 +34,7 @@ use std::collections::{BTreeMap, HashMap};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use thiserror::Error;
 
+use super::log::Row;
 use super::ulog::{Layout, Message, Slot, UlogError, UlogReader};
 use crate::airframe::motor_map::{MotorInput, ResolvedMotorMap, SpeedLaw};
 use crate::airframe::Airframe;
@@ -148,6 +149,33 @@ pub struct Px4Flight {
     pub rates_out_of_order: usize,
     /// Samples read per topic.
     pub samples: BTreeMap<&'static str, usize>,
+}
+
+impl Px4Flight {
+    /// Row `k` as the identifier's [`Row`] (`None` past the last): a
+    /// [`Row::Missing`] naming the first topic field without a finite value (the rate
+    /// topic's, `vehicle_local_position.vx`, `vehicle_attitude.q`), else a
+    /// [`Row::Sample`]. When the log's motor outputs were mapped, `commanded` (length n)
+    /// becomes that row's commanded effect `W̄_i = ω_i²`; otherwise it is left as it is.
+    pub fn log_row(&self, k: usize, commanded: &mut [f64]) -> Option<Row> {
+        let row = self.rows.get(k)?;
+        let n = commanded.len();
+        if let Some(s) = self.speeds.get(k * n..(k + 1) * n) {
+            for (c, s) in commanded.iter_mut().zip(s) {
+                *c = s * s;
+            }
+        }
+        let missing = |column: String| Some(Row::Missing { t: row.t, column });
+        if !row.omega.iter().all(|x| x.is_finite()) {
+            missing(format!("{}.xyz", self.rate_topic))
+        } else if !row.velocity.iter().all(|x| x.is_finite()) {
+            missing("vehicle_local_position.vx".into())
+        } else if !row.rotation.iter().all(|x| x.is_finite()) {
+            missing("vehicle_attitude.q".into())
+        } else {
+            Some(Row::Sample { t: row.t, omega: row.omega, velocity: row.velocity, rotation: row.rotation })
+        }
+    }
 }
 
 /// The topics read, with the fields kept (in order) and their widths.
