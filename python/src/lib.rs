@@ -1077,9 +1077,9 @@ fn log_source(log: &Bound<'_, PyAny>) -> PyResult<LogSource> {
 
 /// `identify`'s rows, from CSV text or an aligned PX4 flight (as `rotor-ftc identify`).
 enum Rows<'a> {
-    Csv(LogReader<Cursor<&'a [u8]>>),
+    Csv(Box<LogReader<Cursor<&'a [u8]>>>),
     Px4 {
-        flight: Px4Flight,
+        flight: Box<Px4Flight>,
         /// The next row.
         next: usize,
         /// `W̄ = ω²` of the last row.
@@ -1144,11 +1144,13 @@ fn identify<'py>(
             let (origin, mut reader) = match &source {
                 LogSource::Csv(origin, text) => (
                     origin.as_str(),
-                    Rows::Csv(LogReader::new(origin, Cursor::new(text.as_bytes()), n).map_err(err::<LogError>)?),
+                    Rows::Csv(Box::new(
+                        LogReader::new(origin, Cursor::new(text.as_bytes()), n).map_err(err::<LogError>)?,
+                    )),
                 ),
                 LogSource::Ulog(path) => {
                     let flight = read_px4_log(path, a).map_err(err::<LogError>)?;
-                    (path.as_str(), Rows::Px4 { flight, next: 0, commanded: vec![0.0; n] })
+                    (path.as_str(), Rows::Px4 { flight: Box::new(flight), next: 0, commanded: vec![0.0; n] })
                 }
             };
             let mut detector = if reader.has_commands() {
