@@ -32,7 +32,7 @@ class SimulationError(RotorFtcError): ...
 class CampaignError(RotorFtcError): ...
 class InternalError(RotorFtcError): ...
 class RateWarning(UserWarning):
-    """Rows slower than the 1 kHz the detector's decision is tuned at (a warning, not an error)."""
+    """Rows farther apart than the detector's decision uses (15 ms: rows of 100 Hz to 1 kHz); a warning, not an error."""
 
 class Airframe:
     """An airframe: rotors (position, axis, spin, coefficients, speed limits), mass, inertia."""
@@ -100,7 +100,7 @@ class Detector:
         accelerometer's specific force (3,) m/s^2 FRD at the gyro's instant: the thrust
         confirmation); the event it caused or None. InputError for a bad value (NaN or
         out-of-range time, non-finite rate, negative or non-finite effect), DetectorError for a
-        time that does not follow or a step over 0.1 s; RateWarning for rows slower than 1 kHz."""
+        time that does not follow or a step over 0.1 s; RateWarning for rows more than 15 ms apart (slower than the decision uses)."""
     def run(
         self, t: ArrayLike, omega: Matrix, effect: Matrix, specific_force: Optional[Matrix] = None
     ) -> Dict[str, Any]:

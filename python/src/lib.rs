@@ -30,6 +30,7 @@ use rotor_ftc::identification::px4_log::{read_px4_log, Px4Flight};
 use rotor_ftc::identification::ulog;
 use rotor_ftc::identification::{Identifier, RiccatiParams};
 use rotor_ftc::isolation::detector::{
+    MAX_DECISION_STEP,
     DetectorConfig, DetectorError as LibDetectorError, DetectorEvent, SequentialDetector,
 };
 use rotor_ftc::isolation::monitor::Declaration;
@@ -71,7 +72,7 @@ create_exception!(
     rotor_ftc,
     RateWarning,
     pyo3::exceptions::PyUserWarning,
-    "Rows slower than the rate the detector's decision is tuned at (1 kHz)."
+    "Rows farther apart than the detector's decision uses (15 ms: rows of 100 Hz to 1 kHz)."
 );
 
 /// A library message in Python's words: the command line's flags (`--set`, `--alpha`,
@@ -671,20 +672,17 @@ fn detector_error(e: LogDetectorError, at: &str) -> PyErr {
     }
 }
 
-/// The rate the detector's decision is tuned at, Hz: its warm-ups and lags are counted
-/// in steps of 1 ms, its detection window is 0.03 s (`isolation::detector`). Rows slower
-/// than 1.5 times its step raise a `RateWarning` (the decision then comes late or not
-/// at all).
-const DECISION_RATE_HZ: f64 = 1000.0;
-
-/// A `RateWarning` when rows `step` s apart are slower than the decision's rate.
+/// A `RateWarning` when rows `step` s apart are slower than the decision uses: it is not
+/// made across a step longer than `MAX_DECISION_STEP` (15 ms, `isolation::detector`:
+/// rows of 100 Hz to 1 kHz, uneven steps), so rows that far apart give no declaration.
 fn warn_rate(py: Python<'_>, step: f64, what: &str) -> PyResult<()> {
-    if step.is_finite() && step > 1.5 / DECISION_RATE_HZ {
+    if step.is_finite() && step > MAX_DECISION_STEP {
         let message = format!(
-            "{what}: rows {step:.4} s apart ({:.0} Hz), slower than the {DECISION_RATE_HZ:.0} Hz the detector's \
-             decision is tuned at (warm-ups and lags counted in 1 ms steps, a 0.03 s detection window): \
-             expect late declarations or none; feed 1 kHz rows (e.g. simulate(..., set={{\"output_rate\": 1000}}))",
-            1.0 / step
+            "{what}: rows {step:.4} s apart ({:.0} Hz), slower than the decision uses (steps of at most \
+             {} s, rows of 100 Hz to 1 kHz): it is not made across such steps, expect no declaration; \
+             feed rows of 100 Hz or faster (e.g. simulate(..., set={{\"output_rate\": 1000}}))",
+            1.0 / step,
+            MAX_DECISION_STEP
         );
         PyErr::warn(py, &py.get_type::<RateWarning>(), &std::ffi::CString::new(message)?, 1)?;
     }
@@ -771,8 +769,8 @@ impl PyDetector {
     /// `InputError` for a wrong length, a non-finite or out-of-range time, a non-finite
     /// rate, a non-finite or negative effect; `DetectorError` for a time that does not
     /// follow the previous row's or a step over 0.1 s (the detector is unchanged by a
-    /// refused row). Warns (`RateWarning`) at the second row when the rows are slower
-    /// than the decision's 1 kHz.
+    /// refused row). Warns (`RateWarning`) at the second row when the rows are farther
+    /// apart than the decision uses (15 ms).
     #[pyo3(signature = (t, omega, effect, specific_force=None))]
     fn update<'py>(
         &mut self,
@@ -817,7 +815,7 @@ impl PyDetector {
     /// last declared rotor after each row (0 while none), `alpha` (m,) its factor (NaN
     /// while none), `factors` (m, n) every rotor's believed factor after each row (NaN
     /// before the second row), `skipped`, `estimates` (as the property, at the end).
-    /// Warns (`RateWarning`) when the median step is slower than the decision's 1 kHz.
+    /// Warns (`RateWarning`) when the median step is longer than the decision uses (15 ms).
     #[pyo3(signature = (t, omega, effect, specific_force=None))]
     fn run<'py>(
         &mut self,

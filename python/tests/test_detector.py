@@ -145,12 +145,12 @@ def test_the_accelerometer_confirms_or_contradicts_a_declaration(case1):
     assert det.declarations == held["declarations"]
 
 
-def test_slow_rows_warn_and_1_khz_rows_from_simulate_declare():
-    """simulate() writes 100 Hz by default: Detector.run warns that the decision is tuned
-    at 1 kHz. The same flight written at 1 kHz declares rotor 1 (true body rates: no
-    delay, gyro_delay=0)."""
+def test_slow_rows_warn_and_rows_of_100_hz_or_faster_declare():
+    """The decision uses rows of 100 Hz to 1 kHz (steps of at most 15 ms): rows of 50 Hz
+    from simulate() warn and declare nothing; the same flight at the default 100 Hz and at
+    1 kHz declares rotor 1 (true body rates: no delay, gyro_delay=0)."""
     hexa = rf.Airframe.preset("paper-hexarotor")
-    for rate, warns in ((100, True), (1000, False)):
+    for rate, warns in ((50, True), (100, False), (1000, False)):
         series, _ = rf.simulate("paper-case1", set={"duration": 11.5, "output_rate": rate})
         t = series["t"]
         omega = np.column_stack([series["p"], series["q"], series["r"]])
@@ -161,16 +161,17 @@ def test_slow_rows_warn_and_1_khz_rows_from_simulate_declare():
         rate_warnings = [w for w in caught if issubclass(w.category, rf.RateWarning)]
         assert bool(rate_warnings) == warns, [str(w.message) for w in caught]
         if warns:
-            assert "100 Hz" in str(rate_warnings[0].message) and "output_rate" in str(rate_warnings[0].message)
+            assert "50 Hz" in str(rate_warnings[0].message) and "output_rate" in str(rate_warnings[0].message)
+            assert out["declarations"] == [], out["declarations"]
         else:
-            assert [d["rotor"] for d in out["declarations"]] == [1], out["declarations"]
-            assert 10.0 < out["declarations"][0]["time"] < 10.5
+            assert [d["rotor"] for d in out["declarations"]] == [1], (rate, out["declarations"])
+            assert 10.0 < out["declarations"][0]["time"] < 10.1, (rate, out["declarations"])
     # update() warns once, at the second row.
     det = rf.Detector(hexa)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         for k in range(3):
-            det.update(0.01 * k, np.zeros(3), np.full(6, 1.5e5))
+            det.update(0.02 * k, np.zeros(3), np.full(6, 1.5e5))
     assert len([w for w in caught if issubclass(w.category, rf.RateWarning)]) == 1
 
 
