@@ -30,8 +30,7 @@ use rotor_ftc::identification::px4_log::{read_px4_log, Px4Flight};
 use rotor_ftc::identification::ulog;
 use rotor_ftc::identification::{Identifier, RiccatiParams};
 use rotor_ftc::isolation::detector::{
-    MAX_DECISION_STEP,
-    DetectorConfig, DetectorError as LibDetectorError, DetectorEvent, SequentialDetector,
+    DetectorConfig, DetectorError as LibDetectorError, DetectorEvent, SequentialDetector, MAX_DECISION_STEP,
 };
 use rotor_ftc::isolation::monitor::Declaration;
 use rotor_ftc::isolation::review::DesignReview;
