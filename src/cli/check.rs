@@ -284,16 +284,7 @@ fn rotor_table(airframe: &Airframe, j: &ReviewFigures) -> String {
         }
         rows.push(row);
     }
-    let cols = rows[0].len();
-    let widths: Vec<usize> = (0..cols).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
-    let mut out = String::new();
-    for (k, row) in rows.iter().enumerate() {
-        let line: Vec<String> = row.iter().zip(&widths).map(|(x, w)| format!("{x:<w$}")).collect();
-        let _ = writeln!(out, "{}", line.join("  ").trim_end());
-        if k == 0 {
-            let _ = writeln!(out, "{}", widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>().join("  "));
-        }
-    }
+    let mut out = super::text_table(&rows);
     let _ = write!(
         out,
         "separation = 1 - max cos^2 between fault directions (the exact-wrench confidence, {} needed); noise \

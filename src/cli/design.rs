@@ -352,15 +352,5 @@ fn table(designs: &[Design], ranked: bool) -> String {
             format!("{:.4} (f {})", o.worst_acai_reversible, o.reversible_fraction),
         ]);
     }
-    let widths: Vec<usize> =
-        (0..header.len()).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
-    let mut out = String::new();
-    for (k, row) in rows.iter().enumerate() {
-        let line: Vec<String> = row.iter().zip(&widths).map(|(x, w)| format!("{x:<w$}")).collect();
-        let _ = writeln!(out, "{}", line.join("  ").trim_end());
-        if k == 0 {
-            let _ = writeln!(out, "{}", widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>().join("  "));
-        }
-    }
-    out
+    super::text_table(&rows)
 }

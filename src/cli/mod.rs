@@ -88,7 +88,42 @@ pub fn end_progress() {
     }
 }
 
+/// `rows` as a text table for people: each column padded to its widest cell, two spaces
+/// between columns, trailing spaces trimmed, and a rule of dashes under the first row (the
+/// header).
+pub fn text_table(rows: &[Vec<String>]) -> String {
+    use std::fmt::Write as _;
+    let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> =
+        (0..cols).map(|c| rows.iter().map(|r| r.get(c).map_or(0, |x| x.chars().count())).max().unwrap_or(0)).collect();
+    let mut out = String::new();
+    for (k, row) in rows.iter().enumerate() {
+        let line: Vec<String> = row.iter().zip(&widths).map(|(x, w)| format!("{x:<w$}")).collect();
+        let _ = writeln!(out, "{}", line.join("  ").trim_end());
+        if k == 0 {
+            let _ = writeln!(out, "{}", widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>().join("  "));
+        }
+    }
+    out
+}
+
 /// A number for a message: plain for ordinary magnitudes, `1e308` style otherwise.
 pub fn number(v: f64) -> String {
     rotor_ftc::text::number(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::text_table;
+
+    #[test]
+    fn a_text_table_pads_each_column_to_its_widest_cell_and_rules_the_header() {
+        let rows = vec![
+            vec!["rotor".to_string(), "acai".to_string()],
+            vec!["1".to_string(), "0.1234".to_string()],
+            vec!["10".to_string(), "-".to_string()],
+        ];
+        assert_eq!(text_table(&rows), "rotor  acai\n-----  ------\n1      0.1234\n10     -\n");
+        assert_eq!(text_table(&[]), "");
+    }
 }
