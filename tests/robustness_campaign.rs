@@ -4,46 +4,20 @@
 //! (compared byte for byte, hidden files included).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
-/// Half a second of hover: a campaign of 2 runs per rotor and α flies in milliseconds.
-const HOVER: &str =
-    "airframe = \"paper-hexarotor\"\nduration = 0.5\n[trajectory]\nkind = \"hover\"\nposition = [0.0, 0.0, -1.0]\n";
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
-}
+#[path = "support/cli_runs.rs"]
+mod cli_runs;
+use cli_runs::{bin, refused, run_in, stderr, HOVER};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rotor-ftc-robust-campaign-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    std::fs::write(d.join("hover.toml"), HOVER).unwrap();
-    d
-}
-
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin().current_dir(dir).args(args).stdin(Stdio::null()).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    cli_runs::scratch("robust-campaign", name)
 }
 
 fn ok_in(dir: &Path, args: &[&str]) -> Output {
     let o = run_in(dir, args);
     assert!(o.status.success(), "{args:?}: {}", stderr(&o));
     o
-}
-
-/// Exit status 2, a message holding every one of `words`, and no panic.
-fn refused(o: &Output, words: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    for w in words {
-        assert!(e.contains(w), "expected `{w}` in: {e}");
-    }
 }
 
 /// Every file under `dir` (hidden ones too, recursively) with its bytes.

@@ -5,46 +5,16 @@
 //! `check`, the override that is to blame, and a tiny axis.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-/// Half a second of hover.
-const HOVER: &str =
-    "airframe = \"paper-hexarotor\"\nduration = 0.5\n[trajectory]\nkind = \"hover\"\nposition = [0.0, 0.0, -1.0]\n";
+#[path = "support/cli_runs.rs"]
+mod cli_runs;
+use cli_runs::{bin, refused, run_in, stderr, stdout, HOVER};
 
 const LOG: &str = "tests/data/hexarotor_rotor2_half.csv";
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rotor-ftc"))
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rotor-ftc-robust-edges-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    std::fs::write(d.join("hover.toml"), HOVER).unwrap();
-    d
-}
-
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin().current_dir(dir).args(args).stdin(Stdio::null()).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Exit status 2, a message holding every one of `words`, and no panic.
-fn refused(o: &Output, words: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    for w in words {
-        assert!(e.contains(w), "expected `{w}` in: {e}");
-    }
+    cli_runs::scratch("robust-edges", name)
 }
 
 fn full() -> std::fs::File {
